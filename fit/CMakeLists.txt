@@ -1,0 +1,1 @@
+ats_library(fit DEPS Ceres::ceres Eigen3::Eigen)

@@ -1,0 +1,11 @@
+ats_library(station DEPS ats_db ats_thermal ats_fit ats_reports
+            tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads)
+
+# The one executable: `ats` with subcommands. Each subcommand lives in its own
+# station/app/cmd_*.cpp and registers itself (see station/app/command_registry.hpp).
+file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
+add_executable(ats ${app_srcs})
+target_link_libraries(ats PRIVATE ats_station CLI11::CLI11)
+target_compile_definitions(ats PRIVATE
+  ATS_SOFTWARE_VERSION="${ATS_SOFTWARE_VERSION}"
+  ATS_SOURCE_DIR="${ATS_SOURCE_DIR}")

@@ -1,0 +1,21 @@
+# Cross-folder and end-to-end tests. GoogleTest files: tests/*_test.cpp.
+# Python tests: tests/python/test_*.py, run under Debian's /usr/bin/python3.
+file(GLOB e2e_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+if(e2e_tests)
+  add_executable(ats_e2e_tests ${e2e_tests})
+  target_link_libraries(ats_e2e_tests PRIVATE ats_station GTest::gtest_main GTest::gmock)
+  target_compile_definitions(ats_e2e_tests PRIVATE
+    ATS_SOURCE_DIR="${ATS_SOURCE_DIR}"
+    ATS_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  add_dependencies(ats_e2e_tests ats)
+  gtest_discover_tests(ats_e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e TIMEOUT 300)
+endif()
+
+file(GLOB py_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+foreach(t ${py_tests})
+  get_filename_component(name ${t} NAME_WE)
+  add_test(NAME py.${name} COMMAND /usr/bin/python3 -m unittest -v ${name}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(py.${name} PROPERTIES LABELS python TIMEOUT 300
+    ENVIRONMENT "ATS_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};ATS_SOURCE_DIR=${ATS_SOURCE_DIR}")
+endforeach()
