@@ -6,12 +6,18 @@ function(ats_library folder)
   cmake_parse_arguments(ARG "" "" "DEPS;TEST_DEPS" ${ARGN})
   set(lib ats_${folder})
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c)
-  add_library(${lib} STATIC ${srcs})
-  target_include_directories(${lib} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(${lib} PUBLIC ${ARG_DEPS})
-  target_compile_definitions(${lib} PRIVATE
-    ATS_SOFTWARE_VERSION="${ATS_SOFTWARE_VERSION}"
-    ATS_SOURCE_DIR="${ATS_SOURCE_DIR}")
+  if(srcs)
+    add_library(${lib} STATIC ${srcs})
+    target_include_directories(${lib} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(${lib} PUBLIC ${ARG_DEPS})
+    target_compile_definitions(${lib} PRIVATE
+      ATS_SOFTWARE_VERSION="${ATS_SOFTWARE_VERSION}"
+      ATS_SOURCE_DIR="${ATS_SOURCE_DIR}")
+  else()  # headers only so far
+    add_library(${lib} INTERFACE)
+    target_include_directories(${lib} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(${lib} INTERFACE ${ARG_DEPS})
+  endif()
 
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
   if(tests)
