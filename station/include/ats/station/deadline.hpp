@@ -1,0 +1,66 @@
+// deadline.hpp — sampling at equal intervals on absolute deadlines.
+//
+// Model: the k-th sample is due at
+//
+//     t_k = t0_s + k · interval_s
+//
+// computed from k each time (never by adding interval_s to the previous
+// deadline), so no drift accumulates: after a million samples the deadline is
+// exactly where the formula puts it, whatever each wake-up's lateness was.
+//
+// A deadline is *missed* when the next one has already passed before the
+// scheduler could wait for it (a scan took longer than one interval, the
+// process was descheduled): the scheduler then skips to the latest deadline
+// that has passed, so sample indices stay on the grid and the gap is visible
+// in the data, and counts each skipped deadline.
+#pragma once
+
+#include "ats/thermal/clock.hpp"
+
+#include <cstdint>
+
+namespace ats::station {
+
+/// One deadline reached.
+struct Tick {
+  std::uint64_t index = 0;     ///< k: sample index (sequence number in the run)
+  double deadline_s = 0.0;     ///< t_k on the scheduler's clock, s
+  double woke_s = 0.0;         ///< clock time when wait_next returned, s (>= deadline_s)
+  double lateness_s = 0.0;     ///< woke_s − deadline_s, s (>= 0)
+  std::uint64_t skipped = 0;   ///< deadlines missed just before this one
+};
+
+class DeadlineScheduler {
+ public:
+  /// `clock` must outlive the scheduler. `interval_s` > 0 (else std::invalid_argument:
+  /// a programmer error — plans are validated before). The first deadline is
+  /// index `first_index` at t0_s + first_index · interval_s (resume continues a run's grid).
+  DeadlineScheduler(thermal::Clock& clock, double t0_s, double interval_s,
+                    std::uint64_t first_index = 0);
+
+  /// Wait (through the clock) until the next due deadline and return it. When
+  /// one or more deadlines have already passed, skips to the latest passed
+  /// one without waiting and counts the skipped ones as missed.
+  Tick wait_next();
+
+  /// t_k = t0_s + k · interval_s, s.
+  double deadline_s(std::uint64_t k) const { return t0_s_ + static_cast<double>(k) * interval_s_; }
+  /// Index of the deadline wait_next() will aim for.
+  std::uint64_t next_index() const { return next_; }
+  /// Deadlines skipped so far.
+  std::uint64_t missed_count() const { return missed_; }
+  /// Largest lateness seen so far, s.
+  double max_lateness_s() const { return max_lateness_s_; }
+  double t0_s() const { return t0_s_; }
+  double interval_s() const { return interval_s_; }
+
+ private:
+  thermal::Clock& clock_;
+  double t0_s_;
+  double interval_s_;
+  std::uint64_t next_;
+  std::uint64_t missed_ = 0;
+  double max_lateness_s_ = 0.0;
+};
+
+}  // namespace ats::station
