@@ -98,3 +98,37 @@ TEST(DeadlineScheduler, RefusesANonPositiveInterval) {
 
 }  // namespace
 }  // namespace ats::station
+
+namespace ats::station {
+namespace {
+
+TEST(DeadlineSchedulerInterruptible, ReturnsEarlyOnARequestAndThenAimsAtTheSameDeadline) {
+  FakeClock clock;
+  DeadlineScheduler s(clock, 0.0, 10.0);
+  s.wait_next();  // k = 0 at t = 0
+  int slices = 0;
+  auto interrupted = [&] { return ++slices > 3; };  // request arrives after three slices
+  const auto none = s.wait_next(interrupted, 1.0);
+  EXPECT_FALSE(none.has_value());
+  EXPECT_DOUBLE_EQ(clock.now_s(), 3.0);  // waited three 1 s slices
+  const auto tick = s.wait_next([] { return false; }, 1.0);
+  ASSERT_TRUE(tick.has_value());
+  EXPECT_EQ(tick->index, 1u);
+  EXPECT_DOUBLE_EQ(tick->deadline_s, 10.0);
+  EXPECT_EQ(s.missed_count(), 0u);
+}
+
+TEST(DeadlineSchedulerInterruptible, CountsSkippedDeadlinesOnceAcrossAnInterruptedWait) {
+  FakeClock clock;
+  DeadlineScheduler s(clock, 0.0, 1.0);
+  s.wait_next();
+  clock.work(2.5);  // deadlines 1 missed, 2 passed → aims at 2 (already due)
+  const auto tick = s.wait_next([] { return true; }, 0.1);  // due at once: no wait to interrupt
+  ASSERT_TRUE(tick.has_value());
+  EXPECT_EQ(tick->index, 2u);
+  EXPECT_EQ(tick->skipped, 1u);
+  EXPECT_EQ(s.missed_count(), 1u);
+}
+
+}  // namespace
+}  // namespace ats::station

@@ -18,6 +18,8 @@
 #include "ats/thermal/clock.hpp"
 
 #include <cstdint>
+#include <functional>
+#include <optional>
 
 namespace ats::station {
 
@@ -43,6 +45,13 @@ class DeadlineScheduler {
   /// one without waiting and counts the skipped ones as missed.
   Tick wait_next();
 
+  /// Same, but waits in slices of at most `slice_s` clock seconds and returns
+  /// nullopt as soon as `interrupted()` is true between slices (operator
+  /// request, signal), before the deadline is reached. The next call aims
+  /// at the same deadline again, so nothing is skipped or counted twice.
+  /// slice_s <= 0 means one wait for the whole remaining time.
+  std::optional<Tick> wait_next(const std::function<bool()>& interrupted, double slice_s);
+
   /// t_k = t0_s + k · interval_s, s.
   double deadline_s(std::uint64_t k) const { return t0_s_ + static_cast<double>(k) * interval_s_; }
   /// Index of the deadline wait_next() will aim for.
@@ -55,11 +64,15 @@ class DeadlineScheduler {
   double interval_s() const { return interval_s_; }
 
  private:
+  std::uint64_t due_index();  // skip passed deadlines, count them
+  Tick finish(std::uint64_t k, std::uint64_t skipped);
+
   thermal::Clock& clock_;
   double t0_s_;
   double interval_s_;
   std::uint64_t next_;
   std::uint64_t missed_ = 0;
+  std::uint64_t pending_skipped_ = 0;  // skipped before an interrupted wait
   double max_lateness_s_ = 0.0;
 };
 
