@@ -1,0 +1,164 @@
+// fits.cpp — fits, fit_runs, coefficient_sets, run_parameters.
+#include "ats/db/fits.hpp"
+
+#include "sql_util.hpp"
+
+namespace ats::db {
+
+using detail::in_file;
+using detail::Savepoint;
+
+Result<RowId> insert_fit(Database& db, const NewFit& fit, std::span<const RowId> run_ids) {
+  const std::string file = db.path().string();
+  if (fit.model.empty()) return Error{ErrorCode::invalid_argument, file + ": fits.model is empty"};
+  if (run_ids.empty()) return Error{ErrorCode::invalid_argument, file + ": a fit needs at least one run"};
+  if (!detail::json_valid(db, fit.result_json)) {
+    return Error{ErrorCode::invalid_argument, file + ": fits.result_json is not valid JSON"};
+  }
+  Savepoint sp(db);
+  if (!sp.status()) return sp.status().error();
+  auto st = Statement::prepare(
+      db, "INSERT INTO fits(model, software_version, created_at, result_json) VALUES (?, ?, ?, ?) "
+          "RETURNING id");
+  if (!st) return st.error();
+  st.value().bind(1, fit.model);
+  st.value().bind(2, fit.software_version.empty() ? std::string_view(ATS_SOFTWARE_VERSION)
+                                                   : std::string_view(fit.software_version));
+  st.value().bind(3, fit.created_at_utc.empty() ? utc_now_iso8601() : fit.created_at_utc);
+  st.value().bind(4, fit.result_json);
+  if (!st.value().step_row()) return in_file(db, "insert fit", st.value().status().error());
+  const RowId fit_id = st.value().column_int(0);
+  st.value().reset();
+  auto link = Statement::prepare(db, "INSERT OR IGNORE INTO fit_runs(fit_id, run_id) VALUES (?, ?)");
+  if (!link) return link.error();
+  for (RowId run_id : run_ids) {
+    link.value().bind(1, fit_id);
+    link.value().bind(2, run_id);
+    if (auto s = link.value().run(); !s) {
+      return in_file(db, "link fit to run " + std::to_string(run_id), s.error());
+    }
+  }
+  if (auto s = sp.release(); !s) return s.error();
+  return fit_id;
+}
+
+Result<FitRecord> find_fit(Database& db, RowId fit_id) {
+  auto st = Statement::prepare(
+      db, "SELECT id, model, result_json, software_version, created_at FROM fits WHERE id = ?");
+  if (!st) return st.error();
+  st.value().bind(1, fit_id);
+  if (!st.value().step_row()) {
+    if (!st.value().status()) return in_file(db, "read fit", st.value().status().error());
+    return Error{ErrorCode::not_found, db.path().string() + ": no fit with id " + std::to_string(fit_id)};
+  }
+  const Statement& s = st.value();
+  return FitRecord{s.column_int(0), s.column_text(1), s.column_text(2), s.column_text(3),
+                   s.column_text(4)};
+}
+
+Result<std::vector<RowId>> fit_run_ids(Database& db, RowId fit_id) {
+  auto st = Statement::prepare(db, "SELECT run_id FROM fit_runs WHERE fit_id = ? ORDER BY run_id");
+  if (!st) return st.error();
+  st.value().bind(1, fit_id);
+  std::vector<RowId> out;
+  while (st.value().step_row()) out.push_back(st.value().column_int(0));
+  if (!st.value().status()) return in_file(db, "read fit runs", st.value().status().error());
+  return out;
+}
+
+Result<RowId> insert_coefficient_set(Database& db, const NewCoefficientSet& set) {
+  if (set.format.empty()) {
+    return Error{ErrorCode::invalid_argument, db.path().string() + ": coefficient_sets.format is empty"};
+  }
+  auto st = Statement::prepare(
+      db, "INSERT INTO coefficient_sets(fit_id, device_id, format, blob, exported_by, exported_at) "
+          "VALUES (?, ?, ?, ?, ?, ?) RETURNING id");
+  if (!st) return st.error();
+  st.value().bind(1, set.fit_id);
+  st.value().bind(2, set.device_id);
+  st.value().bind(3, set.format);
+  st.value().bind_blob(4, std::span(reinterpret_cast<const std::uint8_t*>(set.blob.data()), set.blob.size()));
+  st.value().bind(5, set.exported_by);
+  st.value().bind(6, set.exported_at_utc.empty() ? utc_now_iso8601() : set.exported_at_utc);
+  if (!st.value().step_row()) return in_file(db, "insert coefficient set", st.value().status().error());
+  return st.value().column_int(0);
+}
+
+Result<std::vector<CoefficientSetRecord>> coefficient_sets_for_device(Database& db, RowId device_id) {
+  auto st = Statement::prepare(
+      db, "SELECT id, fit_id, device_id, format, blob, exported_by, exported_at "
+          "FROM coefficient_sets WHERE device_id = ? ORDER BY exported_at, id");
+  if (!st) return st.error();
+  st.value().bind(1, device_id);
+  std::vector<CoefficientSetRecord> out;
+  while (st.value().step_row()) {
+    const Statement& s = st.value();
+    out.push_back(CoefficientSetRecord{s.column_int(0), s.column_int(1), s.column_int(2),
+                                       s.column_text(3), s.column_blob_string(4), s.column_text(5),
+                                       s.column_text(6)});
+  }
+  if (!st.value().status()) return in_file(db, "read coefficient sets", st.value().status().error());
+  return out;
+}
+
+Status put_run_parameters(Database& db, std::span<const RunParameter> parameters) {
+  Savepoint sp(db);
+  if (!sp.status()) return sp.status();
+  auto st = Statement::prepare(
+      db, "INSERT OR REPLACE INTO run_parameters(run_id, device_id, name, value, sigma, unit, fit_id) "
+          "VALUES (?, ?, ?, ?, ?, ?, ?)");
+  if (!st) return st.error();
+  for (const RunParameter& p : parameters) {
+    if (p.name.empty()) {
+      return Error{ErrorCode::invalid_argument, db.path().string() + ": run_parameters.name is empty"};
+    }
+    Statement& s = st.value();
+    s.bind(1, p.run_id);
+    s.bind(2, p.device_id);
+    s.bind(3, p.name);
+    s.bind(4, p.value);
+    s.bind(5, p.sigma);
+    s.bind(6, p.unit);
+    s.bind(7, p.fit_id);
+    if (auto r = s.run(); !r) return in_file(db, "put run parameter " + p.name, r.error());
+  }
+  return sp.release();
+}
+
+namespace {
+template <class Bind>
+Result<std::vector<RunParameter>> query_parameters(Database& db, std::string_view sql, Bind bind) {
+  auto st = Statement::prepare(db, sql);
+  if (!st) return st.error();
+  bind(st.value());
+  std::vector<RunParameter> out;
+  while (st.value().step_row()) {
+    const Statement& s = st.value();
+    out.push_back(RunParameter{s.column_int(0), s.column_int(1), s.column_text(2), s.column_double(3),
+                               s.column_optional_double(4), s.column_text(5),
+                               s.column_optional_int(6)});
+  }
+  if (!st.value().status()) return in_file(db, "read run parameters", st.value().status().error());
+  return out;
+}
+}  // namespace
+
+Result<std::vector<RunParameter>> run_parameters_for_run(Database& db, RowId run_id) {
+  return query_parameters(
+      db, "SELECT run_id, device_id, name, value, sigma, unit, fit_id FROM run_parameters "
+          "WHERE run_id = ? ORDER BY device_id, name",
+      [&](Statement& s) { s.bind(1, run_id); });
+}
+
+Result<std::vector<RunParameter>> parameter_history(Database& db, RowId device_id, std::string_view name) {
+  return query_parameters(
+      db, "SELECT p.run_id, p.device_id, p.name, p.value, p.sigma, p.unit, p.fit_id "
+          "FROM run_parameters p JOIN runs r ON r.id = p.run_id "
+          "WHERE p.device_id = ? AND p.name = ? ORDER BY r.started_at, r.id",
+      [&](Statement& s) {
+        s.bind(1, device_id);
+        s.bind(2, name);
+      });
+}
+
+}  // namespace ats::db

@@ -1,0 +1,97 @@
+// readers.cpp — samples and chamber log readers (see ats/db/readers.hpp).
+#include "ats/db/readers.hpp"
+
+#include "sql_util.hpp"
+
+namespace ats::db {
+
+using detail::in_file;
+
+namespace {
+// Per-device reads scan the run's (run_id, seq) range and filter on device_id:
+// a run is at most a few hundred thousand rows, and a second index on samples
+// would halve ingestion throughput (see docs/schema.md).
+constexpr std::string_view kSampleSelect =
+    "SELECT run_id, seq, device_id, time_s, cycle, segment, setpoint_c, air_temp_c, fixture_temp_c, "
+    "dut_temp_c, position_deg, raw_value, raw_unit FROM samples "
+    "WHERE run_id = ?1 AND (?2 IS NULL OR device_id = ?2) ORDER BY seq";
+
+Sample read_sample(const Statement& s) {
+  Sample out;
+  out.run_id = s.column_int(0);
+  out.seq = s.column_int(1);
+  out.device_id = s.column_int(2);
+  out.time_s = s.column_double(3);
+  out.cycle = static_cast<std::int32_t>(s.column_int(4));
+  out.segment = static_cast<std::int32_t>(s.column_int(5));
+  out.setpoint_c = s.column_double(6);
+  out.air_temp_c = s.column_double(7);
+  out.fixture_temp_c = s.column_optional_double(8);
+  out.dut_temp_c = s.column_optional_double(9);
+  out.position_deg = s.column_double(10);
+  out.raw_value = s.column_double(11);
+  out.raw_unit = s.column_text(12);
+  return out;
+}
+}  // namespace
+
+Status for_each_sample(Database& db, RowId run_id, std::optional<RowId> device_id,
+                       const std::function<bool(const Sample&)>& visit) {
+  auto st = Statement::prepare(db, kSampleSelect);
+  if (!st) return st.error();
+  st.value().bind(1, run_id);
+  st.value().bind(2, device_id);
+  while (st.value().step_row()) {
+    if (!visit(read_sample(st.value()))) return Status::ok();
+  }
+  if (!st.value().status()) return in_file(db, "read samples", st.value().status().error());
+  return Status::ok();
+}
+
+Result<std::vector<Sample>> read_samples(Database& db, RowId run_id, std::optional<RowId> device_id) {
+  std::vector<Sample> out;
+  auto s = for_each_sample(db, run_id, device_id, [&](const Sample& x) {
+    out.push_back(x);
+    return true;
+  });
+  if (!s) return s.error();
+  return out;
+}
+
+Result<std::int64_t> count_samples(Database& db, RowId run_id) {
+  auto st = Statement::prepare(db, "SELECT count(*) FROM samples WHERE run_id = ?");
+  if (!st) return st.error();
+  st.value().bind(1, run_id);
+  if (!st.value().step_row()) return in_file(db, "count samples", st.value().status().error());
+  return st.value().column_int(0);
+}
+
+Result<std::optional<SamplePosition>> last_sample(Database& db, RowId run_id) {
+  auto st = Statement::prepare(
+      db, "SELECT seq, time_s FROM samples WHERE run_id = ? ORDER BY seq DESC LIMIT 1");
+  if (!st) return st.error();
+  st.value().bind(1, run_id);
+  if (!st.value().step_row()) {
+    if (!st.value().status()) return in_file(db, "last sample", st.value().status().error());
+    return std::optional<SamplePosition>{};
+  }
+  return std::optional<SamplePosition>{SamplePosition{st.value().column_int(0), st.value().column_double(1)}};
+}
+
+Result<std::vector<ChamberLogEntry>> read_chamber_log(Database& db, RowId run_id) {
+  auto st = Statement::prepare(
+      db, "SELECT run_id, time_s, setpoint_c, air_temp_c, product_temp_c FROM chamber_log "
+          "WHERE run_id = ? ORDER BY time_s");
+  if (!st) return st.error();
+  st.value().bind(1, run_id);
+  std::vector<ChamberLogEntry> out;
+  while (st.value().step_row()) {
+    const Statement& s = st.value();
+    out.push_back(ChamberLogEntry{s.column_int(0), s.column_double(1), s.column_optional_double(2),
+                                  s.column_optional_double(3), s.column_optional_double(4)});
+  }
+  if (!st.value().status()) return in_file(db, "read chamber log", st.value().status().error());
+  return out;
+}
+
+}  // namespace ats::db

@@ -1,0 +1,176 @@
+// runs.cpp — runs and the devices taking part in them.
+#include "ats/db/repository.hpp"
+
+#include "sql_util.hpp"
+
+namespace ats::db {
+
+using detail::in_file;
+using detail::Savepoint;
+
+namespace {
+
+constexpr std::string_view kRunSelect =
+    "SELECT r.id, r.guid, r.station_id, coalesce(st.name, ''), r.operator, r.plan_path, "
+    "r.plan_toml, r.status, r.software_version, r.started_at, r.ended_at, r.notes "
+    "FROM runs r LEFT JOIN stations st ON st.id = r.station_id ";
+
+RunRecord read_run(const Statement& st) {
+  RunRecord r;
+  r.id = st.column_int(0);
+  r.guid = st.column_text(1);
+  r.station_id = st.column_optional_int(2);
+  r.station = st.column_text(3);
+  r.operator_name = st.column_text(4);
+  r.plan_path = st.column_text(5);
+  r.plan_toml = st.column_text(6);
+  r.status = parse_run_status(st.column_text(7)).value_or(RunStatus::running);
+  r.software_version = st.column_text(8);
+  r.started_at_utc = st.column_text(9);
+  if (!st.column_is_null(10)) r.ended_at_utc = st.column_text(10);
+  r.notes = st.column_text(11);
+  return r;
+}
+
+template <class Bind>
+Result<std::vector<RunRecord>> query_runs(Database& db, std::string_view tail, Bind bind) {
+  auto st = Statement::prepare(db, std::string(kRunSelect) + std::string(tail));
+  if (!st) return st.error();
+  bind(st.value());
+  std::vector<RunRecord> out;
+  while (st.value().step_row()) out.push_back(read_run(st.value()));
+  if (!st.value().status()) return in_file(db, "read runs", st.value().status().error());
+  return out;
+}
+
+Result<RunRecord> single_run(Database& db, Result<std::vector<RunRecord>> r, const std::string& what) {
+  if (!r) return r.error();
+  if (r.value().empty()) return Error{ErrorCode::not_found, db.path().string() + ": no run with " + what};
+  return std::move(r.value().front());
+}
+
+}  // namespace
+
+Result<RunRef> create_run(Database& db, const NewRun& run) {
+  Savepoint sp(db);
+  if (!sp.status()) return sp.status().error();
+  std::optional<RowId> station_id;
+  if (!run.station.empty()) {
+    auto s = upsert_station(db, run.station);
+    if (!s) return s.error();
+    station_id = s.value();
+  }
+  auto st = Statement::prepare(
+      db, "INSERT INTO runs(guid, station_id, operator, plan_path, plan_toml, status, "
+          "software_version, started_at, notes) VALUES (?, ?, ?, ?, ?, 'running', ?, ?, ?) "
+          "RETURNING id");
+  if (!st) return st.error();
+  RunRef ref{0, generate_guid_v4()};
+  st.value().bind(1, ref.guid);
+  st.value().bind(2, station_id);
+  st.value().bind(3, run.operator_name);
+  st.value().bind(4, run.plan_path);
+  st.value().bind(5, run.plan_toml);
+  st.value().bind(6, run.software_version.empty() ? std::string_view(ATS_SOFTWARE_VERSION)
+                                                   : std::string_view(run.software_version));
+  st.value().bind(7, run.started_at_utc.empty() ? utc_now_iso8601() : run.started_at_utc);
+  st.value().bind(8, run.notes);
+  if (!st.value().step_row()) return in_file(db, "create run", st.value().status().error());
+  ref.id = st.value().column_int(0);
+  st.value().reset();
+  if (auto s = sp.release(); !s) return s.error();
+  return ref;
+}
+
+Status set_run_status(Database& db, RowId run_id, RunStatus status, std::string_view ended_at_utc) {
+  auto st = Statement::prepare(db, "UPDATE runs SET status = ?, ended_at = ? WHERE id = ?");
+  if (!st) return st.error();
+  st.value().bind(1, to_string(status));
+  if (status == RunStatus::running) {
+    st.value().bind_null(2);
+  } else {
+    st.value().bind(2, ended_at_utc.empty() ? utc_now_iso8601() : std::string(ended_at_utc));
+  }
+  st.value().bind(3, run_id);
+  if (auto s = st.value().run(); !s) return in_file(db, "set run status", s.error());
+  if (db.changes() == 0) {
+    return Error{ErrorCode::not_found, db.path().string() + ": no run with id " + std::to_string(run_id)};
+  }
+  return Status::ok();
+}
+
+Result<int> mark_interrupted_runs(Database& db, std::string_view station) {
+  auto st = Statement::prepare(
+      db, "UPDATE runs SET status = 'interrupted', ended_at = ?1 WHERE status = 'running' AND "
+          "(?2 = '' OR station_id = (SELECT id FROM stations WHERE name = ?2))");
+  if (!st) return st.error();
+  st.value().bind(1, utc_now_iso8601());
+  st.value().bind(2, station);
+  if (auto s = st.value().run(); !s) return in_file(db, "mark interrupted runs", s.error());
+  return db.changes();
+}
+
+Result<RunRecord> find_run(Database& db, RowId run_id) {
+  return single_run(db, query_runs(db, "WHERE r.id = ?", [&](Statement& s) { s.bind(1, run_id); }),
+                    "id " + std::to_string(run_id));
+}
+
+Result<RunRecord> find_run_by_guid(Database& db, std::string_view guid) {
+  return single_run(db, query_runs(db, "WHERE r.guid = ?", [&](Statement& s) { s.bind(1, guid); }),
+                    "guid '" + std::string(guid) + "'");
+}
+
+Result<std::vector<RunRecord>> list_runs_for_device(Database& db, RowId device_id) {
+  return query_runs(db,
+                    "JOIN run_devices rd ON rd.run_id = r.id WHERE rd.device_id = ? "
+                    "ORDER BY r.started_at, r.id",
+                    [&](Statement& s) { s.bind(1, device_id); });
+}
+
+Result<std::vector<RunRecord>> list_runs_for_lot(Database& db, std::string_view lot) {
+  return query_runs(db,
+                    "WHERE r.id IN (SELECT rd.run_id FROM run_devices rd "
+                    "  JOIN devices d ON d.id = rd.device_id JOIN lots l ON l.id = d.lot_id "
+                    "  WHERE l.name = ?) ORDER BY r.started_at, r.id",
+                    [&](Statement& s) { s.bind(1, lot); });
+}
+
+Result<std::vector<RunRecord>> list_runs_for_station(Database& db, std::string_view station) {
+  return query_runs(db, "WHERE st.name = ? ORDER BY r.started_at, r.id",
+                    [&](Statement& s) { s.bind(1, station); });
+}
+
+Status add_run_device(Database& db, const RunDevice& rd) {
+  auto st = Statement::prepare(
+      db, "INSERT INTO run_devices(run_id, device_id, slot, channel, load_ohm) VALUES (?, ?, ?, ?, ?) "
+          "ON CONFLICT(run_id, device_id) DO UPDATE SET slot = coalesce(excluded.slot, slot), "
+          "channel = coalesce(excluded.channel, channel), load_ohm = coalesce(excluded.load_ohm, load_ohm)");
+  if (!st) return st.error();
+  st.value().bind(1, rd.run_id);
+  st.value().bind(2, rd.device_id);
+  st.value().bind(3, rd.slot);
+  st.value().bind(4, rd.channel);
+  st.value().bind(5, rd.load_ohm);
+  if (auto s = st.value().run(); !s) {
+    return in_file(db, "add device " + std::to_string(rd.device_id) + " to run " + std::to_string(rd.run_id), s.error());
+  }
+  return Status::ok();
+}
+
+Result<std::vector<RunDevice>> list_run_devices(Database& db, RowId run_id) {
+  auto st = Statement::prepare(
+      db, "SELECT run_id, device_id, slot, channel, load_ohm FROM run_devices WHERE run_id = ? "
+          "ORDER BY device_id");
+  if (!st) return st.error();
+  st.value().bind(1, run_id);
+  std::vector<RunDevice> out;
+  while (st.value().step_row()) {
+    const Statement& s = st.value();
+    out.push_back(RunDevice{s.column_int(0), s.column_int(1), s.column_optional_int(2),
+                            s.column_optional_int(3), s.column_optional_double(4)});
+  }
+  if (!st.value().status()) return in_file(db, "read run devices", st.value().status().error());
+  return out;
+}
+
+}  // namespace ats::db

@@ -1,0 +1,44 @@
+// sql_util.hpp — internal helpers shared by the repository sources.
+#pragma once
+
+#include "ats/db/database.hpp"
+#include "ats/db/statement.hpp"
+
+#include <string>
+#include <string_view>
+
+namespace ats::db::detail {
+
+/// Prefix an error with the database file and the table/operation.
+inline Error in_file(const Database& db, std::string_view what, const Error& e) {
+  return Error{e.code, db.path().string() + ": " + std::string(what) + ": " + e.message};
+}
+
+/// SAVEPOINT that rolls back unless release() succeeded. Works inside or
+/// outside a caller's transaction.
+class Savepoint {
+ public:
+  explicit Savepoint(Database& db) : db_(db) { status_ = db_.exec("SAVEPOINT ats_op"); }
+  Savepoint(const Savepoint&) = delete;
+  Savepoint& operator=(const Savepoint&) = delete;
+  ~Savepoint() {
+    if (active()) (void)db_.exec("ROLLBACK TO ats_op; RELEASE ats_op");
+  }
+  const Status& status() const { return status_; }
+  Status release() {
+    Status s = db_.exec("RELEASE ats_op");
+    if (s) released_ = true;
+    return s;
+  }
+
+ private:
+  bool active() const { return status_.is_ok() && !released_; }
+  Database& db_;
+  Status status_;
+  bool released_ = false;
+};
+
+/// true if `text` is valid JSON according to SQLite's json_valid().
+bool json_valid(Database& db, std::string_view text);
+
+}  // namespace ats::db::detail
