@@ -48,7 +48,10 @@ Fixture fresh_database(const char* name) {
   fs::remove_all(f.path.parent_path());
   auto db = ats::db::Database::open(f.path);
   if (!db) throw std::runtime_error(db.error().message);
-  auto run = ats::db::create_run(db.value(), {.station = "bench", .operator_name = "bench"});
+  ats::db::NewRun nr;
+  nr.station = "bench";
+  nr.operator_name = "bench";
+  auto run = ats::db::create_run(db.value(), nr);
   if (!run) throw std::runtime_error(run.error().message);
   f.run_id = run.value().id;
   for (int d = 0; d < kDevices; ++d) {
