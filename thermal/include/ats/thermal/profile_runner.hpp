@@ -1,0 +1,181 @@
+// profile_runner.hpp — drives a Chamber through a Timeline, one control
+// period per step(), with the cascade (or air-following) law, the setpoint
+// guard, link-loss handling and the safe state. No threads, no I/O of its
+// own: the caller calls step() / run_until_done(); events go to a callback.
+//
+// Each control period at time t (t_k = t_0 + k·control_period_s, absolute):
+//   1. read the chamber (retryable errors retried retries_per_call times at
+//      once — explicit policy, no hidden loop beyond it);
+//   2. get the device temperature from the DeviceTempFn (empty function: the
+//      chamber's product-temperature input, ChamberReading::product_temp_c);
+//   3. classify: link down / bad reading (NaN, ±inf, missing) / out of band
+//      (device outside [min_dut, max_dut], air beyond the air limits by more
+//      than air_reading_margin_c) / fatal error;
+//   4. running: advance the segment logic, compute the setpoint
+//      (CascadeController::update), pass it through SetpointGuard::limit and
+//      write it (commit on success);
+//   5. wait until t_{k+1} on the Clock.
+//
+// Phases (what they mean physically):
+//   not_started      nothing written yet.
+//   preconditioning  chamber running, devices being brought to start_temp_c
+//                    (reference ramps at precondition_rate_c_per_min; done
+//                    when |T_dev − start| <= start_tolerance_c).
+//   running          executing timeline segment `segment_index`.
+//   safe_state       a fault was seen: SafeStateSpec.action is applied (hold the
+//                    last good setpoint, or go to safe_temp_c through the
+//                    guard); after safe_hold_s the chamber is stopped. With
+//                    resume_when_clear (and a non-fatal cause) the profile
+//                    resumes when the link and readings are good again: the
+//                    current segment continues from the present device
+//                    temperature (ramps re-start their reference there).
+//   completed        every segment done; the last setpoint stays applied
+//                    (the chamber is left running at the final target).
+//   stopped          chamber stopped after safe_hold_s in safe state (terminal).
+//
+// Faults → safe state:
+//   link (read or write) failing continuously for >= max_outage_s,
+//   device/air reading invalid for >= max_bad_reading_s (0: at once),
+//   a reading out of band (at once), any fatal error (no resume).
+// Until the outage threshold the last written setpoint stays in force.
+//
+// Segment completion: hold after duration_s of running time; ramp when the
+// reference reaches the target (the device follows within the lag); soak when
+// the reference is at target and SoakDetector says stable (rate from the
+// device temperature), or max_duration_s elapsed (event soak_timeout, go on).
+// Time spent in safe state does not count towards a segment.
+//
+// ETA: remaining = rest of the current segment (hold: duration − elapsed;
+// ramp: |target − r| / rate; soak: its nominal estimate − elapsed, at least the
+// rest of stable_for_s, at most max_duration_s − elapsed) + the nominal
+// durations of the segments after it; eta_s = now + remaining.
+#pragma once
+
+#include "ats/thermal/cascade.hpp"
+#include "ats/thermal/chamber.hpp"
+#include "ats/thermal/clock.hpp"
+#include "ats/thermal/profile_spec.hpp"
+#include "ats/thermal/setpoint_guard.hpp"
+#include "ats/thermal/soak.hpp"
+#include "ats/thermal/thermal_event.hpp"
+#include "ats/thermal/timeline.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace ats::thermal {
+
+using DeviceTempFn = std::function<std::optional<double>()>;
+
+struct RunnerConfig {
+  CascadeParams control;                  ///< mode (cascade / air_following) and gains
+  double control_period_s = 5.0;          ///< one read-compute-write cycle, s (> 0)
+  int retries_per_call = 2;               ///< immediate retries of a retryable chamber call
+  double max_outage_s = 30.0;             ///< link failing this long → safe state, s
+  double max_bad_reading_s = 0.0;         ///< invalid readings this long → safe state, s
+  double air_reading_margin_c = 2.0;      ///< air reading beyond the air limits by more → safe state
+  double soak_rate_window_s = 120.0;      ///< slope window for the soak criterion, s
+  double start_tolerance_c = 1.0;         ///< preconditioning done within this of start_temp_c
+  double precondition_rate_c_per_min = 0.0;  ///< 0: limits.max_rate_c_per_min
+  double precondition_max_s = 4 * 3600.0;    ///< give up waiting (event) and start the profile
+  double resume_after_clear_s = 0.0;      ///< conditions must stay clear this long before resuming
+  SafeStateSpec safe;
+};
+
+enum class RunPhase { not_started, preconditioning, running, safe_state, completed, stopped };
+const char* run_phase_name(RunPhase phase);
+
+struct RunnerState {
+  RunPhase phase = RunPhase::not_started;
+  double time_s = 0.0;
+  int segment_index = -1;         ///< into Timeline::segments, -1 before the first
+  int cycle = 0;                  ///< 1-based, 0 before the first
+  double segment_elapsed_s = 0.0; ///< running time in the current segment, s
+  double reference_c = NAN;       ///< device-temperature reference r, °C
+  double air_setpoint_c = NAN;    ///< last setpoint written, °C
+  double device_temp_c = NAN;     ///< last device reading, °C (NaN when invalid)
+  double air_temp_c = NAN;        ///< last air reading, °C
+  double remaining_s = NAN;       ///< estimated time to completion, s
+  double eta_s = NAN;             ///< time_s + remaining_s
+  std::string safe_reason;        ///< why the safe state was entered (last time)
+  bool last_clipped = false;      ///< the guard changed the last setpoint
+  std::uint64_t periods = 0, writes = 0, failed_calls = 0, safe_entries = 0, resumes = 0;
+};
+
+class ProfileRunner {
+ public:
+  /// Chamber and clock must outlive the runner. Throws std::invalid_argument
+  /// on invalid limits or config (control_period_s <= 0, retries < 0,
+  /// safe_temp_c outside the DUT limits) or an empty timeline — plans are
+  /// validated (build_timeline) before this, so these are programmer errors.
+  ProfileRunner(Chamber& chamber, Clock& clock, Timeline timeline, const ThermalLimits& limits,
+                const RunnerConfig& config, DeviceTempFn device_temp = {}, EventFn on_event = {});
+  ProfileRunner(const ProfileRunner&) = delete;             // drives one chamber link
+  ProfileRunner& operator=(const ProfileRunner&) = delete;
+
+  /// One control period at the current clock time, then wait (Clock) until the
+  /// next absolute deadline. Returns false once completed or stopped.
+  bool step();
+  /// step() until completed/stopped or the clock passes max_time_s. Returns the phase.
+  RunPhase run_until_done(double max_time_s = std::numeric_limits<double>::infinity());
+
+  const RunnerState& state() const { return state_; }
+  const Timeline& timeline() const { return timeline_; }
+  const SetpointGuard& guard() const { return guard_; }
+  bool done() const { return state_.phase == RunPhase::completed || state_.phase == RunPhase::stopped; }
+
+ private:
+  struct Sample;
+  void control_period(double t_s);
+  Sample sample(double t_s);
+  void normal_period(double t_s, const Sample& s);
+  void run_control(double t_s, const Sample& s);
+  void advance_segments(double t_s, double device_c, double dt_s);
+  void enter_segment(double t_s, int index);
+  void enter_safe(double t_s, const std::string& reason, bool fatal);
+  void safe_period(double t_s, const Sample& s);
+  void resume(double t_s, const Sample& s);
+  bool write_setpoint(double t_s, double requested_c, std::optional<double> device_c);
+  void note_link_error(double t_s, const Error& e);
+  void update_estimates(double t_s);
+  void emit(double t_s, const std::string& kind, const std::string& message);
+  template <class F>
+  auto with_retries(F&& call);
+
+  Chamber& chamber_;
+  Clock& clock_;
+  Timeline timeline_;
+  ThermalLimits limits_;
+  RunnerConfig config_;
+  DeviceTempFn device_temp_;
+  EventFn on_event_;
+  SetpointGuard guard_;
+  CascadeController controller_;
+  std::unique_ptr<SoakDetector> soak_;
+  RunnerState state_;
+
+  std::optional<double> t0_s_;
+  std::uint64_t k_ = 0;
+  std::optional<double> last_run_t_s_;   ///< last period that ran the control law
+  double last_good_link_s_ = 0.0;        ///< last period in which every chamber call succeeded
+  bool period_failed_ = false;
+  bool outage_active_ = false;
+  std::string last_link_error_;
+  std::optional<double> bad_since_s_;
+  std::optional<double> clear_since_s_;
+  double safe_since_s_ = 0.0;
+  bool safe_resumable_ = false;
+  RunPhase phase_before_safe_ = RunPhase::running;
+  bool controller_ready_ = false;
+  bool started_ = false;
+  double precondition_elapsed_s_ = 0.0;
+  double segment_target_c_ = 0.0;   ///< target of the current segment / preconditioning
+  double segment_rate_c_per_min_ = 0.0;
+};
+
+}  // namespace ats::thermal

@@ -1,0 +1,131 @@
+#include "ats/thermal/chamber_params.hpp"
+
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+
+namespace ats::thermal {
+
+namespace {
+
+Error bad(const std::string& msg) { return Error{OutcomeKind::fatal, msg}; }
+
+struct Field {
+  std::function<bool(const toml::node&)> assign;  ///< false on wrong type
+  const char* expected;
+};
+
+std::string pos(const toml::node& n) {
+  const auto& s = n.source();
+  return std::to_string(s.begin.line) + ":" + std::to_string(s.begin.column);
+}
+
+}  // namespace
+
+Status validate_chamber_params(const ChamberParams& p) {
+  const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  const auto nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  if (!(positive(p.step_s) && p.step_s <= 10.0)) return bad("[simulation] step_s: expected 0 < step_s <= 10");
+  if (!std::isfinite(p.ambient_temp_c)) return bad("[simulation] ambient_temp_c: expected a finite temperature");
+  if (!std::isfinite(p.initial_temp_c)) return bad("[simulation] initial_temp_c: expected a finite temperature");
+  if (!positive(p.air_capacity_j_per_k)) return bad("[air] capacity_j_per_k: expected > 0");
+  if (!positive(p.air_ambient_conductance_w_per_k)) return bad("[air] ambient_conductance_w_per_k: expected > 0");
+  if (!nonneg(p.heater_max_w)) return bad("[air] heater_max_w: expected >= 0");
+  if (!nonneg(p.cooler_max_w)) return bad("[air] cooler_max_w: expected >= 0");
+  if (!nonneg(p.air_sensor_noise_c)) return bad("[air] sensor_noise_c: expected >= 0");
+  if (!positive(p.pid_kp_w_per_k)) return bad("[controller] kp_w_per_k: expected > 0");
+  if (!nonneg(p.pid_ti_s)) return bad("[controller] ti_s: expected >= 0 (0 = no integral)");
+  if (!nonneg(p.pid_td_s)) return bad("[controller] td_s: expected >= 0");
+  if (!nonneg(p.ramp_rate_c_per_min)) return bad("[controller] ramp_rate_c_per_min: expected >= 0");
+  if (!positive(p.fixture_capacity_j_per_k)) return bad("[fixture] capacity_j_per_k: expected > 0");
+  if (!positive(p.fixture_air_conductance_w_per_k)) return bad("[fixture] air_conductance_w_per_k: expected > 0");
+  if (!nonneg(p.fixture_sensor_noise_c)) return bad("[fixture] sensor_noise_c: expected >= 0");
+  if (p.device_count < 1 || p.device_count > 64) return bad("[devices] count: expected 1..64");
+  if (!positive(p.device_capacity_j_per_k)) return bad("[devices] capacity_j_per_k: expected > 0");
+  if (!positive(p.device_fixture_conductance_w_per_k))
+    return bad("[devices] fixture_conductance_w_per_k: expected > 0");
+  if (!(nonneg(p.device_coupling_spread) && p.device_coupling_spread < 0.5))
+    return bad("[devices] coupling_spread: expected 0 <= spread < 0.5");
+  return Status::ok();
+}
+
+Result<ChamberParams> load_chamber_params(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return bad(path + ": cannot open chamber parameter file");
+  std::stringstream text;
+  text << in.rdbuf();
+
+  toml::table root;
+  try {
+    root = toml::parse(text.str(), path);
+  } catch (const toml::parse_error& e) {
+    return bad(path + ":" + std::to_string(e.source().begin.line) + ":" + std::to_string(e.source().begin.column) +
+               ": " + std::string(e.description()));
+  }
+
+  ChamberParams p;
+  const auto num = [](double& dst) {
+    return Field{[&dst](const toml::node& n) {
+                   if (auto v = n.value<double>()) { dst = *v; return true; }
+                   return false;
+                 },
+                 "a number"};
+  };
+  std::map<std::string, std::map<std::string, Field>> schema;
+  schema["simulation"] = {{"step_s", num(p.step_s)},
+                          {"ambient_temp_c", num(p.ambient_temp_c)},
+                          {"initial_temp_c", num(p.initial_temp_c)},
+                          {"seed", Field{[&p](const toml::node& n) {
+                                           auto v = n.value<int64_t>();
+                                           if (!v || *v < 0) return false;
+                                           p.seed = static_cast<std::uint64_t>(*v);
+                                           return true;
+                                         },
+                                         "a non-negative integer"}}};
+  schema["air"] = {{"capacity_j_per_k", num(p.air_capacity_j_per_k)},
+                   {"ambient_conductance_w_per_k", num(p.air_ambient_conductance_w_per_k)},
+                   {"heater_max_w", num(p.heater_max_w)},
+                   {"cooler_max_w", num(p.cooler_max_w)},
+                   {"sensor_noise_c", num(p.air_sensor_noise_c)}};
+  schema["controller"] = {{"kp_w_per_k", num(p.pid_kp_w_per_k)},
+                          {"ti_s", num(p.pid_ti_s)},
+                          {"td_s", num(p.pid_td_s)},
+                          {"ramp_rate_c_per_min", num(p.ramp_rate_c_per_min)}};
+  schema["fixture"] = {{"capacity_j_per_k", num(p.fixture_capacity_j_per_k)},
+                       {"air_conductance_w_per_k", num(p.fixture_air_conductance_w_per_k)},
+                       {"sensor_noise_c", num(p.fixture_sensor_noise_c)}};
+  schema["devices"] = {{"count", Field{[&p](const toml::node& n) {
+                                         auto v = n.value<int64_t>();
+                                         if (!v || !n.is_integer()) return false;
+                                         p.device_count = static_cast<int>(*v);
+                                         return true;
+                                       },
+                                       "an integer"}},
+                       {"capacity_j_per_k", num(p.device_capacity_j_per_k)},
+                       {"fixture_conductance_w_per_k", num(p.device_fixture_conductance_w_per_k)},
+                       {"coupling_spread", num(p.device_coupling_spread)}};
+
+  for (const auto& [key, node] : root) {
+    const std::string table_name(key.str());
+    const auto it = schema.find(table_name);
+    if (it == schema.end() || !node.is_table())
+      return bad(path + ":" + pos(node) + ": unknown table [" + table_name +
+                 "] (expected simulation, air, controller, fixture, devices)");
+    for (const auto& [k, v] : *node.as_table()) {
+      const std::string name(k.str());
+      const auto f = it->second.find(name);
+      if (f == it->second.end())
+        return bad(path + ":" + pos(v) + ": [" + table_name + "] unknown key '" + name + "'");
+      if (!f->second.assign(v))
+        return bad(path + ":" + pos(v) + ": [" + table_name + "] " + name + ": expected " + f->second.expected);
+    }
+  }
+  if (auto st = validate_chamber_params(p); !st) return Error{OutcomeKind::fatal, path + ": " + st.error().message};
+  return p;
+}
+
+}  // namespace ats::thermal

@@ -1,0 +1,440 @@
+#include "ats/thermal/profile_runner.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace ats::thermal {
+
+namespace {
+std::string fmt(const char* f, double a) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, f, a);
+  return buf;
+}
+std::string temp(double c) { return fmt("%+.2f °C", c); }
+}  // namespace
+
+const char* run_phase_name(RunPhase phase) {
+  switch (phase) {
+    case RunPhase::not_started: return "not_started";
+    case RunPhase::preconditioning: return "preconditioning";
+    case RunPhase::running: return "running";
+    case RunPhase::safe_state: return "safe_state";
+    case RunPhase::completed: return "completed";
+    case RunPhase::stopped: return "stopped";
+  }
+  return "?";
+}
+
+struct ProfileRunner::Sample {
+  bool link_ok = false;
+  ChamberReading reading;
+  std::optional<std::string> fatal;
+  std::optional<double> device_c;  ///< set only when finite
+  bool device_bad = false;
+  bool air_bad = false;
+  std::string out_of_band;  ///< non-empty: why the readings are out of band
+  bool clear() const { return link_ok && !fatal && !device_bad && !air_bad && out_of_band.empty() && device_c; }
+};
+
+ProfileRunner::ProfileRunner(Chamber& chamber, Clock& clock, Timeline timeline, const ThermalLimits& limits,
+                             const RunnerConfig& config, DeviceTempFn device_temp, EventFn on_event)
+    : chamber_(chamber),
+      clock_(clock),
+      timeline_(std::move(timeline)),
+      limits_(limits),
+      config_(config),
+      device_temp_(std::move(device_temp)),
+      on_event_(std::move(on_event)),
+      guard_(limits),
+      controller_(config.control, guard_) {
+  if (!(config_.control_period_s > 0.0)) throw std::invalid_argument("RunnerConfig: control_period_s must be > 0");
+  if (config_.retries_per_call < 0) throw std::invalid_argument("RunnerConfig: retries_per_call must be >= 0");
+  if (!(config_.max_outage_s >= 0.0) || !(config_.max_bad_reading_s >= 0.0) || !(config_.soak_rate_window_s > 0.0))
+    throw std::invalid_argument("RunnerConfig: max_outage_s, max_bad_reading_s >= 0, soak_rate_window_s > 0");
+  if (!(config_.safe.safe_temp_c >= limits.min_dut_temp_c && config_.safe.safe_temp_c <= limits.max_dut_temp_c))
+    throw std::invalid_argument("SafeStateSpec: safe_temp_c must lie inside the DUT limits");
+  if (timeline_.segments.empty()) throw std::invalid_argument("ProfileRunner: empty timeline");
+  if (config_.precondition_rate_c_per_min <= 0.0) config_.precondition_rate_c_per_min = limits.max_rate_c_per_min;
+  config_.precondition_rate_c_per_min = std::min(config_.precondition_rate_c_per_min, limits.max_rate_c_per_min);
+}
+
+template <class F>
+auto ProfileRunner::with_retries(F&& call) {
+  auto r = call();
+  for (int i = 0; !r.is_ok() && r.kind() == OutcomeKind::retryable && i < config_.retries_per_call; ++i) {
+    ++state_.failed_calls;
+    r = call();
+  }
+  if (!r.is_ok()) ++state_.failed_calls;
+  return r;
+}
+
+bool ProfileRunner::step() {
+  if (done()) return false;
+  const double t_s = clock_.now_s();
+  if (!t0_s_) {
+    t0_s_ = t_s;
+    last_good_link_s_ = t_s;
+  }
+  control_period(t_s);
+  ++k_;
+  if (!done()) clock_.wait_until_s(*t0_s_ + static_cast<double>(k_) * config_.control_period_s);
+  return !done();
+}
+
+RunPhase ProfileRunner::run_until_done(double max_time_s) {
+  while (!done() && clock_.now_s() <= max_time_s) step();
+  return state_.phase;
+}
+
+void ProfileRunner::emit(double t_s, const std::string& kind, const std::string& message) {
+  if (on_event_) on_event_(ThermalEvent{t_s, kind, message});
+}
+
+void ProfileRunner::note_link_error(double t_s, const Error& e) {
+  period_failed_ = true;
+  last_link_error_ = e.message;
+  if (!outage_active_) {
+    outage_active_ = true;
+    emit(t_s, "link_error", "chamber " + chamber_.endpoint() + ": " + e.message + " (holding last setpoint)");
+  }
+}
+
+ProfileRunner::Sample ProfileRunner::sample(double t_s) {
+  Sample s;
+  auto r = with_retries([&] { return chamber_.read(); });
+  if (r.is_ok()) {
+    s.link_ok = true;
+    s.reading = r.value();
+  } else if (r.kind() == OutcomeKind::fatal) {
+    s.fatal = r.error().message;
+  } else {
+    note_link_error(t_s, r.error());
+  }
+  std::optional<double> dev;
+  bool source_reached = true;
+  if (device_temp_) {
+    dev = device_temp_();
+  } else if (s.link_ok && s.reading.has_product_temp) {
+    dev = s.reading.product_temp_c;
+  } else {
+    source_reached = s.link_ok;  // no product input, or no link to read it from
+  }
+  if (dev && std::isfinite(*dev)) s.device_c = dev;
+  else s.device_bad = source_reached;
+  s.air_bad = s.link_ok && !std::isfinite(s.reading.air_temp_c);
+
+  if (s.device_c && (*s.device_c < limits_.min_dut_temp_c || *s.device_c > limits_.max_dut_temp_c))
+    s.out_of_band = "device temperature " + temp(*s.device_c) + " outside DUT limits [" +
+                    temp(limits_.min_dut_temp_c) + ", " + temp(limits_.max_dut_temp_c) + "]";
+  else if (s.link_ok && !s.air_bad &&
+           (s.reading.air_temp_c < limits_.min_air_temp_c - config_.air_reading_margin_c ||
+            s.reading.air_temp_c > limits_.max_air_temp_c + config_.air_reading_margin_c))
+    s.out_of_band = "air temperature " + temp(s.reading.air_temp_c) + " beyond air limits by more than " +
+                    fmt("%.1f °C", config_.air_reading_margin_c);
+  else if (s.link_ok && s.reading.alarm_bits != 0)
+    s.out_of_band = "chamber alarm word " + std::to_string(s.reading.alarm_bits);
+
+  state_.device_temp_c = s.device_c.value_or(NAN);
+  state_.air_temp_c = s.link_ok ? s.reading.air_temp_c : NAN;
+  return s;
+}
+
+void ProfileRunner::control_period(double t_s) {
+  state_.time_s = t_s;
+  ++state_.periods;
+  period_failed_ = false;
+  const Sample s = sample(t_s);
+
+  if (state_.phase == RunPhase::safe_state) {
+    safe_period(t_s, s);
+  } else if (s.fatal) {
+    enter_safe(t_s, "fatal chamber error: " + *s.fatal, true);
+  } else if (s.link_ok) {
+    if (!s.out_of_band.empty()) {
+      enter_safe(t_s, s.out_of_band, false);
+      safe_period(t_s, s);
+    } else if (s.device_bad || s.air_bad) {
+      if (!bad_since_s_) {
+        bad_since_s_ = t_s;
+        emit(t_s, "bad_reading",
+             s.device_bad ? "device temperature reading invalid (NaN, inf or missing)" : "air reading invalid");
+      }
+      if (t_s - *bad_since_s_ >= config_.max_bad_reading_s) {
+        enter_safe(t_s, s.device_bad ? "device temperature reading invalid (NaN, inf or missing)"
+                                     : "air temperature reading invalid",
+                   false);
+        safe_period(t_s, s);
+      }
+    } else {
+      bad_since_s_.reset();
+      normal_period(t_s, s);
+    }
+  }
+
+  if (!period_failed_) {
+    if (outage_active_) emit(t_s, "link_restored", "chamber link restored after " + fmt("%.1f s", t_s - last_good_link_s_));
+    outage_active_ = false;
+    last_good_link_s_ = t_s;
+  } else if (state_.phase != RunPhase::safe_state && !done() && t_s - last_good_link_s_ >= config_.max_outage_s) {
+    enter_safe(t_s, "chamber link lost for " + fmt("%.1f s", t_s - last_good_link_s_) + ": " + last_link_error_, false);
+  }
+  update_estimates(t_s);
+}
+
+void ProfileRunner::normal_period(double t_s, const Sample& s) {
+  if (!started_) {
+    if (chamber_.has_ramp_rate()) {  // the station ramps; the controller's own ramp would add lag
+      auto st = with_retries([&] { return chamber_.write_ramp_rate_c_per_min(0.0); });
+      if (!st.is_ok()) {
+        if (st.kind() == OutcomeKind::fatal) enter_safe(t_s, "fatal chamber error: " + st.error().message, true);
+        else note_link_error(t_s, st.error());
+        return;
+      }
+    }
+    auto st = with_retries([&] { return chamber_.start(); });
+    if (!st.is_ok()) {
+      if (st.kind() == OutcomeKind::fatal) enter_safe(t_s, "fatal chamber error: " + st.error().message, true);
+      else note_link_error(t_s, st.error());
+      return;
+    }
+    started_ = true;
+  }
+  run_control(t_s, s);
+}
+
+void ProfileRunner::run_control(double t_s, const Sample& s) {
+  const double dev_c = *s.device_c;
+  if (!controller_ready_) {
+    controller_.reset(dev_c);
+    controller_ready_ = true;
+    state_.phase = RunPhase::preconditioning;
+    segment_target_c_ = timeline_.start_temp_c;
+    segment_rate_c_per_min_ = config_.precondition_rate_c_per_min;
+    controller_.set_target(segment_target_c_, segment_rate_c_per_min_);
+    last_run_t_s_ = t_s;
+    emit(t_s, "run_start",
+         std::string("profile started (") +
+             (config_.control.mode == ControlMode::cascade ? "cascade" : "air following") + "), device at " +
+             temp(dev_c) + ", bringing it to " + temp(timeline_.start_temp_c));
+  }
+  const double dt_s = last_run_t_s_ ? std::max(0.0, t_s - *last_run_t_s_) : 0.0;
+  last_run_t_s_ = t_s;
+  const double sp_c = controller_.update(t_s, dev_c, s.reading.air_temp_c);
+  write_setpoint(t_s, sp_c, dev_c);
+  advance_segments(t_s, dev_c, dt_s);
+}
+
+void ProfileRunner::advance_segments(double t_s, double dev_c, double dt_s) {
+  if (state_.phase == RunPhase::preconditioning) {
+    precondition_elapsed_s_ += dt_s;
+    const bool there = controller_.reference().at_target() &&
+                       std::abs(dev_c - timeline_.start_temp_c) <= config_.start_tolerance_c;
+    if (there || precondition_elapsed_s_ >= config_.precondition_max_s) {
+      emit(t_s, there ? "precondition_done" : "precondition_timeout",
+           "device at " + temp(dev_c) + " after " + format_duration_s(precondition_elapsed_s_) +
+               (there ? "" : ", not within tolerance; starting the profile anyway"));
+      state_.phase = RunPhase::running;
+      enter_segment(t_s, 0);
+    }
+    return;
+  }
+  if (state_.phase != RunPhase::running) return;
+  const PlannedSegment& seg = timeline_.segments[static_cast<std::size_t>(state_.segment_index)];
+  state_.segment_elapsed_s += dt_s;
+  bool finished = false;
+  switch (seg.spec.kind) {
+    case SegmentKind::hold:
+      finished = state_.segment_elapsed_s >= seg.spec.duration_s;
+      break;
+    case SegmentKind::ramp:
+      finished = controller_.reference().at_target();
+      break;
+    case SegmentKind::soak:
+      soak_->update(t_s, dev_c);
+      if (controller_.reference().at_target() && soak_->is_stable()) {
+        emit(t_s, "soak_stable", "device stable at " + temp(dev_c) + " (rate " +
+                                     fmt("%.3f °C/min", soak_->rate_c_per_min().value_or(NAN)) + ")");
+        finished = true;
+      } else if (state_.segment_elapsed_s >= seg.spec.max_duration_s) {
+        emit(t_s, "soak_timeout", "not stable after " + format_duration_s(seg.spec.max_duration_s) +
+                                      ", device at " + temp(dev_c) + "; continuing");
+        finished = true;
+      }
+      break;
+  }
+  if (!finished) return;
+  emit(t_s, "segment_end", "segment " + std::to_string(state_.segment_index + 1) + " done after " +
+                               format_duration_s(state_.segment_elapsed_s) + ", device at " + temp(dev_c));
+  if (state_.segment_index + 1 >= static_cast<int>(timeline_.segments.size())) {
+    state_.phase = RunPhase::completed;
+    emit(t_s, "completed", "profile completed; chamber left at " + temp(controller_.reference().target_c()));
+  } else {
+    enter_segment(t_s, state_.segment_index + 1);
+  }
+}
+
+void ProfileRunner::enter_segment(double t_s, int index) {
+  const PlannedSegment& seg = timeline_.segments[static_cast<std::size_t>(index)];
+  state_.segment_index = index;
+  state_.cycle = seg.cycle;
+  state_.segment_elapsed_s = 0.0;
+  if (seg.index_in_cycle == 0)
+    emit(t_s, "cycle_start", "cycle " + std::to_string(seg.cycle) + " of " + std::to_string(timeline_.repeat_count));
+  std::string what = std::string(segment_kind_name(seg.spec.kind));
+  switch (seg.spec.kind) {
+    case SegmentKind::hold:
+      segment_target_c_ = controller_.reference().target_c();
+      segment_rate_c_per_min_ = limits_.max_rate_c_per_min;
+      what += " at " + temp(segment_target_c_) + " for " + format_duration_s(seg.spec.duration_s);
+      break;
+    case SegmentKind::ramp:
+      segment_target_c_ = seg.spec.target_c;
+      segment_rate_c_per_min_ = seg.spec.rate_c_per_min;
+      controller_.set_target(segment_target_c_, segment_rate_c_per_min_);
+      what += " to " + temp(segment_target_c_) + " at " + fmt("%.2f °C/min", segment_rate_c_per_min_);
+      break;
+    case SegmentKind::soak:
+      segment_target_c_ = seg.spec.target_c;
+      segment_rate_c_per_min_ = limits_.max_rate_c_per_min;
+      controller_.set_target(segment_target_c_, segment_rate_c_per_min_);
+      soak_ = std::make_unique<SoakDetector>(seg.spec.stable_rate_c_per_min, seg.spec.stable_for_s,
+                                             config_.soak_rate_window_s);
+      what += " at " + temp(segment_target_c_) + " until |rate| < " +
+              fmt("%.3f °C/min", seg.spec.stable_rate_c_per_min) + " for " + format_duration_s(seg.spec.stable_for_s);
+      break;
+  }
+  if (!seg.spec.label.empty()) what += " ('" + seg.spec.label + "')";
+  emit(t_s, "segment_start",
+       "segment " + std::to_string(index + 1) + "/" + std::to_string(timeline_.segments.size()) + ": " + what);
+}
+
+bool ProfileRunner::write_setpoint(double t_s, double requested_c, std::optional<double> device_c) {
+  const GuardDecision g = guard_.limit(t_s, requested_c, device_c);
+  if (g.clipped() && !state_.last_clipped) {
+    std::string which = g.request_invalid ? "invalid request" : "";
+    if (g.clipped_air) which += std::string(which.empty() ? "" : ", ") + "air limit";
+    if (g.clipped_rate) which += std::string(which.empty() ? "" : ", ") + "rate limit";
+    if (g.clipped_diff) which += std::string(which.empty() ? "" : ", ") + "air-device difference";
+    emit(t_s, "limit_clip", "setpoint " + temp(requested_c) + " limited to " + temp(g.setpoint_c) + " (" + which + ")");
+  }
+  state_.last_clipped = g.clipped();
+  auto st = with_retries([&] { return chamber_.write_setpoint_c(g.setpoint_c); });
+  if (st.is_ok()) {
+    guard_.commit(t_s, g.setpoint_c);
+    state_.air_setpoint_c = g.setpoint_c;
+    ++state_.writes;
+    return true;
+  }
+  if (st.kind() == OutcomeKind::fatal) {
+    if (state_.phase != RunPhase::safe_state) enter_safe(t_s, "fatal chamber error: " + st.error().message, true);
+    else safe_resumable_ = false;
+  } else {
+    note_link_error(t_s, st.error());
+  }
+  return false;
+}
+
+void ProfileRunner::enter_safe(double t_s, const std::string& reason, bool fatal) {
+  if (state_.phase == RunPhase::safe_state || done()) return;
+  phase_before_safe_ = state_.phase;
+  state_.phase = RunPhase::safe_state;
+  state_.safe_reason = reason;
+  ++state_.safe_entries;
+  safe_since_s_ = t_s;
+  safe_resumable_ = !fatal && config_.safe.resume_when_clear;
+  clear_since_s_.reset();
+  const std::string action = config_.safe.action == SafeAction::go_to_safe_temp
+                                 ? "going to " + temp(config_.safe.safe_temp_c)
+                                 : std::string("holding the last setpoint");
+  emit(t_s, "safe_state", "safe state: " + reason + "; " + action + ", chamber stop after " +
+                              format_duration_s(config_.safe.safe_hold_s) +
+                              (safe_resumable_ ? "; will resume when clear" : "; no automatic resume"));
+}
+
+void ProfileRunner::safe_period(double t_s, const Sample& s) {
+  if (s.clear()) {
+    if (!clear_since_s_) clear_since_s_ = t_s;
+  } else {
+    clear_since_s_.reset();
+  }
+  if (safe_resumable_ && clear_since_s_ && t_s - *clear_since_s_ >= config_.resume_after_clear_s) {
+    resume(t_s, s);
+    return;
+  }
+  if (!s.link_ok) return;  // nothing can be written; the link error is already noted
+  if (t_s - safe_since_s_ >= config_.safe.safe_hold_s) {
+    auto st = with_retries([&] { return chamber_.stop(); });
+    if (st.is_ok()) {
+      state_.phase = RunPhase::stopped;
+      emit(t_s, "stopped", "chamber stopped after " + format_duration_s(t_s - safe_since_s_) +
+                               " in safe state (" + state_.safe_reason + ")");
+    } else if (st.kind() == OutcomeKind::retryable) {
+      note_link_error(t_s, st.error());
+    }
+    return;
+  }
+  double target_c = config_.safe.safe_temp_c;
+  if (config_.safe.action == SafeAction::hold)
+    target_c = guard_.last_written_c().value_or(std::isfinite(s.reading.air_temp_c) ? s.reading.air_temp_c
+                                                                                   : config_.safe.safe_temp_c);
+  write_setpoint(t_s, target_c, s.device_c);
+}
+
+void ProfileRunner::resume(double t_s, const Sample& s) {
+  emit(t_s, "resumed", "conditions clear after " + format_duration_s(t_s - safe_since_s_) +
+                           " in safe state (" + state_.safe_reason + "); resuming " +
+                           run_phase_name(phase_before_safe_) +
+                           (state_.segment_index >= 0 ? " segment " + std::to_string(state_.segment_index + 1) : ""));
+  ++state_.resumes;
+  bad_since_s_.reset();
+  state_.phase = phase_before_safe_;
+  if (controller_ready_) {
+    controller_.reset(*s.device_c);  // bumpless: the reference restarts at the device
+    controller_.set_target(segment_target_c_, segment_rate_c_per_min_);
+    last_run_t_s_ = t_s;
+    if (soak_) soak_->reset();
+  }
+  normal_period(t_s, s);
+}
+
+void ProfileRunner::update_estimates(double t_s) {
+  state_.reference_c = controller_ready_ ? controller_.reference().value_c() : NAN;
+  if (done()) {
+    state_.remaining_s = 0.0;
+    state_.eta_s = t_s;
+    return;
+  }
+  double current_s = 0.0;
+  const int i = state_.segment_index;
+  if (i < 0) {
+    const double from_c = controller_ready_ ? controller_.reference().value_c()
+                                            : (std::isfinite(state_.device_temp_c) ? state_.device_temp_c
+                                                                                   : timeline_.start_temp_c);
+    current_s = std::abs(timeline_.start_temp_c - from_c) / config_.precondition_rate_c_per_min * 60.0;
+  } else {
+    const PlannedSegment& seg = timeline_.segments[static_cast<std::size_t>(i)];
+    const double elapsed_s = state_.segment_elapsed_s;
+    switch (seg.spec.kind) {
+      case SegmentKind::hold: current_s = std::max(0.0, seg.spec.duration_s - elapsed_s); break;
+      case SegmentKind::ramp:
+        current_s = std::abs(seg.spec.target_c - controller_.reference().value_c()) / seg.spec.rate_c_per_min * 60.0;
+        break;
+      case SegmentKind::soak: {
+        const double rest_stable_s = std::max(0.0, seg.spec.stable_for_s - (soak_ ? soak_->below_for_s(t_s) : 0.0));
+        current_s = std::max(seg.nominal_duration_s - elapsed_s, rest_stable_s);
+        current_s = std::min(current_s, std::max(0.0, seg.spec.max_duration_s - elapsed_s));
+        break;
+      }
+    }
+  }
+  double later_s = 0.0;
+  for (std::size_t j = static_cast<std::size_t>(i + 1); j < timeline_.segments.size(); ++j)
+    later_s += timeline_.segments[j].nominal_duration_s;
+  state_.remaining_s = current_s + later_s;
+  state_.eta_s = t_s + state_.remaining_s;
+}
+
+}  // namespace ats::thermal

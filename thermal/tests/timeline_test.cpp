@@ -1,0 +1,148 @@
+// Timeline: nominal durations, cycles, validation messages, text for `ats profile show`.
+#include "ats/thermal/timeline.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace ats::thermal {
+namespace {
+
+SegmentSpec ramp(double target_c, double rate, std::string label = {}) {
+  SegmentSpec s;
+  s.kind = SegmentKind::ramp;
+  s.target_c = target_c;
+  s.rate_c_per_min = rate;
+  s.label = std::move(label);
+  return s;
+}
+SegmentSpec soak(double target_c, double stable_for_s, double max_s) {
+  SegmentSpec s;
+  s.kind = SegmentKind::soak;
+  s.target_c = target_c;
+  s.stable_rate_c_per_min = 0.05;
+  s.stable_for_s = stable_for_s;
+  s.max_duration_s = max_s;
+  return s;
+}
+SegmentSpec hold(double duration_s) {
+  SegmentSpec s;
+  s.kind = SegmentKind::hold;
+  s.duration_s = duration_s;
+  return s;
+}
+
+ProfileSpec typical_plan() {  // DOMAIN.md: +20 → +70 → −40 → +20 at 1 °C/min with soaks
+  ProfileSpec p;
+  p.start_temp_c = 20.0;
+  p.segments = {hold(600), ramp(70, 1.0, "up"), soak(70, 900, 7200), ramp(-40, 1.0, "down"), soak(-40, 900, 7200),
+                ramp(20, 2.0, "back")};
+  p.repeat_count = 2;
+  return p;
+}
+
+TEST(BuildTimeline, GivesEachSegmentItsNominalDurationAndChainsTheTimes) {
+  TimelineOptions opt;
+  opt.soak_lag_allowance_s = 1200.0;
+  const auto tl = build_timeline(typical_plan(), ThermalLimits{}, opt);
+  ASSERT_TRUE(tl) << tl.error().message;
+  const auto& seg = tl.value().segments;
+  ASSERT_EQ(seg.size(), 12u);
+  EXPECT_DOUBLE_EQ(seg[0].nominal_duration_s, 600.0);
+  EXPECT_DOUBLE_EQ(seg[1].nominal_duration_s, 50.0 * 60.0);   // 50 °C at 1 °C/min
+  EXPECT_DOUBLE_EQ(seg[2].nominal_duration_s, 900.0 + 1200.0);  // stable_for + allowance
+  EXPECT_TRUE(seg[2].duration_is_estimate);
+  EXPECT_DOUBLE_EQ(seg[3].nominal_duration_s, 110.0 * 60.0);
+  EXPECT_DOUBLE_EQ(seg[5].nominal_duration_s, 60.0 / 2.0 * 60.0);
+  EXPECT_EQ(seg[6].cycle, 2);
+  EXPECT_EQ(seg[6].index_in_cycle, 0);
+  EXPECT_DOUBLE_EQ(seg[3].from_temp_c, 70.0);
+  EXPECT_DOUBLE_EQ(seg[3].to_temp_c, -40.0);
+  double t = 0.0;
+  for (const auto& s : seg) {
+    EXPECT_DOUBLE_EQ(s.start_s, t);
+    t += s.nominal_duration_s;
+    EXPECT_DOUBLE_EQ(s.end_s, t);
+  }
+  const double one_cycle_s = 600 + 3000 + 2100 + 6600 + 2100 + 1800;
+  EXPECT_DOUBLE_EQ(tl.value().total_s, 2 * one_cycle_s);
+}
+
+TEST(BuildTimeline, CapsASoakEstimateAtItsMaxDuration) {
+  ProfileSpec p;
+  p.segments = {soak(20, 600, 900)};
+  const auto tl = build_timeline(p, ThermalLimits{});
+  ASSERT_TRUE(tl);
+  EXPECT_DOUBLE_EQ(tl.value().segments[0].nominal_duration_s, 900.0);
+}
+
+struct BadCase {
+  const char* name;
+  ProfileSpec spec;
+  const char* expected_fragment;
+};
+
+TEST(BuildTimeline, RejectsBadPlansNamingTheField) {
+  const ThermalLimits lim;  // rate ≤ 3 °C/min, DUT −42..+72
+  std::vector<BadCase> cases;
+  ProfileSpec p;
+  p.segments = {ramp(70, 5.0, "fast")};
+  cases.push_back({"rate above limit", p, "segment 1 (ramp 'fast'): rate_c_per_min 5 above limits max_rate_c_per_min 3"});
+  p.segments = {ramp(70, 0.0)};
+  cases.push_back({"zero rate", p, "rate_c_per_min 0 must be > 0"});
+  p.segments = {hold(60), ramp(80, 1.0)};
+  cases.push_back({"target above DUT limit", p, "segment 2 (ramp): target_c 80 outside limits"});
+  p.segments = {soak(20, 600, 300)};
+  cases.push_back({"max below stable_for", p, "max_duration_s 300 must be > 0 and >= stable_for_s 600"});
+  p.segments = {hold(-1)};
+  cases.push_back({"negative hold", p, "duration_s -1 must be finite and >= 0"});
+  p.segments = {};
+  cases.push_back({"no segments", p, "no segments"});
+  p.segments = {hold(1)};
+  p.repeat_count = 0;
+  cases.push_back({"zero cycles", p, "repeat_count 0 must be >= 1"});
+  p.repeat_count = 1;
+  p.start_temp_c = NAN;
+  cases.push_back({"NaN start", p, "start_temp_c must be a finite temperature"});
+  for (const auto& c : cases) {
+    const auto tl = build_timeline(c.spec, lim);
+    ASSERT_FALSE(tl) << c.name;
+    EXPECT_EQ(tl.kind(), OutcomeKind::fatal);
+    EXPECT_NE(tl.error().message.find(c.expected_fragment), std::string::npos)
+        << c.name << ": got '" << tl.error().message << "'";
+  }
+}
+
+TEST(BuildTimeline, RejectsInconsistentLimits) {
+  ThermalLimits lim;
+  lim.max_dut_temp_c = 90.0;  // above max_air_temp_c 75
+  ProfileSpec p;
+  p.segments = {hold(1)};
+  const auto tl = build_timeline(p, lim);
+  ASSERT_FALSE(tl);
+  EXPECT_NE(tl.error().message.find("DUT range"), std::string::npos);
+}
+
+TEST(FormatTimeline, ShowsEverySegmentTheTotalAndHowTheEtaIsEstimated) {
+  const auto tl = build_timeline(typical_plan(), ThermalLimits{});
+  ASSERT_TRUE(tl);
+  const std::string text = format_timeline(tl.value());
+  EXPECT_NE(text.find("2 cycle(s) x 6 segment(s)"), std::string::npos);
+  EXPECT_NE(text.find("50 min 00 s"), std::string::npos);           // the +20 → +70 ramp
+  EXPECT_NE(text.find("~45 min 00 s"), std::string::npos);          // soak: 15 min + 30 min allowance
+  EXPECT_NE(text.find("Total (nominal): " + format_duration_s(tl.value().total_s)), std::string::npos);
+  EXPECT_NE(text.find("lag allowance"), std::string::npos);
+  int rows = 0;
+  for (std::size_t pos = 0; (pos = text.find(" -> ", pos)) != std::string::npos; ++pos) ++rows;
+  EXPECT_EQ(rows, 12);
+}
+
+TEST(FormatDuration, UsesHoursMinutesAndSeconds) {
+  EXPECT_EQ(format_duration_s(45.0), "45 s");
+  EXPECT_EQ(format_duration_s(750.0), "12 min 30 s");
+  EXPECT_EQ(format_duration_s(2 * 3600.0 + 5 * 60.0 + 20.0), "2 h 05 min");
+  EXPECT_EQ(format_duration_s(NAN), "?");
+}
+
+}  // namespace
+}  // namespace ats::thermal
