@@ -152,24 +152,23 @@ void ProfileRunner::control_period(double t_s) {
     safe_period(t_s, s);
   } else if (s.fatal) {
     enter_safe(t_s, "fatal chamber error: " + *s.fatal, true);
+  } else if (s.device_bad || s.air_bad) {  // checked even with the link down: a NaN is never ignored
+    const std::string why = s.device_bad ? "device temperature reading invalid (NaN, inf or missing)"
+                                         : "air temperature reading invalid (NaN or inf)";
+    if (!bad_since_s_) {
+      bad_since_s_ = t_s;
+      emit(t_s, "bad_reading", why);
+    }
+    if (t_s - *bad_since_s_ >= config_.max_bad_reading_s) {
+      enter_safe(t_s, why, false);
+      safe_period(t_s, s);
+    }
   } else if (s.link_ok) {
+    bad_since_s_.reset();
     if (!s.out_of_band.empty()) {
       enter_safe(t_s, s.out_of_band, false);
       safe_period(t_s, s);
-    } else if (s.device_bad || s.air_bad) {
-      if (!bad_since_s_) {
-        bad_since_s_ = t_s;
-        emit(t_s, "bad_reading",
-             s.device_bad ? "device temperature reading invalid (NaN, inf or missing)" : "air reading invalid");
-      }
-      if (t_s - *bad_since_s_ >= config_.max_bad_reading_s) {
-        enter_safe(t_s, s.device_bad ? "device temperature reading invalid (NaN, inf or missing)"
-                                     : "air temperature reading invalid",
-                   false);
-        safe_period(t_s, s);
-      }
     } else {
-      bad_since_s_.reset();
       normal_period(t_s, s);
     }
   }

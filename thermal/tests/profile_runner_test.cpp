@@ -1,0 +1,267 @@
+// ProfileRunner on the in-process chamber model with a stepped clock:
+// ramp uniformity (cascade vs air following), dropped replies, outages,
+// bad readings, safe state, preconditioning, ETA.
+#include "ats/thermal/chamber_model.hpp"
+#include "ats/thermal/chamber_model_adapter.hpp"
+#include "ats/thermal/chamber_params.hpp"
+#include "ats/thermal/clocks.hpp"
+#include "ats/thermal/profile_runner.hpp"
+#include "ats/thermal/soak_rate.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace ats::thermal {
+namespace {
+
+const std::string kChamberToml = std::string(ATS_SOURCE_DIR) + "/fixtures/rig/chamber.toml";
+
+// Figure of merit (docs/thermal-control.md): least-squares slope of each
+// device's noise-free temperature over 5-min windows (stride 30 s), from 10 min
+// after the ramp starts until the reference reaches the target.
+constexpr double kSettleS = 600.0;
+constexpr double kWindowS = 300.0;
+constexpr double kStrideS = 30.0;
+// Requirement: the devices' rate stays within 3 % of nominal in cascade mode.
+constexpr double kRateTolerance = 0.03;
+
+ChamberParams rig_params() {
+  auto p = load_chamber_params(kChamberToml);
+  if (!p) throw std::runtime_error(p.error().message);
+  return p.value();
+}
+
+/// Model + in-process chamber + stepped clock that advances the model.
+struct SimRig {
+  explicit SimRig(ChamberFaults faults = {})
+      : model(rig_params()), chamber(model, std::move(faults)), clock(0.0, [this](double dt_s) { model.advance_s(dt_s); }) {}
+  ChamberModel model;
+  InProcessChamber chamber;
+  SteppedClock clock;
+  std::vector<ThermalEvent> events;
+  EventFn recorder() {
+    return [this](const ThermalEvent& e) { events.push_back(e); };
+  }
+  int count(const std::string& kind) const {
+    return static_cast<int>(std::count_if(events.begin(), events.end(), [&](const auto& e) { return e.kind == kind; }));
+  }
+  const ThermalEvent* first(const std::string& kind) const {
+    for (const auto& e : events)
+      if (e.kind == kind) return &e;
+    return nullptr;
+  }
+};
+
+ThermalLimits ramp_limits() {
+  ThermalLimits l;
+  // The air must lead the devices by R·τ ≈ 11 °C at the top of a 1 °C/min ramp
+  // to +70 °C; with the default +75 °C air limit the last minutes would slow down.
+  l.max_air_temp_c = 90.0;
+  l.max_dut_temp_c = 80.0;
+  return l;
+}
+
+ProfileSpec ramp_20_to_70() {
+  ProfileSpec p;
+  p.start_temp_c = 20.0;
+  SegmentSpec r;
+  r.kind = SegmentKind::ramp;
+  r.target_c = 70.0;
+  r.rate_c_per_min = 1.0;
+  r.label = "up";
+  SegmentSpec s;
+  s.kind = SegmentKind::soak;
+  s.target_c = 70.0;
+  s.stable_rate_c_per_min = 0.05;
+  s.stable_for_s = 600.0;
+  s.max_duration_s = 3 * 3600.0;
+  p.segments = {r, s};
+  return p;
+}
+
+struct RampRun {
+  RunPhase final_phase = RunPhase::not_started;
+  double ramp_start_s = -1.0, ramp_end_s = -1.0;
+  double worst_error = 0.0;  ///< max over devices of max |rate/nominal − 1|
+  std::size_t windows = 0;
+  RunnerState final_state;
+};
+
+RampRun run_ramp(SimRig& rig, const RunnerConfig& cfg, DeviceTempFn device = {}) {
+  const ThermalLimits lim = ramp_limits();
+  auto tl = build_timeline(ramp_20_to_70(), lim);
+  if (!tl) throw std::runtime_error(tl.error().message);
+  ProfileRunner runner(rig.chamber, rig.clock, tl.value(), lim, cfg, std::move(device), rig.recorder());
+  std::vector<std::vector<TimedTemp>> traces(static_cast<std::size_t>(rig.model.device_count()));
+  RampRun out;
+  const auto record = [&] {
+    for (int i = 0; i < rig.model.device_count(); ++i)
+      traces[static_cast<std::size_t>(i)].push_back({rig.clock.now_s(), rig.model.device_temp_c(i)});
+  };
+  record();
+  while (runner.step() && rig.clock.now_s() < 8 * 3600.0) {
+    record();
+    const auto& st = runner.state();
+    if (st.segment_index == 0 && out.ramp_start_s < 0) out.ramp_start_s = st.time_s;
+    if (st.segment_index == 1 && out.ramp_end_s < 0) out.ramp_end_s = st.time_s;
+  }
+  out.final_phase = runner.state().phase;
+  out.final_state = runner.state();
+  if (out.ramp_end_s < 0) return out;  // the ramp never finished (e.g. stopped in safe state)
+  for (const auto& trace : traces) {
+    const auto u = rate_uniformity(trace, 1.0, out.ramp_start_s + kSettleS, out.ramp_end_s, kWindowS, kStrideS);
+    if (!u) throw std::runtime_error("no rate window fits the ramp");
+    out.worst_error = std::max(out.worst_error, u->max_error_fraction);
+    out.windows = u->windows;
+  }
+  return out;
+}
+
+TEST(ProfileRunner, CascadeKeepsTheDeviceRateWithinThreePercentWhileAirFollowingDoesNot) {
+  SimRig cascade_rig, air_rig;
+  RunnerConfig cascade_cfg;  // default: cascade on the product (fixture) probe
+  RunnerConfig air_cfg;
+  air_cfg.control.mode = ControlMode::air_following;
+  const RampRun cascade = run_ramp(cascade_rig, cascade_cfg);
+  const RampRun air = run_ramp(air_rig, air_cfg);
+  std::printf("[ figure ] 1 °C/min ramp +20→+70 °C, max device-rate error after 10 min: cascade %.2f %%, "
+              "air following %.2f %% (%zu windows of 5 min)\n",
+              100 * cascade.worst_error, 100 * air.worst_error, cascade.windows);
+  EXPECT_EQ(cascade.final_phase, RunPhase::completed);
+  EXPECT_EQ(air.final_phase, RunPhase::completed);
+  EXPECT_GT(cascade.windows, 60u);  // ≈ (50 − 10 − 5) min / 30 s windows really evaluated
+  EXPECT_LT(cascade.worst_error, kRateTolerance);
+  // Air following lags by the whole thermal chain: far outside the tolerance.
+  EXPECT_GT(air.worst_error, 3 * kRateTolerance);
+  EXPECT_EQ(cascade_rig.count("safe_state"), 0);
+  EXPECT_EQ(cascade_rig.count("soak_stable"), 1);
+}
+
+TEST(ProfileRunner, CompletesTheProfileWithOnePercentDroppedReplies) {
+  ChamberFaults faults;
+  faults.drop_probability = 0.01;
+  SimRig rig(faults);
+  RunnerConfig cfg;
+  cfg.retries_per_call = 1;
+  const RampRun run = run_ramp(rig, cfg);
+  EXPECT_EQ(run.final_phase, RunPhase::completed);
+  EXPECT_GT(rig.chamber.failed_calls(), 5u);  // drops really happened (≈ 1 % of ~2000 calls)
+  EXPECT_EQ(rig.count("safe_state"), 0);
+  EXPECT_LT(run.worst_error, kRateTolerance);  // a dropped write only holds the setpoint one period
+}
+
+TEST(ProfileRunner, AThirtySecondOutageReachesTheSafeStateSaysWhyAndResumes) {
+  ChamberFaults faults;
+  faults.outages = {{1200.0, 1230.0}};
+  SimRig rig(faults);
+  RunnerConfig cfg;
+  cfg.max_outage_s = 20.0;
+  cfg.safe.resume_when_clear = true;
+  const RampRun run = run_ramp(rig, cfg);
+  ASSERT_EQ(rig.count("safe_state"), 1);
+  const ThermalEvent* safe = rig.first("safe_state");
+  EXPECT_NE(safe->message.find("chamber link lost"), std::string::npos) << safe->message;
+  EXPECT_GE(safe->time_s, 1200.0 + cfg.max_outage_s - cfg.control_period_s);
+  EXPECT_LT(safe->time_s, 1230.0);
+  ASSERT_EQ(rig.count("resumed"), 1);
+  EXPECT_GE(rig.first("resumed")->time_s, 1230.0);
+  EXPECT_LT(rig.first("resumed")->time_s, 1230.0 + 2 * cfg.control_period_s);
+  EXPECT_EQ(run.final_phase, RunPhase::completed);
+  EXPECT_EQ(run.final_state.safe_entries, 1u);
+}
+
+TEST(ProfileRunner, WithoutResumeTheSafeStateGoesToTheSafeTemperatureThenStops) {
+  ChamberFaults faults;
+  faults.outages = {{1200.0, 1260.0}};
+  SimRig rig(faults);
+  RunnerConfig cfg;
+  cfg.max_outage_s = 20.0;
+  cfg.safe.resume_when_clear = false;
+  cfg.safe.action = SafeAction::go_to_safe_temp;
+  cfg.safe.safe_temp_c = 25.0;
+  cfg.safe.safe_hold_s = 900.0;
+  const RampRun run = run_ramp(rig, cfg);
+  EXPECT_EQ(run.final_phase, RunPhase::stopped);
+  EXPECT_EQ(rig.count("resumed"), 0);
+  ASSERT_EQ(rig.count("stopped"), 1);
+  const double stop_t = rig.first("stopped")->time_s;
+  EXPECT_NEAR(stop_t - rig.first("safe_state")->time_s, cfg.safe.safe_hold_s, cfg.control_period_s);
+  EXPECT_FALSE(rig.model.running());
+  // After the link came back the setpoint was driven towards 25 °C at the rate limit:
+  // the last written setpoint is below where the ramp had been (~40 °C at 20 min).
+  EXPECT_LT(run.final_state.air_setpoint_c, 40.0);
+  EXPECT_GE(run.final_state.air_setpoint_c, cfg.safe.safe_temp_c);
+}
+
+TEST(ProfileRunner, ANaNDeviceReadingLeadsToTheSafeStateAndNeverToANaNSetpoint) {
+  SimRig rig;
+  const auto device = [&rig]() -> std::optional<double> {
+    const double t = rig.clock.now_s();
+    if (t >= 900.0 && t < 960.0) return std::nan("");
+    if (t >= 2000.0 && t < 2010.0) return std::nullopt;  // scanner returned nothing
+    return rig.model.product_temp_c();
+  };
+  RunnerConfig cfg;
+  const RampRun run = run_ramp(rig, cfg, device);
+  EXPECT_EQ(run.final_phase, RunPhase::completed);
+  EXPECT_EQ(rig.count("safe_state"), 2);
+  EXPECT_EQ(rig.count("resumed"), 2);
+  const ThermalEvent* safe = rig.first("safe_state");
+  EXPECT_NEAR(safe->time_s, 900.0, 0.0);  // at once: max_bad_reading_s = 0
+  EXPECT_NE(safe->message.find("invalid"), std::string::npos);
+  for (double sp : rig.chamber.written_setpoints_c()) ASSERT_TRUE(std::isfinite(sp));
+}
+
+TEST(ProfileRunner, PreconditionsToTheStartTemperatureBeforeTheFirstSegment) {
+  SimRig rig;  // chamber at +20 °C
+  ProfileSpec p;
+  p.start_temp_c = 30.0;
+  SegmentSpec h;
+  h.kind = SegmentKind::hold;
+  h.duration_s = 300.0;
+  p.segments = {h};
+  auto tl = build_timeline(p, ThermalLimits{});
+  ASSERT_TRUE(tl);
+  RunnerConfig cfg;
+  double fixture_at_done_c = NAN;
+  const EventFn rec = [&](const ThermalEvent& e) {
+    rig.events.push_back(e);
+    if (e.kind == "precondition_done") fixture_at_done_c = rig.model.true_fixture_temp_c();
+  };
+  ProfileRunner runner(rig.chamber, rig.clock, tl.value(), ThermalLimits{}, cfg, {}, rec);
+  EXPECT_EQ(runner.run_until_done(6 * 3600.0), RunPhase::completed);
+  const ThermalEvent* done = rig.first("precondition_done");
+  ASSERT_NE(done, nullptr);
+  const ThermalEvent* seg = rig.first("segment_start");
+  ASSERT_NE(seg, nullptr);
+  EXPECT_GE(seg->time_s, done->time_s);
+  // 10 °C at the 3 °C/min default precondition rate: at least 200 s.
+  EXPECT_GT(done->time_s, 10.0 / 3.0 * 60.0);
+  // Done means the probe read within tolerance; the probe noise (0.02 °C rms) adds a little.
+  EXPECT_NEAR(fixture_at_done_c, 30.0, cfg.start_tolerance_c + 0.1);
+}
+
+TEST(ProfileRunner, EtaTracksTheActualCompletionTime) {
+  SimRig rig;
+  const ThermalLimits lim = ramp_limits();
+  TimelineOptions opt;
+  opt.soak_lag_allowance_s = 600.0;
+  auto tl = build_timeline(ramp_20_to_70(), lim, opt);
+  ASSERT_TRUE(tl);
+  ProfileRunner runner(rig.chamber, rig.clock, tl.value(), lim, RunnerConfig{}, {}, rig.recorder());
+  double eta_mid_ramp_s = NAN;
+  while (runner.step()) {
+    if (std::isnan(eta_mid_ramp_s) && runner.state().time_s >= 1500.0) eta_mid_ramp_s = runner.state().eta_s;
+  }
+  const double done_s = runner.state().time_s;
+  EXPECT_EQ(runner.state().remaining_s, 0.0);
+  // The soak's end depends on settling; the nominal estimate is allowed 15 % of the run.
+  constexpr double kEtaToleranceFraction = 0.15;
+  EXPECT_NEAR(eta_mid_ramp_s, done_s, kEtaToleranceFraction * done_s);
+}
+
+}  // namespace
+}  // namespace ats::thermal
