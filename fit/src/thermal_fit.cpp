@@ -1,0 +1,207 @@
+// thermal_fit.cpp — orchestration of the fit: data checks, τ scan, order selection (BIC),
+// final solve, rank analysis, covariance, result assembly. Ceres runs in solve.cpp.
+#include "ats/fit/thermal_fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "observability.hpp"
+#include "prepared.hpp"
+#include "result_assembly.hpp"
+#include "solve.hpp"
+
+namespace ats::fit {
+
+using namespace detail;
+
+namespace {
+
+// Log-spaced τ candidates of the scan that starts the τ fit.
+constexpr int kTauScanPoints = 24;
+// Re-solves after declaring terms undetermined (each pass removes at least one term).
+constexpr int kMaxRankPasses = 4;
+
+struct Plan {
+  std::array<TermStatus, kNumParams> status{};
+  std::array<std::string, kNumParams> why{};
+  void set(int id, TermStatus s, std::string w = {}) {
+    status[id] = s;
+    why[id] = std::move(w);
+  }
+  bool free(int id) const { return status[id] == TermStatus::estimated; }
+};
+
+FreeMask mask_for(const Plan& plan, int n, int m) {
+  FreeMask f{};
+  for (int id = 0; id < kNumParams; ++id) f[id] = plan.free(id);
+  for (int k = 0; k <= kMaxOrder; ++k) f[b_id(k)] = f[b_id(k)] && k <= n;
+  for (int k = 1; k <= kMaxOrder; ++k) f[s_id(k)] = f[s_id(k)] && k <= m;
+  f[kTau] = false;  // τ only enters the per-sample problem
+  return f;
+}
+
+FeatureSet used_extras(const Plan& plan) {
+  FeatureSet u;
+  u.k2 = plan.free(kK2);
+  u.delta_o = plan.free(kDeltaO);
+  u.delta_p = plan.free(kDeltaP);
+  u.branch = plan.free(kH);
+  u.rate = plan.free(kC);
+  return u;
+}
+
+int count_free(const FreeMask& f) { return static_cast<int>(std::count(f.begin(), f.end(), true)); }
+
+}  // namespace
+
+Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& opt) {
+  const std::string dev = "device " + data.device_serial + ": ";
+  const bool bic = opt.order_selection == OrderSelection::bic;
+  const int nmax = bic ? opt.max_bias_order : opt.bias_order;
+  const int mmax = bic ? opt.max_sf_order : opt.sf_order;
+  if (nmax < 0 || nmax > kMaxOrder || mmax < 0 || mmax > kMaxOrder)
+    return FitError{dev + (bic ? "max_bias_order/max_sf_order" : "bias_order/sf_order") +
+                    " must be within 0..5"};
+  if (opt.lag == LagMode::fixed && !(opt.tau_s >= 0.0))
+    return FitError{dev + "tau_s must be >= 0 when lag = fixed"};
+  if (opt.lag == LagMode::auto_fit && !(opt.tau_min_s > 0.0 && opt.tau_max_s > opt.tau_min_s))
+    return FitError{dev + "need 0 < tau_min_s < tau_max_s when lag = auto"};
+
+  DataChecks chk;
+  auto prepared = prepare(data, opt, &chk);
+  if (!prepared) return prepared.error();
+  Prepared& p = prepared.value();
+  const double n_samples = static_cast<double>(p.size());
+
+  Plan plan;
+  for (int k = 0; k <= kMaxOrder; ++k) plan.set(b_id(k), TermStatus::estimated);
+  plan.set(kK1, chk.sf ? TermStatus::estimated : TermStatus::undetermined, chk.sf_why);
+  for (int k = 1; k <= kMaxOrder; ++k)
+    plan.set(s_id(k), chk.sf ? TermStatus::estimated : TermStatus::undetermined, chk.sf_why);
+  if (!chk.temp_span) {
+    for (int k = 1; k <= kMaxOrder; ++k) {
+      plan.set(b_id(k), TermStatus::undetermined, chk.span_why);
+      if (chk.sf) plan.set(s_id(k), TermStatus::undetermined, chk.span_why);
+    }
+  }
+  auto extra = [&](int id, bool enabled, bool ok, const std::string& why) {
+    if (!enabled) plan.set(id, TermStatus::not_modelled, "switched off in the options");
+    else plan.set(id, ok ? TermStatus::estimated : TermStatus::undetermined, ok ? "" : why);
+  };
+  extra(kK2, opt.k2_and_misalignment, chk.k2, chk.k2_why);
+  extra(kDeltaO, opt.k2_and_misalignment, chk.delta_o, chk.delta_o_why);
+  extra(kDeltaP, opt.k2_and_misalignment, chk.delta_p, chk.delta_p_why);
+  extra(kH, opt.hysteresis, chk.hyst, chk.hyst_why);
+  extra(kC, opt.hysteresis_rate_term, chk.hyst, chk.hyst_why);
+  double tau = 0.0;
+  if (p.device_sensor) plan.set(kTau, TermStatus::not_modelled, "device sensor read: its temperature is used");
+  else if (opt.lag == LagMode::off) plan.set(kTau, TermStatus::not_modelled, "lag switched off: case temperature used");
+  else if (opt.lag == LagMode::fixed) {
+    plan.set(kTau, TermStatus::not_modelled, "fixed by the options");
+    tau = opt.tau_s;
+  } else plan.set(kTau, chk.tau ? TermStatus::estimated : TermStatus::undetermined, chk.tau_why);
+
+  FeatureSet full = used_extras(plan);
+  full.j_max = chk.sf ? nmax + mmax : nmax;
+  full.m_max = chk.sf ? mmax : 0;
+  const FeatureSet used = full;
+
+  // τ scan (linear relaxation of the model at each τ) gives the start of the τ fit.
+  if (plan.free(kTau)) {
+    double best = INFINITY;
+    for (int k = 0; k < kTauScanPoints; ++k) {
+      const double t = opt.tau_min_s * std::pow(opt.tau_max_s / opt.tau_min_s, k / (kTauScanPoints - 1.0));
+      set_lag(p, t);
+      const double ssr = linear_start(compress(p, full), nmax, chk.sf ? mmax : 0, chk.sf, used).ssr;
+      if (ssr < best) {
+        best = ssr;
+        tau = t;
+      }
+    }
+  }
+  set_lag(p, tau);
+
+  // Order selection: BIC = N·ln(SSR/N) + k·ln N over compressed least-squares fits.
+  auto comp = std::make_shared<const Compressed>(compress(p, full));
+  FitResult out;
+  int n_best = nmax, m_best = chk.sf ? mmax : 0;
+  ParamVector theta{};
+  {
+    double best = INFINITY;
+    const int n_lo = bic ? 0 : nmax, m_lo = bic ? 0 : m_best;
+    const int m_hi = chk.sf ? mmax : 0;
+    for (int n = n_lo; n <= nmax; ++n)
+      for (int m = m_lo; m <= m_hi; ++m) {
+        if (!chk.temp_span && (n > 0 || m > 0)) continue;
+        SolveRequest req;
+        req.free = mask_for(plan, n, m);
+        const LinearStart ls = linear_start(*comp, n, m, chk.sf, used);
+        const SolveOutcome so = solve_compressed(comp, ls.theta, req);
+        if (!so.ok) continue;
+        const int k = count_free(req.free) + (plan.free(kTau) ? 1 : 0);
+        const double score = n_samples * std::log(std::max(so.ssr, 1e-300) / n_samples) + k * std::log(n_samples);
+        out.order_candidates.push_back({n, m, k, score});
+        if (score < best) {
+          best = score;
+          n_best = n;
+          m_best = m;
+          theta = so.theta;
+        }
+      }
+    if (out.order_candidates.empty()) return FitError{dev + "the solver failed for every order"};
+    if (bic) out.order_score = best;
+  }
+  out.order_method = bic ? "bic" : "fixed";
+  out.bias_order = n_best;
+  out.sf_order = m_best;
+  theta[kTau] = tau;
+  if (!chk.sf) theta[kK1] = 1.0;
+
+  // Final fit, then rank analysis; undetermined terms are held at zero and the fit repeated.
+  const bool per_sample = plan.free(kTau) || opt.robust_loss != RobustLoss::none;
+  SolveOutcome so;
+  for (int pass = 0; pass < kMaxRankPasses; ++pass) {
+    SolveRequest req;
+    req.free = mask_for(plan, n_best, m_best);
+    req.want_covariance = true;
+    req.rank_tolerance = opt.rank_tolerance;
+    if (per_sample) {
+      req.free[kTau] = plan.free(kTau);
+      req.lag_free = plan.free(kTau);
+      req.loss = opt.robust_loss;
+      req.loss_scale = opt.robust_scale_ug * 1e-6;
+      req.tau_lo_s = opt.tau_min_s;
+      req.tau_hi_s = opt.tau_max_s;
+      so = solve_per_sample(p, theta, req);
+    } else {
+      so = solve_compressed(comp, theta, req);
+    }
+    if (!so.ok) return FitError{dev + "Ceres failed: " + so.message};
+    theta = so.theta;
+    const auto bad = find_undetermined(so.information, so.free_ids, opt.rank_tolerance);
+    if (bad.empty()) break;
+    for (const auto& [id, why] : bad) {
+      plan.set(id, TermStatus::undetermined, why);
+      theta[id] = id == kK1 ? 1.0 : 0.0;
+      if (id == kTau) {
+        tau = 0.0;
+        set_lag(p, 0.0);
+        comp = std::make_shared<const Compressed>(compress(p, full));
+      }
+    }
+  }
+  if (plan.free(kTau)) {
+    tau = theta[kTau];
+    set_lag(p, tau);
+  }
+  std::array<TermStatus, kNumParams> status = plan.status;
+  for (int k = 0; k <= kMaxOrder; ++k)
+    if (k > n_best && status[b_id(k)] == TermStatus::estimated) status[b_id(k)] = TermStatus::not_modelled;
+  for (int k = 1; k <= kMaxOrder; ++k)
+    if (k > m_best && status[s_id(k)] == TermStatus::estimated) status[s_id(k)] = TermStatus::not_modelled;
+  AssemblyInput in{data, opt, p, chk, so, status, plan.why, tau};
+  assemble_result(in, out);
+  return out;
+}
+
+}  // namespace ats::fit

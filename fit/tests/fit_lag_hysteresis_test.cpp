@@ -1,0 +1,135 @@
+// Lag τ and hysteresis h recovered from data that carry them; the exact lag discretisation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "ats/fit/lag.hpp"
+#include "ats/fit/thermal_fit.hpp"
+#include "fit_sim.hpp"
+
+namespace ats::fit {
+namespace {
+
+// |estimate − truth| ≤ 4σ: a correct σ fails with probability 6e-5.
+constexpr double kSigmas = 4.0;
+
+TEST(LagTemperature, MatchesAnalyticSolutionOfALinearRampWithIrregularSteps) {
+  // GIVEN T_case = 20 + r·t (°C), τ = 400 s, T(0) = T_case(0): T(t) = T_case(t) − r·τ·(1 − e^{−t/τ})
+  constexpr double kRateCPerS = 0.02, kTauS = 400.0;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> step(0.5, 90.0);
+  std::vector<double> t{0.0}, c{20.0};
+  while (t.back() < 5000.0) {
+    t.push_back(t.back() + step(rng));
+    c.push_back(20.0 + kRateCPerS * t.back());
+  }
+  const auto lag = lag_temperature(t, c, kTauS);
+  // THEN the recursion is exact up to round-off (1e-9 °C over ~110 steps).
+  constexpr double kExactToleranceC = 1e-9;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double exact = c[i] - kRateCPerS * kTauS * (1.0 - std::exp(-t[i] / kTauS));
+    ASSERT_NEAR(lag.temp_c[i], exact, kExactToleranceC) << "step " << i;
+    // ∂T/∂τ = −r·(1 − e^{−t/τ}) + r·(t/τ)·e^{−t/τ}
+    const double dexact = -kRateCPerS * (1.0 - std::exp(-t[i] / kTauS)) +
+                          kRateCPerS * (t[i] / kTauS) * std::exp(-t[i] / kTauS);
+    ASSERT_NEAR(lag.dtemp_dtau_c_per_s[i], dexact, 1e-12) << "step " << i;
+  }
+}
+
+TEST(LagTemperature, AgreesWithFineRk4IntegrationOfTheChamberProfile) {
+  test::Profile p;
+  std::vector<double> t, c;
+  for (double x = 0; x <= test::profile_length_s(p); x += p.interval_s) {
+    t.push_back(x);
+    c.push_back(test::case_temp(p, x));
+  }
+  const auto rk4 = test::element_temps(p, 900.0, t);
+  const auto lag = lag_temperature(t, c, 900.0);
+  // Profile breakpoints fall on sample times, so first-order hold is exact; RK4 at 0.5 s
+  // has a local error ~(h/τ)^5 — 1e-7 °C bounds both.
+  constexpr double kRk4ToleranceC = 1e-7;
+  for (std::size_t i = 0; i < t.size(); ++i) ASSERT_NEAR(lag.temp_c[i], rk4[i], kRk4ToleranceC) << i;
+}
+
+TEST(ThermalFit, RecoversTheLagTimeConstantFromCaseTemperatureOnly) {
+  // GIVEN a device without its own sensor, lagging the case by τ = 600 s
+  test::Truth tr;
+  tr.tau_s = 600.0;
+  test::Profile p;
+  p.device_sensor = false;
+  FitOptions o;
+  o.order_selection = OrderSelection::fixed;
+  o.bias_order = 1;
+  o.sf_order = 1;
+  const auto r = fit_thermal_model(test::simulate(tr, p, 21), o);
+  ASSERT_TRUE(r) << r.error().message;
+  const FitResult& f = r.value();
+  EXPECT_EQ(f.temperature_source, "case_lagged");
+  ASSERT_EQ(f.tau_s.status, TermStatus::estimated) << f.tau_s.reason;
+  EXPECT_LE(std::abs(*f.tau_s.value - tr.tau_s), kSigmas * *f.tau_s.sigma)
+      << *f.tau_s.value << " ± " << *f.tau_s.sigma;
+  // And the bias TC is still right once the lag is modelled.
+  EXPECT_LE(std::abs(*f.bias[1].value - tr.b[1]), kSigmas * *f.bias[1].sigma);
+  // Residual at the noise level (15 %: RMS estimate of 620 samples).
+  EXPECT_NEAR(f.residual_rms_ug, tr.noise_ug, 0.15 * tr.noise_ug);
+}
+
+TEST(ThermalFit, LagFromAProfileWithoutTransientIsReportedUndetermined) {
+  test::Truth tr;
+  tr.b = {1e-3};
+  tr.s = {};
+  test::Profile p;
+  p.ramps = false;
+  p.device_sensor = false;
+  const auto r = fit_thermal_model(test::simulate(tr, p, 22), FitOptions{});
+  ASSERT_TRUE(r) << r.error().message;
+  const FitResult& f = r.value();
+  EXPECT_EQ(f.tau_s.status, TermStatus::undetermined);
+  EXPECT_FALSE(f.tau_s.value.has_value());
+  EXPECT_NE(f.tau_s.reason.find("no transient"), std::string::npos) << f.tau_s.reason;
+  EXPECT_EQ(f.hysteresis_g.status, TermStatus::undetermined);
+}
+
+TEST(ThermalFit, RecoversHysteresisFromHeatingAndCoolingBranches) {
+  test::Truth tr;
+  tr.h_g = 10e-6;  // DOMAIN: 5–20 µg
+  const auto r = fit_thermal_model(test::simulate(tr, test::Profile{}, 23), FitOptions{});
+  ASSERT_TRUE(r) << r.error().message;
+  const Coefficient& h = r.value().hysteresis_g;
+  ASSERT_EQ(h.status, TermStatus::estimated) << h.reason;
+  EXPECT_LE(std::abs(*h.value - tr.h_g), kSigmas * *h.sigma) << *h.value << " ± " << *h.sigma;
+  // Determined well enough to tell 10 µg from zero (σ below 2 µg with 620 samples of 5 µg).
+  EXPECT_LT(*h.sigma, 2e-6);
+}
+
+TEST(ThermalFit, RecoversTheRateFormOfHysteresisWhenSwitchedOn) {
+  test::Truth tr;
+  tr.c_g_per_c_per_min = 8e-6;  // 8 µg per °C/min
+  FitOptions o;
+  o.hysteresis = false;
+  o.hysteresis_rate_term = true;
+  const auto r = fit_thermal_model(test::simulate(tr, test::Profile{}, 24), o);
+  ASSERT_TRUE(r) << r.error().message;
+  const Coefficient& c = r.value().rate_coeff_g_per_c_per_min;
+  ASSERT_EQ(c.status, TermStatus::estimated) << c.reason;
+  EXPECT_LE(std::abs(*c.value - tr.c_g_per_c_per_min), kSigmas * *c.sigma);
+  EXPECT_EQ(r.value().hysteresis_g.status, TermStatus::not_modelled);
+}
+
+TEST(ThermalFit, HysteresisFromHeatingOnlyIsReportedUndetermined) {
+  test::Truth tr;
+  tr.h_g = 10e-6;
+  test::Profile p;
+  p.cool_leg = false;
+  const auto r = fit_thermal_model(test::simulate(tr, p, 25), FitOptions{});
+  ASSERT_TRUE(r) << r.error().message;
+  const Coefficient& h = r.value().hysteresis_g;
+  EXPECT_EQ(h.status, TermStatus::undetermined);
+  EXPECT_FALSE(h.value.has_value());
+  EXPECT_FALSE(h.sigma.has_value());
+  EXPECT_NE(h.reason.find("heating and cooling"), std::string::npos) << h.reason;
+}
+
+}  // namespace
+}  // namespace ats::fit
