@@ -27,10 +27,11 @@ std::vector<ReadBlock> plan_reads(const RegisterMap& map) {
           b.count + r->word_count() <= kMaxReadCount) {
         b.count += r->word_count();
         b.vars.push_back(r);
+        b.names += "," + r->name;
         continue;
       }
     }
-    blocks.push_back(ReadBlock{r->type, r->address, r->word_count(), {r}});
+    blocks.push_back(ReadBlock{r->type, r->address, r->word_count(), {r}, r->name});
   }
   return blocks;
 }
@@ -44,9 +45,7 @@ Result<ChamberReading> ModbusChamber::read() {
   ChamberReading out;
   std::uint16_t words[kMaxReadCount];
   for (const ReadBlock& b : blocks_) {
-    std::string what;
-    for (const auto* v : b.vars) what += (what.empty() ? "" : ",") + v->name;
-    if (auto st = link_.read_registers(b.type, b.address, b.count, words, what); !st)
+    if (auto st = link_.read_registers(b.type, b.address, b.count, words, b.names); !st)
       return st.error();
     for (const RegisterSpec* v : b.vars) {
       const std::uint16_t* w = words + (v->address - b.address);

@@ -38,17 +38,20 @@ std::vector<std::uint8_t> corrupt_reply_frame(bool rtu, const std::uint8_t* req,
     pdu.assign(req + h, req + h + 5);
   }
   std::vector<std::uint8_t> frame;
+  frame.reserve(pdu.size() + 8);
   if (rtu) {
     frame.push_back(req[0]);  // unit id
-    frame.insert(frame.end(), pdu.begin(), pdu.end());
+    for (std::uint8_t b : pdu) frame.push_back(b);
     const std::uint16_t crc = static_cast<std::uint16_t>(~modbus_crc16(frame.data(), frame.size()));
     frame.push_back(static_cast<std::uint8_t>(crc & 0xFF));
     frame.push_back(static_cast<std::uint8_t>(crc >> 8));
   } else {
     const auto length = static_cast<std::uint16_t>(pdu.size() + 1);
-    frame = {static_cast<std::uint8_t>(~req[0]), static_cast<std::uint8_t>(~req[1]), 0, 0,
-             static_cast<std::uint8_t>(length >> 8), static_cast<std::uint8_t>(length & 0xFF), req[6]};
-    frame.insert(frame.end(), pdu.begin(), pdu.end());
+    for (std::uint8_t b : {static_cast<std::uint8_t>(~req[0]), static_cast<std::uint8_t>(~req[1]),
+                           std::uint8_t{0}, std::uint8_t{0}, static_cast<std::uint8_t>(length >> 8),
+                           static_cast<std::uint8_t>(length & 0xFF), req[6]})
+      frame.push_back(b);
+    for (std::uint8_t b : pdu) frame.push_back(b);
   }
   return frame;
 }

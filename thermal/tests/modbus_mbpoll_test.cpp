@@ -74,6 +74,27 @@ TEST(MbpollAgainstSimulator, ReadsAndWritesGenericFloatsHighWordFirst) {
   EXPECT_EQ(served.fake([](testing::FakeController& m) { return m.sp_c; }), 37.5);
 }
 
+TEST(MbpollAgainstSimulator, ReadsTheWatlowF4tFloatLowWordFirstWithoutTheBigEndianFlag) {
+  ServedChamber served(Wire::tcp, testing::builtin_map("watlow-f4t"));
+  served.fake([](testing::FakeController& m) { return m.air_c = 68.375; });
+  const auto r = run_command(mbpoll(served.client_endpoint.port, "-t 4:float -r 2820 -c 1"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto v = printed_value(r.output, 2820);
+  ASSERT_TRUE(v) << r.output;
+  EXPECT_EQ(*v, 68.375);  // exact in float32 and in mbpoll's printout
+}
+
+TEST(MbpollAgainstSimulator, ReadsTheProcessValueOverRtuOnAPty) {
+  ServedChamber served(Wire::rtu, testing::builtin_map("watlow-f4"));
+  served.fake([](testing::FakeController& m) { return m.air_c = 31.7; });
+  const auto r = run_command("mbpoll -m rtu -b 19200 -P none -a 1 -0 -1 -o 1 -t 4 -r 100 -c 1 " +
+                             served.client_endpoint.device);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto v = printed_value(r.output, 100);
+  ASSERT_TRUE(v) << r.output;
+  EXPECT_EQ(*v, 317.0);
+}
+
 TEST(MbpollAgainstSimulator, AdvancesSteppedTimeThroughTheControlBlock) {
   ServedChamber served(Wire::tcp, testing::builtin_map("generic"));
   const auto wr = run_command(mbpoll(served.client_endpoint.port, "-t 4:int -B -r 9000") + " 60000");

@@ -49,6 +49,7 @@ struct ReadBlock {
   int address = 0;
   int count = 0;
   std::vector<const RegisterSpec*> vars;  ///< variables inside, pointing into the map
+  std::string names;                      ///< "pv,setpoint" — for error messages
 };
 
 /// Group a map's variables into as few read transactions as possible:
