@@ -147,9 +147,9 @@ std::string format_timeline(const Timeline& tl) {
   std::snprintf(line, sizeof line, "Profile: start at %+.1f °C, %d cycle(s) x %d segment(s)\n", tl.start_temp_c,
                 tl.repeat_count, tl.segments_per_cycle);
   os << line;
-  std::snprintf(line, sizeof line, "%4s %5s  %-4s  %-12s %8s    %-8s %10s  %-14s %-12s %-12s\n", "#", "cycle", "kind",
-                "label", "from °C", "to °C", "rate °C/min", "duration", "start", "end");
-  os << line;
+  // Header typed out: "°C" is two bytes, so printf widths would misalign it.
+  os << "   # cycle  kind  label" << std::string(9, ' ') << "from °C" << std::string(6, ' ') << "to °C"
+     << "  rate °C/min  duration       start        end\n";
   int n = 0;
   for (const PlannedSegment& p : tl.segments) {
     char rate[24] = "-";
@@ -157,7 +157,7 @@ std::string format_timeline(const Timeline& tl) {
     const std::string dur = (p.duration_is_estimate ? "~" : "") + format_duration_s(p.nominal_duration_s);
     std::string label = p.spec.label.empty() ? "-" : p.spec.label;
     if (label.size() > 12) label = label.substr(0, 11) + "~";
-    std::snprintf(line, sizeof line, "%4d %5d  %-4s  %-12s %+8.1f -> %+-8.1f %10s  %-14s %-12s %-12s\n", ++n, p.cycle,
+    std::snprintf(line, sizeof line, "%4d %5d  %-4s  %-12s %+8.1f -> %+7.1f  %11s  %-14s %-12s %s\n", ++n, p.cycle,
                   segment_kind_name(p.spec.kind), label.c_str(), p.from_temp_c, p.to_temp_c, rate, dur.c_str(),
                   format_duration_s(p.start_s).c_str(), format_duration_s(p.end_s).c_str());
     os << line;
