@@ -121,6 +121,34 @@ TEST_P(ChamberOverModbus, SteppedTimeAdvancesOnlyWhenTheClientWritesTheControlBl
             ModbusServerConfig{}.max_step_s);
 }
 
+// Float word orders over the wire: F4T is little (CDAB), generic big (ABCD).
+// Values exactly representable in float32 must come back bit-identical.
+class FloatWordOrder : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(FloatWordOrder, RepresentableSetpointsAndReadingsRoundTripExactly) {
+  const auto map = testing::builtin_map(GetParam());
+  ASSERT_EQ(map.setpoint.encoding, Encoding::float32);
+  ServedChamber served(Wire::tcp, map);
+  auto chamber = make_modbus_chamber(served.client_endpoint, map, testing::test_link()).take();
+  for (double v : {-40.25, 0.0, 37.375, 71.5, 1.0 / 1024.0}) {
+    ASSERT_TRUE(chamber->write_setpoint_c(v));
+    EXPECT_EQ(served.fake([](FakeController& m) { return m.sp_c; }), v);
+    served.fake([v](FakeController& m) { return m.air_c = -v; });
+    auto r = chamber->read();
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_EQ(r.value().setpoint_c, v);
+    EXPECT_EQ(r.value().air_temp_c, -v);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(BigAndLittle, FloatWordOrder, ::testing::Values("generic", "watlow-f4t"),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           for (char& c : n)
+                             if (c == '-') c = '_';
+                           return n;
+                         });
+
 std::vector<Case> all_cases() {
   std::vector<Case> cases;
   for (const auto& n : builtin_register_map_names())
