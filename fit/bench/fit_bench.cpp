@@ -1,0 +1,196 @@
+// fit_bench — 1 M samples, order-4 bias + order-4 scale factor, case temperature lagged by τ.
+//
+// Cases, all on the same simulated data (±1 g alternating, τ = 600 s, 5 µg noise):
+//   ceres_lag_free    fit_thermal_model with τ fitted (per-sample Ceres problem, 1 M residuals)
+//   ceres_tau_fixed   fit_thermal_model with τ fixed (compressed least squares, Ceres + covariance)
+//   eigen_dense_ls    baseline: lag + design matrix [u^0..4, a_i·u^0..4] + Eigen HouseholderQR
+//   numpy_polyfit     /usr/bin/python3 fit/bench/polyfit_baseline.py on the same data (temp file)
+// Prints wall times, the ratio ceres_tau_fixed / eigen_dense_ls (target ≤ 2) and the others.
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Dense>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <unistd.h>
+
+#include "ats/fit/lag.hpp"
+#include "ats/fit/thermal_fit.hpp"
+
+namespace {
+
+using ats::fit::FitDataset;
+using ats::fit::FitOptions;
+
+constexpr std::size_t kSamples = 1'000'000;
+constexpr double kTauS = 600.0, kTRefC = 25.0;
+constexpr double kRunLengthS = 18600.0;  // soak 20, ramp to 70 at 1 °C/min, soak, to −40, soak, to 20
+
+double case_temp(double t) {  // same profile as the tests (fit_sim.hpp defaults)
+  const double r = 1.0 / 60.0;
+  if (t < 1800) return 20;
+  if (t < 4800) return 20 + r * (t - 1800);
+  if (t < 6600) return 70;
+  if (t < 13200) return 70 - r * (t - 6600);
+  if (t < 15000) return -40;
+  if (t < 18600) return -40 + r * (t - 15000);
+  return 20;
+}
+
+const FitDataset& data() {
+  static const FitDataset d = [] {
+    FitDataset out;
+    out.device_serial = "BENCH-1";
+    std::mt19937_64 rng(2026);
+    std::normal_distribution<double> noise(0.0, 5e-6);
+    const double b[] = {1e-3, 20e-6, 0.08e-6, 1e-9, 1e-11};
+    const double s[] = {150e-6, 0.4e-6, 2e-9, 1e-11};
+    std::vector<double> t(kSamples), c(kSamples);
+    for (std::size_t i = 0; i < kSamples; ++i) {
+      t[i] = kRunLengthS * static_cast<double>(i) / kSamples;
+      c[i] = case_temp(t[i]);
+    }
+    const auto lag = ats::fit::lag_temperature(t, c, kTauS);
+    out.samples.resize(kSamples);
+    for (std::size_t i = 0; i < kSamples; ++i) {
+      auto& x = out.samples[i];
+      x.time_s = t[i];
+      x.case_temp_c = c[i];
+      x.input_g = i % 2 ? -1.0 : 1.0;
+      const double d = lag.temp_c[i] - kTRefC;
+      double k0 = 0, sf = 0, p = 1;
+      for (double bk : b) k0 += bk * p, p *= d;
+      p = d;
+      for (double sk : s) sf += sk * p, p *= d;
+      x.output = 1.3 * (1 + sf) * (k0 + x.input_g) + 1.3 * noise(rng);
+    }
+    return out;
+  }();
+  return d;
+}
+
+FitOptions options(bool tau_free) {
+  FitOptions o;
+  o.t_ref_c = kTRefC;
+  o.order_selection = ats::fit::OrderSelection::fixed;
+  o.bias_order = 4;
+  o.sf_order = 4;
+  o.hysteresis = false;
+  o.lag = tau_free ? ats::fit::LagMode::auto_fit : ats::fit::LagMode::fixed;
+  o.tau_s = kTauS;
+  return o;
+}
+
+double g_ceres_lag_s = 0, g_ceres_fixed_s = 0, g_eigen_s = 0, g_numpy_s = 0;
+double g_tau_fit = 0, g_tau_sigma = 0, g_b0_fixed = 0, g_b0_eigen = 0;
+std::string g_numpy_line;
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void keep_min(double& slot, double v) { slot = slot == 0 ? v : std::min(slot, v); }
+
+void BM_CeresLagFree(benchmark::State& st) {
+  const auto& d = data();
+  for (auto _ : st) {
+    const double t0 = now_s();
+    auto r = ats::fit::fit_thermal_model(d, options(true));
+    keep_min(g_ceres_lag_s, now_s() - t0);
+    if (!r) st.SkipWithError(r.error().message.c_str());
+    else if (r.value().tau_s.value) {
+      g_tau_fit = *r.value().tau_s.value;
+      g_tau_sigma = r.value().tau_s.sigma.value_or(NAN);
+    }
+  }
+}
+
+void BM_CeresTauFixed(benchmark::State& st) {
+  const auto& d = data();
+  for (auto _ : st) {
+    const double t0 = now_s();
+    auto r = ats::fit::fit_thermal_model(d, options(false));
+    keep_min(g_ceres_fixed_s, now_s() - t0);
+    if (!r) st.SkipWithError(r.error().message.c_str());
+    else g_b0_fixed = *r.value().bias[0].value;
+  }
+}
+
+// Linear sub-problem: y = Σ p_j u^j + a_i·Σ q_k u^k (u = d / 45 °C), Householder QR.
+void BM_EigenDenseLs(benchmark::State& st) {
+  const auto& d = data();
+  for (auto _ : st) {
+    const double t0 = now_s();
+    std::vector<double> t(kSamples), c(kSamples);
+    for (std::size_t i = 0; i < kSamples; ++i) t[i] = d.samples[i].time_s, c[i] = d.samples[i].case_temp_c;
+    const auto lag = ats::fit::lag_temperature(t, c, kTauS);
+    Eigen::MatrixXd a(kSamples, 10);
+    Eigen::VectorXd y(kSamples);
+    for (std::size_t i = 0; i < kSamples; ++i) {
+      const double u = (lag.temp_c[i] - kTRefC) / 45.0, ai = d.samples[i].input_g;
+      double p = 1;
+      for (int k = 0; k < 5; ++k, p *= u) {
+        a(static_cast<Eigen::Index>(i), k) = p;
+        a(static_cast<Eigen::Index>(i), 5 + k) = ai * p;
+      }
+      y[static_cast<Eigen::Index>(i)] = d.samples[i].output;
+    }
+    const Eigen::VectorXd x = a.householderQr().solve(y);
+    benchmark::DoNotOptimize(x.data());
+    keep_min(g_eigen_s, now_s() - t0);
+    g_b0_eigen = x[0] / x[5];
+  }
+}
+
+void BM_NumpyPolyfit(benchmark::State& st) {
+  const auto& d = data();
+  const std::string path = "/tmp/ats_fit_bench_" + std::to_string(::getpid()) + ".f64";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    for (const auto& x : d.samples) {
+      const double rec[4] = {x.time_s, x.output, x.input_g, x.case_temp_c};
+      std::fwrite(rec, sizeof rec, 1, f);
+    }
+    std::fclose(f);
+  }
+  const std::string cmd = "/usr/bin/python3 " ATS_SOURCE_DIR "/fit/bench/polyfit_baseline.py " + path + " " +
+                          std::to_string(kTauS) + " " + std::to_string(kTRefC) + " 4";
+  for (auto _ : st) {
+    const double t0 = now_s();
+    std::FILE* p = ::popen(cmd.c_str(), "r");
+    char buf[512] = {};
+    g_numpy_line.clear();
+    while (p && std::fgets(buf, sizeof buf, p)) g_numpy_line += buf;
+    const int rc = p ? ::pclose(p) : -1;
+    keep_min(g_numpy_s, now_s() - t0);
+    if (rc != 0) st.SkipWithError("polyfit_baseline.py failed (python3-numpy installed?)");
+  }
+  std::remove(path.c_str());
+}
+
+}  // namespace
+
+BENCHMARK(BM_EigenDenseLs)->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CeresTauFixed)->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CeresLagFree)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NumpyPolyfit)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  data();  // generate outside the timings
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  std::printf("\nfit_bench: %zu samples, bias order 4 + scale-factor order 4, lag tau = %.0f s (min wall time)\n",
+              kSamples, kTauS);
+  std::printf("  eigen_dense_ls (baseline, linear sub-problem) : %8.3f s   b0 = %.6e g\n", g_eigen_s, g_b0_eigen);
+  std::printf("  ceres_tau_fixed (full fit + covariance)       : %8.3f s   b0 = %.6e g\n", g_ceres_fixed_s, g_b0_fixed);
+  std::printf("  ratio ceres_tau_fixed / eigen_dense_ls        : %8.2f   (target <= 2)\n",
+              g_eigen_s > 0 ? g_ceres_fixed_s / g_eigen_s : NAN);
+  std::printf("  ceres_lag_free (tau fitted, 1 M residuals)    : %8.3f s   tau = %.4f +- %.4f s; ratio to baseline %.1f\n",
+              g_ceres_lag_s, g_tau_fit, g_tau_sigma, g_eigen_s > 0 ? g_ceres_lag_s / g_eigen_s : NAN);
+  std::printf("  numpy_polyfit pipeline (python3, wall)        : %8.3f s   ratio to baseline %.1f\n    %s",
+              g_numpy_s, g_eigen_s > 0 ? g_numpy_s / g_eigen_s : NAN, g_numpy_line.c_str());
+  return 0;
+}
