@@ -128,6 +128,19 @@ TEST_F(ScannerOverPty, SimulatedIntegrationTimeFollowsNplcInSimTimeWithoutSleepi
   expect_matches_source(scan.value());
 }
 
+TEST_F(ScannerOverPty, TimeScaledModeSleepsTheScanDurationOverTheScale) {
+  SimScannerOptions options;
+  options.time_scale = 10;  // 10 sim seconds per wall second
+  start(kReplyTimeoutMs, options);
+  configure(six_channels(10));  // 6 × 0.202 s = 1.212 sim s → 0.1212 wall s
+  const auto wall_start = std::chrono::steady_clock::now();
+  auto scan = scanner_->scan();
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  ASSERT_TRUE(scan) << scan.error().message;
+  // A sleep lasts at least as long as asked, so this lower bound cannot flake.
+  EXPECT_GE(wall_s, scan_duration_s(6, 10, 50, 0.002) / 10);
+}
+
 TEST(ScanDuration, IsChannelsTimesIntegrationPlusSettling) {
   constexpr double kArithmeticTolerance_s = 1e-12;
   EXPECT_NEAR(scan_duration_s(10, 10, 50, 0.002), 2.02, kArithmeticTolerance_s);
