@@ -175,30 +175,35 @@ JOIN runs r ON r.id = p.run_id
 LEFT JOIN lots l ON l.id = d.lot_id
 LEFT JOIN stations st ON st.id = r.station_id;
 
+-- Standard deviations use the two-pass form sum((x - mean)^2) / (n - 1): the
+-- one-pass sum-of-squares form cancels catastrophically for a scale factor of
+-- 1.3 mA/g with a ppm-level spread.
 CREATE VIEW v_device_parameter_stats AS
-SELECT d.serial, l.name AS lot, p.name AS parameter, p.unit,
-       count(*) AS run_count, avg(p.value) AS mean,
+WITH m AS (SELECT device_id, name, avg(value) AS mean FROM run_parameters GROUP BY device_id, name)
+SELECT d.serial, l.name AS lot, p.name AS parameter, min(p.unit) AS unit,
+       count(*) AS run_count, m.mean AS mean,
        CASE WHEN count(*) > 1
-            THEN sqrt(max(0.0, (sum(p.value * p.value) - sum(p.value) * sum(p.value) / count(*))
-                               / (count(*) - 1)))
-            END AS stddev,
+            THEN sqrt(sum((p.value - m.mean) * (p.value - m.mean)) / (count(*) - 1)) END AS stddev,
        min(p.value) AS min_value, max(p.value) AS max_value
 FROM run_parameters p
+JOIN m ON m.device_id = p.device_id AND m.name = p.name
 JOIN devices d ON d.id = p.device_id
 LEFT JOIN lots l ON l.id = d.lot_id
 GROUP BY p.device_id, p.name;
 
 CREATE VIEW v_lot_parameter_stats AS
-SELECT l.name AS lot, p.name AS parameter, p.unit,
+WITH m AS (SELECT d.lot_id, p.name, avg(p.value) AS mean
+           FROM run_parameters p JOIN devices d ON d.id = p.device_id
+           WHERE d.lot_id IS NOT NULL GROUP BY d.lot_id, p.name)
+SELECT l.name AS lot, p.name AS parameter, min(p.unit) AS unit,
        count(DISTINCT p.device_id) AS device_count, count(*) AS value_count,
-       avg(p.value) AS mean,
+       m.mean AS mean,
        CASE WHEN count(*) > 1
-            THEN sqrt(max(0.0, (sum(p.value * p.value) - sum(p.value) * sum(p.value) / count(*))
-                               / (count(*) - 1)))
-            END AS stddev
+            THEN sqrt(sum((p.value - m.mean) * (p.value - m.mean)) / (count(*) - 1)) END AS stddev
 FROM run_parameters p
 JOIN devices d ON d.id = p.device_id
 JOIN lots l ON l.id = d.lot_id
+JOIN m ON m.lot_id = d.lot_id AND m.name = p.name
 GROUP BY l.id, p.name;
 
 CREATE VIEW v_run_device_samples AS

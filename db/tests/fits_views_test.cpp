@@ -138,6 +138,24 @@ TEST_F(FitsAndViews, TrendViewsGiveEachDevicesHistoryAndItsSpreadOverRuns) {
   EXPECT_EQ(lot.value().column_int(1), 4);
 }
 
+TEST_F(FitsAndViews, RunToRunSpreadOfAScaleFactorIsExactAtPpmLevel) {
+  // GIVEN sf_tref = 1.3 mA/g + {1, 2, 3} x 1e-7: sample standard deviation 1e-7.
+  // A one-pass sum-of-squares formula would be ~3 % off here; two-pass is exact
+  // to a few ulps of 1.3 (named tolerance: 1e-5 relative of the spread).
+  constexpr double kRelTol = 1e-5;
+  std::vector<RunParameter> batch;
+  for (int i = 0; i < 3; ++i) batch.push_back({runs_[i], device_a_, "sf_tref", 1.3 + (i + 1) * 1e-7, std::nullopt, "mA/g", std::nullopt});
+  ASSERT_TRUE(put_run_parameters(db(), batch));
+  auto st = Statement::prepare(db(), "SELECT stddev FROM v_device_parameter_stats WHERE serial = 'SN-A' AND parameter = 'sf_tref'");
+  ASSERT_TRUE(st);
+  ASSERT_TRUE(st.value().step_row());
+  EXPECT_NEAR(st.value().column_double(0), 1e-7, 1e-7 * kRelTol);
+  auto lot = Statement::prepare(db(), "SELECT stddev FROM v_lot_parameter_stats WHERE lot = 'LOT-1' AND parameter = 'sf_tref'");
+  ASSERT_TRUE(lot);
+  ASSERT_TRUE(lot.value().step_row());
+  EXPECT_NEAR(lot.value().column_double(0), 1e-7, 1e-7 * kRelTol);
+}
+
 TEST_F(FitsAndViews, RunSummaryCountsDevicesEventsFaultsAndDuration) {
   ASSERT_TRUE(add_event(db(), {runs_[1], 5.0, EventKind::fault, "timeout", ""}));
   ASSERT_TRUE(add_event(db(), {runs_[1], 6.0, EventKind::state, "abort", ""}));
