@@ -263,5 +263,84 @@ TEST(ProfileRunner, EtaTracksTheActualCompletionTime) {
   EXPECT_NEAR(eta_mid_ramp_s, done_s, kEtaToleranceFraction * done_s);
 }
 
+TEST(ProfileRunner, HoldActionKeepsTheLastSetpointUntilTheChamberIsStopped) {
+  ChamberFaults faults;
+  faults.outages = {{1200.0, 1260.0}};
+  SimRig rig(faults);
+  RunnerConfig cfg;
+  cfg.max_outage_s = 20.0;
+  cfg.safe.resume_when_clear = false;
+  cfg.safe.action = SafeAction::hold;
+  cfg.safe.safe_hold_s = 600.0;
+  const double before_outage_c = [&] {
+    // Same rig, same seed: the setpoint just before the outage, from a clean run to 1195 s.
+    SimRig probe;
+    const ThermalLimits lim = ramp_limits();
+    ProfileRunner r(probe.chamber, probe.clock, build_timeline(ramp_20_to_70(), lim).value(), lim, cfg);
+    r.run_until_done(1195.0);
+    return r.state().air_setpoint_c;
+  }();
+  const RampRun run = run_ramp(rig, cfg);
+  EXPECT_EQ(run.final_phase, RunPhase::stopped);
+  const auto& w = rig.chamber.written_setpoints_c();
+  ASSERT_FALSE(w.empty());
+  EXPECT_DOUBLE_EQ(w.back(), before_outage_c);  // every safe-state write repeated it
+  EXPECT_FALSE(rig.model.running());
+}
+
+TEST(ProfileRunner, AChamberAlarmSendsItToTheSafeStateUntilItClears) {
+  SimRig rig;
+  const auto device = [&rig]() -> std::optional<double> {
+    const double t = rig.clock.now_s();
+    rig.model.set_alarm_bits(t >= 1000.0 && t < 1100.0 ? 0x4 : 0);  // fault injection by time
+    return rig.model.product_temp_c();
+  };
+  const RampRun run = run_ramp(rig, RunnerConfig{}, device);
+  EXPECT_EQ(run.final_phase, RunPhase::completed);
+  ASSERT_EQ(rig.count("safe_state"), 1);
+  EXPECT_NE(rig.first("safe_state")->message.find("alarm"), std::string::npos);
+  EXPECT_GE(rig.first("resumed")->time_s, 1100.0);
+}
+
+/// Delegates to the in-process chamber but refuses setpoint writes after a time (fatal).
+class FailingWrites final : public Chamber {
+ public:
+  FailingWrites(InProcessChamber& inner, const Clock& clock, double from_s)
+      : inner_(inner), clock_(clock), from_s_(from_s) {}
+  Result<ChamberReading> read() override { return inner_.read(); }
+  Status write_setpoint_c(double sp) override {
+    if (clock_.now_s() >= from_s_) return Error{OutcomeKind::fatal, "illegal data address 300"};
+    return inner_.write_setpoint_c(sp);
+  }
+  bool has_ramp_rate() const override { return inner_.has_ramp_rate(); }
+  Status write_ramp_rate_c_per_min(double r) override { return inner_.write_ramp_rate_c_per_min(r); }
+  Status start() override { return inner_.start(); }
+  Status stop() override { return inner_.stop(); }
+  std::string endpoint() const override { return inner_.endpoint(); }
+
+ private:
+  InProcessChamber& inner_;
+  const Clock& clock_;
+  double from_s_;
+};
+
+TEST(ProfileRunner, AFatalErrorGoesToTheSafeStateWithoutResumingAndStops) {
+  SimRig rig;
+  FailingWrites chamber(rig.chamber, rig.clock, 1000.0);
+  const ThermalLimits lim = ramp_limits();
+  RunnerConfig cfg;
+  cfg.safe.resume_when_clear = true;  // fatal errors never resume anyway
+  cfg.safe.safe_hold_s = 300.0;
+  ProfileRunner runner(chamber, rig.clock, build_timeline(ramp_20_to_70(), lim).value(), lim, cfg, {},
+                       rig.recorder());
+  EXPECT_EQ(runner.run_until_done(4 * 3600.0), RunPhase::stopped);
+  ASSERT_EQ(rig.count("safe_state"), 1);
+  EXPECT_NE(rig.first("safe_state")->message.find("fatal chamber error: illegal data address 300"), std::string::npos);
+  EXPECT_NE(rig.first("safe_state")->message.find("no automatic resume"), std::string::npos);
+  EXPECT_EQ(rig.count("resumed"), 0);
+  EXPECT_NEAR(rig.first("stopped")->time_s - rig.first("safe_state")->time_s, cfg.safe.safe_hold_s,
+              cfg.control_period_s);
+}
+
 }  // namespace
 }  // namespace ats::thermal
