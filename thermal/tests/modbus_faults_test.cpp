@@ -225,8 +225,10 @@ TEST(SimulatedTime, ScaledModeAdvancesByWallTimeTimesScale) {
   std::this_thread::sleep_for(kWallSpan);
   const double sim1 = served.server->sim_time_s();
   const double wall_s = elapsed_ms(t0) / 1000.0;
-  constexpr double kTickLagS = 0.1;  // last server tick may lag: 10 ms loop + scheduling on shared cores
-  EXPECT_LE(sim1 - sim0, cfg.time_scale * wall_s + 1e-6);
+  // Both samples see the model as of the server's last tick (every ~10 ms),
+  // which may lag the sample by one loop + scheduling on shared cores.
+  constexpr double kTickLagS = 0.1;
+  EXPECT_LE(sim1 - sim0, cfg.time_scale * (wall_s + kTickLagS));
   EXPECT_GE(sim1 - sim0, cfg.time_scale * (wall_s - kTickLagS));
 }
 
