@@ -68,6 +68,7 @@ struct SampleWriter::Impl {
 
 void SampleWriter::Impl::writer_loop() {
   std::vector<Sample> batch;
+  batch.reserve(2 * options.max_batch_samples);
   std::vector<ChamberLogEntry> batch_chamber;
   const auto interval = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(options.commit_interval_s));
@@ -174,6 +175,10 @@ Result<std::unique_ptr<SampleWriter>> SampleWriter::open(const std::filesystem::
     ckpt.emplace(std::move(c.value()));
   }
   auto impl = std::make_unique<Impl>(std::move(db.value()), std::move(ckpt), options);
+  // Both swap buffers hold two full batches without reallocating (address
+  // space only: pages are touched as samples arrive), so push() stays a copy
+  // into reserved memory even when the writer is one batch behind.
+  impl->pending.reserve(2 * options.max_batch_samples);
   auto inserter = detail::BatchInserter::create(impl->db);
   if (!inserter) return inserter.error();
   impl->inserter.emplace(std::move(inserter.value()));
@@ -190,7 +195,23 @@ SampleWriter::SampleWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) 
 
 SampleWriter::~SampleWriter() { (void)close(); }
 
-void SampleWriter::push(const Sample& sample) { push(std::span<const Sample>(&sample, 1)); }
+void SampleWriter::push(const Sample& sample) {
+  Impl& m = *impl_;
+  bool notify = false;
+  {
+    std::lock_guard g(m.mu);
+    if (m.closed || !m.error.is_ok()) {
+      m.stats.dropped_samples += 1;
+      return;
+    }
+    notify = m.note_first_locked();
+    m.pending.push_back(sample);
+    m.stats.pushed_samples += 1;
+    if (m.pending.size() > m.stats.max_pending_samples) m.stats.max_pending_samples = m.pending.size();
+    if (m.pending.size() == m.options.max_batch_samples) notify = true;
+  }
+  if (notify) m.wake.notify_one();
+}
 
 void SampleWriter::push(std::span<const Sample> samples) {
   Impl& m = *impl_;

@@ -140,7 +140,7 @@ TEST_F(FitsAndViews, TrendViewsGiveEachDevicesHistoryAndItsSpreadOverRuns) {
 
 TEST_F(FitsAndViews, RunToRunSpreadOfAScaleFactorIsExactAtPpmLevel) {
   // GIVEN sf_tref = 1.3 mA/g + {1, 2, 3} x 1e-7: sample standard deviation 1e-7.
-  // A one-pass sum-of-squares formula would be ~3 % off here; two-pass is exact
+  // A one-pass sum-of-squares formula would be ~1 % off here; two-pass is exact
   // to a few ulps of 1.3 (named tolerance: 1e-5 relative of the spread).
   constexpr double kRelTol = 1e-5;
   std::vector<RunParameter> batch;

@@ -46,7 +46,8 @@ struct WriterOptions {
   /// Longest a pushed sample waits for its commit, s. Must be > 0.
   double commit_interval_s = 1.0;
   /// Commit as soon as this many samples are pending (bounds transaction size).
-  std::size_t max_batch_samples = 100'000;
+  /// The writer reserves two push buffers of 2 x this many samples each.
+  std::size_t max_batch_samples = 65'536;
   /// Checkpoint the WAL from a helper thread once it holds this many pages
   /// (4 KiB each); 0 = leave SQLite's own auto-checkpoint on the writer thread.
   std::size_t checkpoint_wal_pages = 16'384;
