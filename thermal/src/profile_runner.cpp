@@ -27,16 +27,6 @@ const char* run_phase_name(RunPhase phase) {
   return "?";
 }
 
-struct ProfileRunner::Sample {
-  bool link_ok = false;
-  ChamberReading reading;
-  std::optional<std::string> fatal;
-  std::optional<double> device_c;  ///< set only when finite
-  bool device_bad = false;
-  bool air_bad = false;
-  std::string out_of_band;  ///< non-empty: why the readings are out of band
-  bool clear() const { return link_ok && !fatal && !device_bad && !air_bad && out_of_band.empty() && device_c; }
-};
 
 ProfileRunner::ProfileRunner(Chamber& chamber, Clock& clock, Timeline timeline, const ThermalLimits& limits,
                              const RunnerConfig& config, DeviceTempFn device_temp, EventFn on_event)
@@ -58,17 +48,6 @@ ProfileRunner::ProfileRunner(Chamber& chamber, Clock& clock, Timeline timeline, 
   if (timeline_.segments.empty()) throw std::invalid_argument("ProfileRunner: empty timeline");
   if (config_.precondition_rate_c_per_min <= 0.0) config_.precondition_rate_c_per_min = limits.max_rate_c_per_min;
   config_.precondition_rate_c_per_min = std::min(config_.precondition_rate_c_per_min, limits.max_rate_c_per_min);
-}
-
-template <class F>
-auto ProfileRunner::with_retries(F&& call) {
-  auto r = call();
-  for (int i = 0; !r.is_ok() && r.kind() == OutcomeKind::retryable && i < config_.retries_per_call; ++i) {
-    ++state_.failed_calls;
-    r = call();
-  }
-  if (!r.is_ok()) ++state_.failed_calls;
-  return r;
 }
 
 bool ProfileRunner::step() {
@@ -334,69 +313,6 @@ bool ProfileRunner::write_setpoint(double t_s, double requested_c, std::optional
     note_link_error(t_s, st.error());
   }
   return false;
-}
-
-void ProfileRunner::enter_safe(double t_s, const std::string& reason, bool fatal) {
-  if (state_.phase == RunPhase::safe_state || done()) return;
-  phase_before_safe_ = state_.phase;
-  state_.phase = RunPhase::safe_state;
-  state_.safe_reason = reason;
-  ++state_.safe_entries;
-  safe_since_s_ = t_s;
-  safe_resumable_ = !fatal && config_.safe.resume_when_clear;
-  clear_since_s_.reset();
-  const std::string action = config_.safe.action == SafeAction::go_to_safe_temp
-                                 ? "going to " + temp(config_.safe.safe_temp_c)
-                                 : std::string("holding the last setpoint");
-  emit(t_s, "safe_state", "safe state: " + reason + "; " + action + ", chamber stop after " +
-                              format_duration_s(config_.safe.safe_hold_s) +
-                              (safe_resumable_ ? "; will resume when clear" : "; no automatic resume"));
-}
-
-void ProfileRunner::safe_period(double t_s, const Sample& s) {
-  if (s.clear()) {
-    if (!clear_since_s_) clear_since_s_ = t_s;
-  } else {
-    clear_since_s_.reset();
-  }
-  if (safe_resumable_ && clear_since_s_ && t_s - *clear_since_s_ >= config_.resume_after_clear_s) {
-    resume(t_s, s);
-    return;
-  }
-  if (!s.link_ok) return;  // nothing can be written; the link error is already noted
-  if (t_s - safe_since_s_ >= config_.safe.safe_hold_s) {
-    auto st = with_retries([&] { return chamber_.stop(); });
-    if (st.is_ok()) {
-      state_.phase = RunPhase::stopped;
-      emit(t_s, "stopped", "chamber stopped after " + format_duration_s(t_s - safe_since_s_) +
-                               " in safe state (" + state_.safe_reason + ")");
-    } else if (st.kind() == OutcomeKind::retryable) {
-      note_link_error(t_s, st.error());
-    }
-    return;
-  }
-  double target_c = config_.safe.safe_temp_c;
-  if (config_.safe.action == SafeAction::hold)
-    target_c = guard_.last_written_c().value_or(std::isfinite(s.reading.air_temp_c) ? s.reading.air_temp_c
-                                                                                   : config_.safe.safe_temp_c);
-  write_setpoint(t_s, target_c, s.device_c);
-}
-
-void ProfileRunner::resume(double t_s, const Sample& s) {
-  emit(t_s, "resumed", "conditions clear after " + format_duration_s(t_s - safe_since_s_) +
-                           " in safe state (" + state_.safe_reason + "); resuming " +
-                           run_phase_name(phase_before_safe_) +
-                           (state_.segment_index >= 0 ? " segment " + std::to_string(state_.segment_index + 1) : ""));
-  ++state_.resumes;
-  bad_since_s_.reset();
-  state_.phase = phase_before_safe_;
-  if (controller_ready_) {
-    controller_.reset(*s.device_c);  // bumpless: the reference restarts at the device
-    controller_.set_target(segment_target_c_, segment_rate_c_per_min_);
-    last_run_t_s_ = t_s;
-    if (soak_) soak_->reset();
-  }
-  normal_period(t_s, s);
 }
 
 void ProfileRunner::update_estimates(double t_s) {

@@ -130,7 +130,17 @@ class ProfileRunner {
   bool done() const { return state_.phase == RunPhase::completed || state_.phase == RunPhase::stopped; }
 
  private:
-  struct Sample;
+  /// One period's readings, classified.
+  struct Sample {
+    bool link_ok = false;
+    ChamberReading reading;
+    std::optional<std::string> fatal;
+    std::optional<double> device_c;  ///< set only when finite
+    bool device_bad = false;
+    bool air_bad = false;
+    std::string out_of_band;  ///< non-empty: why the readings are out of band
+    bool clear() const { return link_ok && !fatal && !device_bad && !air_bad && out_of_band.empty() && device_c; }
+  };
   void control_period(double t_s);
   Sample sample(double t_s);
   void normal_period(double t_s, const Sample& s);
@@ -177,5 +187,19 @@ class ProfileRunner {
   double segment_target_c_ = 0.0;   ///< target of the current segment / preconditioning
   double segment_rate_c_per_min_ = 0.0;
 };
+
+// Explicit retry policy: a retryable failure is repeated at most
+// retries_per_call times at once; every failed call is counted.
+template <class F>
+auto ProfileRunner::with_retries(F&& call) {
+  auto r = call();
+  for (int i = 0; !r.is_ok() && r.kind() == OutcomeKind::retryable && i < config_.retries_per_call; ++i) {
+    ++state_.failed_calls;
+    r = call();
+  }
+  if (!r.is_ok()) ++state_.failed_calls;
+  return r;
+}
+
 
 }  // namespace ats::thermal

@@ -1,0 +1,81 @@
+// ProfileRunner: entering, holding and leaving the safe state (see profile_runner.hpp).
+#include "ats/thermal/profile_runner.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+namespace ats::thermal {
+
+namespace {
+std::string fmt(const char* f, double a) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, f, a);
+  return buf;
+}
+std::string temp(double c) { return fmt("%+.2f °C", c); }
+}  // namespace
+
+void ProfileRunner::enter_safe(double t_s, const std::string& reason, bool fatal) {
+  if (state_.phase == RunPhase::safe_state || done()) return;
+  phase_before_safe_ = state_.phase;
+  state_.phase = RunPhase::safe_state;
+  state_.safe_reason = reason;
+  ++state_.safe_entries;
+  safe_since_s_ = t_s;
+  safe_resumable_ = !fatal && config_.safe.resume_when_clear;
+  clear_since_s_.reset();
+  const std::string action = config_.safe.action == SafeAction::go_to_safe_temp
+                                 ? "going to " + temp(config_.safe.safe_temp_c)
+                                 : std::string("holding the last setpoint");
+  emit(t_s, "safe_state", "safe state: " + reason + "; " + action + ", chamber stop after " +
+                              format_duration_s(config_.safe.safe_hold_s) +
+                              (safe_resumable_ ? "; will resume when clear" : "; no automatic resume"));
+}
+
+void ProfileRunner::safe_period(double t_s, const Sample& s) {
+  if (s.clear()) {
+    if (!clear_since_s_) clear_since_s_ = t_s;
+  } else {
+    clear_since_s_.reset();
+  }
+  if (safe_resumable_ && clear_since_s_ && t_s - *clear_since_s_ >= config_.resume_after_clear_s) {
+    resume(t_s, s);
+    return;
+  }
+  if (!s.link_ok) return;  // nothing can be written; the link error is already noted
+  if (t_s - safe_since_s_ >= config_.safe.safe_hold_s) {
+    auto st = with_retries([&] { return chamber_.stop(); });
+    if (st.is_ok()) {
+      state_.phase = RunPhase::stopped;
+      emit(t_s, "stopped", "chamber stopped after " + format_duration_s(t_s - safe_since_s_) +
+                               " in safe state (" + state_.safe_reason + ")");
+    } else if (st.kind() == OutcomeKind::retryable) {
+      note_link_error(t_s, st.error());
+    }
+    return;
+  }
+  double target_c = config_.safe.safe_temp_c;
+  if (config_.safe.action == SafeAction::hold)
+    target_c = guard_.last_written_c().value_or(std::isfinite(s.reading.air_temp_c) ? s.reading.air_temp_c
+                                                                                   : config_.safe.safe_temp_c);
+  write_setpoint(t_s, target_c, s.device_c);
+}
+
+void ProfileRunner::resume(double t_s, const Sample& s) {
+  emit(t_s, "resumed", "conditions clear after " + format_duration_s(t_s - safe_since_s_) +
+                           " in safe state (" + state_.safe_reason + "); resuming " +
+                           run_phase_name(phase_before_safe_) +
+                           (state_.segment_index >= 0 ? " segment " + std::to_string(state_.segment_index + 1) : ""));
+  ++state_.resumes;
+  bad_since_s_.reset();
+  state_.phase = phase_before_safe_;
+  if (controller_ready_) {
+    controller_.reset(*s.device_c);  // bumpless: the reference restarts at the device
+    controller_.set_target(segment_target_c_, segment_rate_c_per_min_);
+    last_run_t_s_ = t_s;
+    if (soak_) soak_->reset();
+  }
+  normal_period(t_s, s);
+}
+
+}  // namespace ats::thermal
