@@ -37,7 +37,12 @@ class ScanSource {
  public:
   virtual ~ScanSource() = default;
   /// Reading of `channel` at simulated time `time_s`: volts for volts_dc
-  /// channels, °C for temp_c channels.
+  /// channels, °C for temp_c channels. In stepped mode `time_s` runs ahead of
+  /// clock.now_s() by up to one scan duration (the clock does not move during a
+  /// scan), so the source must evaluate slightly in the future (e.g. hold or
+  /// extrapolate its physics); the station then advances the clock past the scan.
+  /// Called from the server thread with the server's state locked: do not call
+  /// back into the SimScannerServer from here.
   virtual double value(int channel, ChannelKind kind, double time_s) = 0;
 };
 
