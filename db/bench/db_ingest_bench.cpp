@@ -7,8 +7,9 @@
 //   baseline: BEGIN; N x (bind 13 columns, step, reset); COMMIT; close
 // close is inside the timing for both so the WAL checkpoint into the database
 // file is counted (sustained rate, not just "into the WAL").
-// Reported: samples_per_s for each, push_ns (producer cost per push) and, at the
-// end, the ratio writer / baseline. Targets: writer >= 1e6 samples/s and
+// Reported: samples_per_s for each (wall clock), per_cpu_s (samples per CPU-second
+// of the whole process), push_ns (producer wall time per push) and, at the end,
+// the ratio writer / baseline. Targets: writer >= 1e6 samples/s and
 // ratio >= 0.5.
 #include "ats/db/database.hpp"
 #include "ats/db/repository.hpp"
@@ -16,6 +17,7 @@
 
 #include <benchmark/benchmark.h>
 #include <sqlite3.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -34,6 +36,18 @@ constexpr int kDevices = 8;            // a typical fixture holds 8 instruments
 constexpr std::int64_t kSamples = 1'000'000;
 
 double g_writer_rate = 0.0;
+double g_writer_cpu_rate = 0.0;
+double g_baseline_cpu_rate = 0.0;
+
+// CPU time of the whole process (all threads: producer, writer, checkpointer), s.
+// On a shared, overloaded machine samples per CPU-second shows what the code
+// costs independent of how much of a core the scheduler granted.
+double process_cpu_s() {
+  rusage ru{};
+  ::getrusage(RUSAGE_SELF, &ru);
+  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
 double g_baseline_rate = 0.0;
 
 struct Fixture {
@@ -86,6 +100,7 @@ Sample make_sample(const Fixture& f, std::int64_t i) {
 
 void BM_WriterIngest(benchmark::State& state) {
   double push_s_total = 0.0;
+  double cpu_s_total = 0.0;
   for (auto _ : state) {
     Fixture f = fresh_database("writer.db");
     auto w = ats::db::SampleWriter::open(f.path);
@@ -94,6 +109,7 @@ void BM_WriterIngest(benchmark::State& state) {
       return;
     }
     Sample s = make_sample(f, 0);
+    const double cpu0 = process_cpu_s();
     const auto t0 = Clock::now();
     for (std::int64_t i = 0; i < kSamples; ++i) {
       s.seq = i;
@@ -110,6 +126,7 @@ void BM_WriterIngest(benchmark::State& state) {
     }
     w.value().reset();
     const auto t1 = Clock::now();
+    cpu_s_total += process_cpu_s() - cpu0;
     state.SetIterationTime(std::chrono::duration<double>(t1 - t0).count());
     push_s_total += std::chrono::duration<double>(t_pushed - t0).count();
     state.counters["commits"] = static_cast<double>(stats_before_close.commits);
@@ -120,9 +137,12 @@ void BM_WriterIngest(benchmark::State& state) {
   state.counters["samples_per_s"] = benchmark::Counter(
       static_cast<double>(state.iterations() * kSamples), benchmark::Counter::kIsRate);
   state.counters["push_ns"] = push_s_total * 1e9 / static_cast<double>(state.iterations() * kSamples);
+  g_writer_cpu_rate = static_cast<double>(state.iterations() * kSamples) / cpu_s_total;
+  state.counters["per_cpu_s"] = g_writer_cpu_rate;
 }
 
 void BM_RawSqliteBaseline(benchmark::State& state) {
+  double cpu_s_total = 0.0;
   for (auto _ : state) {
     Fixture f = fresh_database("baseline.db");
     auto opened = ats::db::Database::open(f.path);
@@ -137,6 +157,7 @@ void BM_RawSqliteBaseline(benchmark::State& state) {
                        "air_temp_c, fixture_temp_c, dut_temp_c, position_deg, raw_value, raw_unit) "
                        "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)",
                        -1, &st, nullptr);
+    const double cpu0 = process_cpu_s();
     const auto t0 = Clock::now();
     sqlite3_exec(db->handle(), "BEGIN", nullptr, nullptr, nullptr);
     for (std::int64_t i = 0; i < kSamples; ++i) {
@@ -164,12 +185,15 @@ void BM_RawSqliteBaseline(benchmark::State& state) {
     sqlite3_finalize(st);
     db.reset();  // close: checkpoints the WAL into the file
     const auto t1 = Clock::now();
+    cpu_s_total += process_cpu_s() - cpu0;
     state.SetIterationTime(std::chrono::duration<double>(t1 - t0).count());
     fs::remove_all(f.path.parent_path());
   }
   state.SetItemsProcessed(state.iterations() * kSamples);
   state.counters["samples_per_s"] = benchmark::Counter(
       static_cast<double>(state.iterations() * kSamples), benchmark::Counter::kIsRate);
+  g_baseline_cpu_rate = static_cast<double>(state.iterations() * kSamples) / cpu_s_total;
+  state.counters["per_cpu_s"] = g_baseline_cpu_rate;
 }
 
 // Captures the samples_per_s of both benchmarks for the ratio line.
@@ -203,5 +227,8 @@ int main(int argc, char** argv) {
   if (g_baseline_rate > 0.0) {
     std::printf("ratio writer/baseline: %.2f (target >= 0.5)\n", g_writer_rate / g_baseline_rate);
   }
+  std::printf("per CPU-second (all threads): writer %.0f, baseline %.0f samples; load average "
+              "above the core count makes the wall-clock figures lower than these\n",
+              g_writer_cpu_rate, g_baseline_cpu_rate);
   return 0;
 }
