@@ -2,7 +2,8 @@
 // measured in the same run:
 //  1. TCP on loopback: transactions/s through ModbusChamber::read() (generic
 //     map: 2 transactions per read) vs a bare libmodbus loop making the same two
-//     reads (input 0..3, holding 0..5). Target: ratio >= 0.8 and >= 10 k/s.
+//     reads (input 0..3, holding 0..5), both against the same simulator server,
+//     alternating for 3 rounds (best of each). Target: ratio >= 0.8 and >= 10 k/s.
 //  2. RTU at 19200 8N1 over a socat pty pair: time per transaction (read one
 //     holding register) vs the line-rate limit of a real serial line:
 //       t_line = (request + reply bytes) · 10 bit / baud + 2 · 3.5 char times
@@ -16,6 +17,7 @@
 #include <benchmark/benchmark.h>
 #include <modbus/modbus.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -57,8 +59,12 @@ RegisterMap map_named(const char* name) {
   return m.value();
 }
 
+constexpr int kRounds = 3;
+
 struct Figures {
-  double driver_tx_per_s = 0, bare_tx_per_s = 0;
+  // per round; Google Benchmark calls a function several times while sizing
+  // the iteration count, the last call (the measured run) overwrites its slot
+  double driver_tx_per_s[kRounds] = {}, bare_tx_per_s[kRounds] = {};
   double rtu_tx_ms = 0, rtu_line_ms = 0;
 } figures;
 
@@ -98,10 +104,9 @@ void BM_DriverTcpRead(benchmark::State& state) {
   }
   const double s = std::chrono::duration<double>(Clock::now() - t0).count();
   const double tx = static_cast<double>(driver->link_stats().transactions - tx0);
-  figures.driver_tx_per_s = tx / s;
+  figures.driver_tx_per_s[state.range(0)] = tx / s;
   state.counters["tx_per_s"] = benchmark::Counter(tx, benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_DriverTcpRead)->MinTime(1.0)->UseRealTime();
 
 void BM_BareLibmodbusTcpRead(benchmark::State& state) {
   modbus_t* ctx = modbus_new_tcp("127.0.0.1", tcp_port());
@@ -122,12 +127,11 @@ void BM_BareLibmodbusTcpRead(benchmark::State& state) {
     benchmark::DoNotOptimize(hr);
   }
   const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-  figures.bare_tx_per_s = tx / s;
+  figures.bare_tx_per_s[state.range(0)] = tx / s;
   state.counters["tx_per_s"] = benchmark::Counter(static_cast<double>(tx), benchmark::Counter::kIsRate);
   modbus_close(ctx);
   modbus_free(ctx);
 }
-BENCHMARK(BM_BareLibmodbusTcpRead)->MinTime(1.0)->UseRealTime();
 
 constexpr int kBaud = 19200;
 constexpr int kBitsPerChar = 10;        // 8N1: start + 8 data + stop
@@ -177,18 +181,27 @@ BENCHMARK(BM_DriverRtuReadOneRegister)->MinTime(1.0)->UseRealTime();
 
 }  // namespace
 
+// Driver and bare loop alternate for kRounds rounds and the best rate of each
+// kind is compared, so a burst of load from other processes on the shared
+// cores does not land on one side only.
+
 int main(int argc, char** argv) {
+  for (int round = 0; round < kRounds; ++round) {
+    benchmark::RegisterBenchmark("BM_DriverTcpRead", BM_DriverTcpRead)->Arg(round)->MinTime(0.5)->UseRealTime();
+    benchmark::RegisterBenchmark("BM_BareLibmodbusTcpRead", BM_BareLibmodbusTcpRead)->Arg(round)->MinTime(0.5)->UseRealTime();
+  }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   if (tcp_server) tcp_server->stop();
+  const double driver = *std::max_element(figures.driver_tx_per_s, figures.driver_tx_per_s + kRounds);
+  const double bare = *std::max_element(figures.bare_tx_per_s, figures.bare_tx_per_s + kRounds);
   std::printf("\nModbus TCP loopback (generic map, 2 transactions per Chamber::read):\n");
-  std::printf("  driver        %10.0f transactions/s\n", figures.driver_tx_per_s);
-  std::printf("  bare libmodbus%10.0f transactions/s\n", figures.bare_tx_per_s);
-  if (figures.bare_tx_per_s > 0)
-    std::printf("  ratio driver/bare = %.3f (target >= 0.8; driver target >= 10000/s)\n",
-                figures.driver_tx_per_s / figures.bare_tx_per_s);
+  std::printf("  driver         %10.0f transactions/s (best of %d rounds)\n", driver, kRounds);
+  std::printf("  bare libmodbus %10.0f transactions/s (best of %d rounds)\n", bare, kRounds);
+  if (bare > 0)
+    std::printf("  ratio driver/bare = %.3f (target >= 0.8; driver target >= 10000/s)\n", driver / bare);
   std::printf("Modbus RTU %d 8N1 over a pty (read 1 holding register, %d + %d bytes):\n", kBaud,
               kRequestBytes, kReplyBytes);
   std::printf("  measured      %8.3f ms/transaction\n", figures.rtu_tx_ms);
