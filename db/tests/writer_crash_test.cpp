@@ -46,6 +46,7 @@ struct Progress {
   std::int64_t pushed = 0;     // samples 0..pushed-1 have been pushed
   std::int64_t committed = 0;  // writer stats: committed_samples
   std::int64_t t_ns = 0;       // steady_clock time of this report
+  std::int64_t checkpoints = 0;  // writer stats: WAL checkpoints so far
 };
 
 std::int64_t now_ns() {
@@ -65,7 +66,8 @@ std::int64_t now_ns() {
     for (int k = 0; k < kSamplesPerTick; ++k) w.value()->push(sample_for(f, seq++));
     const WriterStats st = w.value()->stats();
     if (!w.value()->status()) ::_exit(3);
-    Progress p{seq, static_cast<std::int64_t>(st.committed_samples), now_ns()};
+    Progress p{seq, static_cast<std::int64_t>(st.committed_samples), now_ns(),
+               static_cast<std::int64_t>(st.checkpoints)};
     if (::write(out_fd, &p, sizeof p) != static_cast<ssize_t>(sizeof p)) ::_exit(4);
     std::this_thread::sleep_for(kTick);
   }
@@ -153,8 +155,9 @@ void check_file_after_kill(const std::filesystem::path& path, const RunFixture& 
 TEST(WriterCrash, AWriterKilledWithSigkillLosesAtMostTheLastCommitIntervalAndNeverCorruptsTheFile) {
   std::mt19937 rng(kSeed);
   std::uniform_real_distribution<double> kill_after(kKillAfterMin_s, kKillAfterMax_s);
-  // Trial 0: default checkpointing; trial 1: checkpoint after nearly every
-  // commit, so the kill is likely to land inside a checkpoint.
+  // Trial 0: default checkpointing (the WAL only grows in a 3 s run); trial 1:
+  // checkpoint after every commit, so the file as killed has had WAL frames
+  // copied back into the main database file (and the kill may land mid-copy).
   const std::size_t checkpoint_pages[] = {WriterOptions{}.checkpoint_wal_pages, 8};
   for (int trial = 0; trial < 2; ++trial) {
     SCOPED_TRACE("trial " + std::to_string(trial));
@@ -164,6 +167,10 @@ TEST(WriterCrash, AWriterKilledWithSigkillLosesAtMostTheLastCommitIntervalAndNev
     const double after_s = kill_after(rng);
     const Trial t = run_and_kill(path, f, after_s, checkpoint_pages[trial]);
     check_file_after_kill(path, f, t);
+    if (trial == 1) {
+      ASSERT_FALSE(t.reports.empty());
+      EXPECT_GE(t.reports.back().checkpoints, 1) << "trial 1 must exercise a checkpointed file";
+    }
   }
 }
 
