@@ -77,7 +77,7 @@ void ProfileRunner::note_link_error(double t_s, const Error& e) {
   last_link_error_ = e.message;
   if (!outage_active_) {
     outage_active_ = true;
-    emit(t_s, "link_error", "chamber " + chamber_.endpoint() + ": " + e.message + " (holding last setpoint)");
+    emit(t_s, "link_error", "chamber call failed: " + e.message + " (holding the last setpoint)");
   }
 }
 
@@ -200,8 +200,10 @@ void ProfileRunner::run_control(double t_s, const Sample& s) {
   }
   const double dt_s = last_run_t_s_ ? std::max(0.0, t_s - *last_run_t_s_) : 0.0;
   last_run_t_s_ = t_s;
-  const double sp_c = controller_.update(t_s, dev_c, s.reading.air_temp_c);
-  write_setpoint(t_s, sp_c, dev_c);
+  controller_.update(t_s, dev_c, s.reading.air_temp_c);
+  // The guard is given the unclipped request: it yields the same value the
+  // controller saw (same inputs), and flags / reports what it clipped.
+  write_setpoint(t_s, controller_.terms().requested_c, dev_c);
   advance_segments(t_s, dev_c, dt_s);
 }
 
@@ -291,7 +293,9 @@ void ProfileRunner::enter_segment(double t_s, int index) {
 
 bool ProfileRunner::write_setpoint(double t_s, double requested_c, std::optional<double> device_c) {
   const GuardDecision g = guard_.limit(t_s, requested_c, device_c);
-  if (g.clipped() && !state_.last_clipped) {
+  if (g.clipped() && !state_.last_clipped &&
+      (!last_clip_event_s_ || t_s - *last_clip_event_s_ >= config_.clip_event_min_interval_s)) {
+    last_clip_event_s_ = t_s;
     std::string which = g.request_invalid ? "invalid request" : "";
     if (g.clipped_air) which += std::string(which.empty() ? "" : ", ") + "air limit";
     if (g.clipped_rate) which += std::string(which.empty() ? "" : ", ") + "rate limit";
@@ -303,6 +307,7 @@ bool ProfileRunner::write_setpoint(double t_s, double requested_c, std::optional
   if (st.is_ok()) {
     guard_.commit(t_s, g.setpoint_c);
     state_.air_setpoint_c = g.setpoint_c;
+    if (g.clipped()) ++state_.clipped_writes;
     ++state_.writes;
     return true;
   }

@@ -138,6 +138,11 @@ TEST(ProfileRunner, CascadeKeepsTheDeviceRateWithinThreePercentWhileAirFollowing
   EXPECT_GT(air.worst_error, 3 * kRateTolerance);
   EXPECT_EQ(cascade_rig.count("safe_state"), 0);
   EXPECT_EQ(cascade_rig.count("soak_stable"), 1);
+  // At the ramp start the feed-forward asks for an ≈ 11 °C air lead at once: the rate limit clips it.
+  ASSERT_NE(cascade_rig.first("limit_clip"), nullptr);
+  EXPECT_NE(cascade_rig.first("limit_clip")->message.find("rate limit"), std::string::npos);
+  EXPECT_LT(cascade_rig.first("limit_clip")->time_s, 60.0);
+  EXPECT_GT(cascade.final_state.clipped_writes, 0u);
 }
 
 TEST(ProfileRunner, CompletesTheProfileWithOnePercentDroppedReplies) {

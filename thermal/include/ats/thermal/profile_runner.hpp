@@ -84,6 +84,7 @@ struct RunnerConfig {
   double precondition_rate_c_per_min = 0.0;  ///< 0: limits.max_rate_c_per_min
   double precondition_max_s = 4 * 3600.0;    ///< give up waiting (event) and start the profile
   double resume_after_clear_s = 0.0;      ///< conditions must stay clear this long before resuming
+  double clip_event_min_interval_s = 300.0;  ///< at most one limit_clip event per this interval, s
   SafeStateSpec safe;
 };
 
@@ -105,6 +106,7 @@ struct RunnerState {
   std::string safe_reason;        ///< why the safe state was entered (last time)
   bool last_clipped = false;      ///< the guard changed the last setpoint
   std::uint64_t periods = 0, writes = 0, failed_calls = 0, safe_entries = 0, resumes = 0;
+  std::uint64_t clipped_writes = 0;  ///< setpoints the guard changed
 };
 
 class ProfileRunner {
@@ -184,6 +186,7 @@ class ProfileRunner {
   bool controller_ready_ = false;
   bool started_ = false;
   double precondition_elapsed_s_ = 0.0;
+  std::optional<double> last_clip_event_s_;
   double segment_target_c_ = 0.0;   ///< target of the current segment / preconditioning
   double segment_rate_c_per_min_ = 0.0;
 };
