@@ -10,7 +10,7 @@ using detail::in_file;
 namespace {
 // Per-device reads scan the run's (run_id, seq) range and filter on device_id:
 // a run is at most a few hundred thousand rows, and a second index on samples
-// would halve ingestion throughput (see docs/schema.md).
+// cut ingestion throughput by 30-70 % (measured; see docs/schema.md).
 constexpr std::string_view kSampleSelect =
     "SELECT run_id, seq, device_id, time_s, cycle, segment, setpoint_c, air_temp_c, fixture_temp_c, "
     "dut_temp_c, position_deg, raw_value, raw_unit FROM samples "

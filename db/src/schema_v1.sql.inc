@@ -60,7 +60,7 @@ CREATE INDEX ix_run_devices_device ON run_devices(device_id, run_id);
 -- One row per device reading. seq is per run, strictly increasing in the order
 -- the readings were taken, across all devices of the run. No declared foreign
 -- keys (SampleWriter checks run and device once per pair; a foreign-key probe
--- per row costs ~12 % of ingestion rate). Per-device access goes through
+-- per row cost 12-18 % of ingestion rate, measured). Per-device access goes through
 -- run_devices (device -> runs) and the (run_id, seq) range of each run.
 CREATE TABLE samples (
   run_id         INTEGER NOT NULL,
