@@ -123,6 +123,19 @@ TEST_P(SilentServer, TimesOutRetryablyWithinTimeoutTimesAttemptsPlusBackoff) {
 INSTANTIATE_TEST_SUITE_P(TcpAndRtu, SilentServer, ::testing::Values(Wire::tcp, Wire::rtu),
                          [](const auto& info) { return std::string(testing::wire_name(info.param)); });
 
+TEST(ModbusExceptions, AnRtuRequestForAnotherUnitIsIgnoredSoTheClientTimesOut) {
+  ServedChamber served(Wire::rtu, testing::builtin_map("watlow-f4"));
+  ModbusEndpoint other = served.client_endpoint;
+  other.unit_id = 2;  // the server is unit 1
+  ModbusLink link(other, testing::test_link(0));
+  std::uint16_t w[1];
+  auto st = link.read_registers(RegisterType::holding, 100, 1, w, "pv");
+  ASSERT_FALSE(st);
+  EXPECT_EQ(st.kind(), OutcomeKind::retryable);
+  EXPECT_TRUE(contains(st.error().message, "unit 2")) << st.error().message;
+  EXPECT_EQ(served.server->stats().requests, 0);
+}
+
 TEST(ModbusFaults, EveryReplyDroppedIsRetryableAndCounted) {
   ServedChamber served(Wire::tcp, testing::builtin_map("generic"));
   served.server->set_drop_reply_percent(100.0);
