@@ -12,10 +12,18 @@ ceres::Solver::Options solver_options(bool per_sample) {
   ceres::Solver::Options o;
   o.linear_solver_type = per_sample ? ceres::DENSE_NORMAL_CHOLESKY : ceres::DENSE_QR;
   o.max_num_iterations = 200;
-  // Tight tolerances: the linear case must match a direct solve to ~1e-9 relative.
-  o.function_tolerance = 1e-16;
-  o.gradient_tolerance = 1e-20;
-  o.parameter_tolerance = 1e-14;
+  if (per_sample) {
+    // 1 M residuals per evaluation: stop once the cost changes by < 1e-12 relative
+    // (parameters then move far below their σ).
+    o.function_tolerance = 1e-12;
+    o.gradient_tolerance = 1e-16;
+    o.parameter_tolerance = 1e-10;
+  } else {
+    // Tight tolerances: the linear case must match a direct solve to ~1e-9 relative.
+    o.function_tolerance = 1e-16;
+    o.gradient_tolerance = 1e-20;
+    o.parameter_tolerance = 1e-14;
+  }
   o.num_threads = 1;  // LagCache is shared by all residual blocks
   o.logging_type = ceres::SILENT;
   return o;

@@ -18,6 +18,8 @@ namespace {
 
 // Log-spaced τ candidates of the scan that starts the τ fit.
 constexpr int kTauScanPoints = 24;
+// Golden-section steps after the scan: the bracket shrinks by 0.618^12 ≈ 3e-3 (in ln τ).
+constexpr int kGoldenSteps = 12;
 // Re-solves after declaring terms undetermined (each pass removes at least one term).
 constexpr int kMaxRankPasses = 4;
 
@@ -108,16 +110,38 @@ Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& op
 
   // τ scan (linear relaxation of the model at each τ) gives the start of the τ fit.
   if (plan.free(kTau)) {
-    double best = INFINITY;
+    auto profile_ssr = [&](double log_tau) {
+      set_lag(p, std::exp(log_tau));
+      return linear_start(compress(p, full), nmax, chk.sf ? mmax : 0, chk.sf, used).ssr;
+    };
+    const double lo = std::log(opt.tau_min_s), hi = std::log(opt.tau_max_s);
+    const double step = (hi - lo) / (kTauScanPoints - 1);
+    double best = INFINITY, best_log = lo;
     for (int k = 0; k < kTauScanPoints; ++k) {
-      const double t = opt.tau_min_s * std::pow(opt.tau_max_s / opt.tau_min_s, k / (kTauScanPoints - 1.0));
-      set_lag(p, t);
-      const double ssr = linear_start(compress(p, full), nmax, chk.sf ? mmax : 0, chk.sf, used).ssr;
+      const double ssr = profile_ssr(lo + k * step);
       if (ssr < best) {
         best = ssr;
-        tau = t;
+        best_log = lo + k * step;
       }
     }
+    // Golden-section refinement between the neighbours of the best grid point, so the
+    // per-sample Ceres problem starts close to its minimum (few 1 M-residual iterations).
+    double a = std::max(lo, best_log - step), b = std::min(hi, best_log + step);
+    constexpr double kInvPhi = 0.6180339887498949;
+    double x1 = b - kInvPhi * (b - a), x2 = a + kInvPhi * (b - a);
+    double f1 = profile_ssr(x1), f2 = profile_ssr(x2);
+    for (int it = 0; it < kGoldenSteps; ++it) {
+      if (f1 < f2) {
+        b = x2, x2 = x1, f2 = f1;
+        x1 = b - kInvPhi * (b - a);
+        f1 = profile_ssr(x1);
+      } else {
+        a = x1, x1 = x2, f1 = f2;
+        x2 = a + kInvPhi * (b - a);
+        f2 = profile_ssr(x2);
+      }
+    }
+    tau = std::exp(f1 < f2 ? x1 : x2);
   }
   set_lag(p, tau);
 
