@@ -1,1 +1,31 @@
 ats_library(reports DEPS ats_db ats_fit nlohmann_json::nlohmann_json)
+
+# --- Firmware C99 reference (reports/firmware/ats_coeff.{h,c}) ---------------------------
+# Static library used by the tests, the emulated unit and anyone who wants the reference.
+add_library(ats_coeff_c STATIC firmware/ats_coeff.c)
+target_include_directories(ats_coeff_c PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/firmware)
+set_target_properties(ats_coeff_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(ats_coeff_c PRIVATE -pedantic -Werror)
+
+# Separate target proving the reference compiles exactly as firmware engineers will build it:
+#   cc -std=c99 -Wall -Wextra -pedantic -Werror (built by `all`, so a regression fails the build).
+add_library(ats_coeff_c99_strict OBJECT firmware/ats_coeff.c)
+set_target_properties(ats_coeff_c99_strict PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
+                                                      C_EXTENSIONS OFF)
+target_compile_options(ats_coeff_c99_strict PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
+
+if(TARGET ats_reports_tests)
+  target_link_libraries(ats_reports_tests PRIVATE ats_coeff_c)
+endif()
+
+# --- Tools --------------------------------------------------------------------------------
+# ats_emulated_unit: a unit serving the coefficient service protocol on a pty (C, POSIX).
+add_executable(ats_emulated_unit tools/ats_emulated_unit.c)
+set_target_properties(ats_emulated_unit PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+target_compile_definitions(ats_emulated_unit PRIVATE _DEFAULT_SOURCE)
+target_compile_options(ats_emulated_unit PRIVATE -pedantic -Werror)
+target_link_libraries(ats_emulated_unit PRIVATE ats_coeff_c util)
+
+# ats_blob_tool: JSON CoefficientSet -> blob, C header, expected compensations, annotated dump.
+add_executable(ats_blob_tool tools/ats_blob_tool.cpp)
+target_link_libraries(ats_blob_tool PRIVATE ats_reports CLI11::CLI11)

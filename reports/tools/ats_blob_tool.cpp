@@ -1,0 +1,270 @@
+// ats_blob_tool — coefficient sets for firmware, from a JSON CoefficientSet (docs/coefficients.md).
+//
+//   ats_blob_tool blob   --json SET.json --out SET.bin     encode the version-1 blob
+//   ats_blob_tool header --json SET.json --out SET.h       C99 header for firmware builds
+//   ats_blob_tool json   --blob SET.bin [--out SET.json]   decode a blob (C++ decoder) to JSON
+//   ats_blob_tool dump   --blob SET.bin                    annotated hex dump, field by field
+//   ats_blob_tool grid   --json SET.json --out GRID.csv [--step-c S] [--margin-c M]
+//        simulated dataset + the C++ model's expected compensation of every reading:
+//        temperatures cal_min−M .. cal_max+M by S, a_i ∈ {−1, −0.5, 0, +0.5, +1} g,
+//        output = K1(T)·(K0(T)+a_i) (unclipped instrument), expected = compensate(output, T).
+// Exit codes: 0 ok, 1 bad input (message names file and field), 2 usage, 3 I/O failure.
+#include "ats/reports/coeff_blob.hpp"
+#include "ats/reports/coeff_export.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <charconv>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <sstream>
+
+namespace {
+
+using namespace ats::reports;
+
+constexpr int kExitOk = 0, kExitBadInput = 1, kExitIo = 3;
+
+bool read_file(const std::string& path, std::string& out) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  out.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return true;
+}
+
+int write_file(const std::string& path, const void* data, std::size_t size) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
+  if (!out) {
+    std::cerr << path << ": cannot write\n";
+    return kExitIo;
+  }
+  return kExitOk;
+}
+
+int fail(const CoeffError& e) {
+  std::cerr << e.message << " [" << to_string(e.code) << "]\n";
+  return kExitBadInput;
+}
+
+// Loads a JSON CoefficientSet; on failure prints the reason and returns nullopt.
+std::optional<CoefficientSet> load_json(const std::string& path, int& rc) {
+  std::string text;
+  if (!read_file(path, text)) {
+    std::cerr << path << ": cannot read\n";
+    rc = kExitIo;
+    return std::nullopt;
+  }
+  auto set = coefficient_set_from_json_text(text, path);
+  if (!set) {
+    rc = fail(set.error());
+    return std::nullopt;
+  }
+  return set.value();
+}
+
+// Shortest text that reads back to the same binary64 value (std::to_chars round trip).
+std::string g17(double v) {
+  char buf[40];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+struct Field {
+  std::size_t off, size;
+  std::string name, value;
+};
+
+std::string text_at(const std::vector<std::uint8_t>& b, std::size_t off, std::size_t size) {
+  std::string s;
+  for (std::size_t i = off; i < off + size && b[i] != 0; ++i) s += static_cast<char>(b[i]);
+  return "\"" + s + "\"";
+}
+
+// Field table of a decoded, valid blob (offsets of format version 1).
+std::vector<Field> fields_of(const std::vector<std::uint8_t>& b, const CoefficientSet& s) {
+  std::vector<Field> f{
+      {0, 4, "magic", "\"ATSC\""},
+      {4, 2, "format_version (u16)", std::to_string(kBlobFormatVersion)},
+      {6, 1, "n_bias (u8)", std::to_string(s.bias_g.size())},
+      {7, 1, "n_scale (u8)", std::to_string(s.scale.size())},
+      {8, 4, "total_len (u32)", std::to_string(b.size())},
+      {12, 4, "reserved (u32)", "0"},
+      {16, 32, "device_serial (char[32])", text_at(b, 16, 32)},
+      {48, 32, "model (char[32])", text_at(b, 48, 32)},
+      {80, 8, "output_unit (char[8])", text_at(b, 80, 8)},
+      {88, 48, "fit_guid (char[48])", text_at(b, 88, 48)},
+      {136, 8, "fit_id (u64)", std::to_string(s.fit_id)},
+      {144, 8, "created_unix_s (i64)",
+       std::to_string(s.created_unix_s) + " = " + format_utc(s.created_unix_s)},
+      {152, 8, "t_ref_c (f64)", g17(s.t_ref_c)},
+      {160, 8, "cal_min_c (f64)", g17(s.cal_min_c)},
+      {168, 8, "cal_max_c (f64)", g17(s.cal_max_c)},
+      {176, 8, "k1_ref (f64, " + s.output_unit + "/g)", g17(s.k1_ref)},
+  };
+  std::size_t off = kBlobHeaderBytes;
+  for (std::size_t k = 0; k < s.bias_g.size(); ++k, off += 8) {
+    f.push_back({off, 8, "b_" + std::to_string(k) + " (f64, g/degC^" + std::to_string(k) + ")",
+                 g17(s.bias_g[k])});
+  }
+  for (std::size_t k = 0; k < s.scale.size(); ++k, off += 8) {
+    f.push_back({off, 8, "s_" + std::to_string(k + 1) + " (f64, 1/degC^" + std::to_string(k + 1) + ")",
+                 g17(s.scale[k])});
+  }
+  char crc[16];
+  std::snprintf(crc, sizeof crc, "0x%08X", crc32_ieee(std::span(b).first(off)));
+  f.push_back({off, 4, "crc32 (u32, bytes 0.." + std::to_string(off - 1) + ")", crc});
+  return f;
+}
+
+// offset | up to 16 bytes of hex per line | field | value (continuation lines for long fields)
+std::string annotated_dump(const std::vector<std::uint8_t>& b, const CoefficientSet& s) {
+  std::ostringstream o;
+  std::string head = "offset  bytes (hex)";
+  head.resize(58, ' ');
+  head += "field";
+  head.resize(58 + 31, ' ');
+  o << head << "value\n";
+  for (const Field& f : fields_of(b, s)) {
+    for (std::size_t row = 0; row < f.size; row += 16) {
+      char off[12];
+      std::snprintf(off, sizeof off, "%04zX    ", f.off + row);
+      std::string hex;
+      for (std::size_t i = row; i < std::min(f.size, row + 16); ++i) {
+        char h[4];
+        std::snprintf(h, sizeof h, "%02X ", b[f.off + i]);
+        hex += h;
+      }
+      hex.resize(50, ' ');
+      std::string line = off + hex;
+      if (row == 0) {
+        std::string name = f.name;
+        name.resize(std::max<std::size_t>(name.size() + 1, 31), ' ');
+        line += name + f.value;
+      }
+      while (!line.empty() && line.back() == ' ') line.pop_back();
+      o << line << "\n";
+    }
+  }
+  return o.str();
+}
+
+int cmd_blob(const std::string& json_path, const std::string& out_path) {
+  int rc = kExitOk;
+  auto set = load_json(json_path, rc);
+  if (!set) return rc;
+  auto blob = encode_blob(*set);
+  if (!blob) return fail(blob.error());
+  return write_file(out_path, blob.value().data(), blob.value().size());
+}
+
+int cmd_header(const std::string& json_path, const std::string& out_path) {
+  int rc = kExitOk;
+  auto set = load_json(json_path, rc);
+  if (!set) return rc;
+  auto header = to_c_header(*set);
+  if (!header) return fail(header.error());
+  return write_file(out_path, header.value().data(), header.value().size());
+}
+
+std::optional<std::pair<std::vector<std::uint8_t>, CoefficientSet>> load_blob(
+    const std::string& path, int& rc) {
+  std::string raw;
+  if (!read_file(path, raw)) {
+    std::cerr << path << ": cannot read\n";
+    rc = kExitIo;
+    return std::nullopt;
+  }
+  std::vector<std::uint8_t> bytes(raw.begin(), raw.end());
+  auto set = decode_blob(bytes);
+  if (!set) {
+    rc = fail(CoeffError{set.error().code, path + ": " + set.error().message});
+    return std::nullopt;
+  }
+  return std::make_pair(std::move(bytes), set.value());
+}
+
+int cmd_json(const std::string& blob_path, const std::string& out_path) {
+  int rc = kExitOk;
+  auto loaded = load_blob(blob_path, rc);
+  if (!loaded) return rc;
+  const std::string text = to_json(loaded->second).dump(2) + "\n";
+  if (out_path.empty()) {
+    std::cout << text;
+    return kExitOk;
+  }
+  return write_file(out_path, text.data(), text.size());
+}
+
+int cmd_dump(const std::string& blob_path) {
+  int rc = kExitOk;
+  auto loaded = load_blob(blob_path, rc);
+  if (!loaded) return rc;
+  std::cout << annotated_dump(loaded->first, loaded->second);
+  return kExitOk;
+}
+
+int cmd_grid(const std::string& json_path, const std::string& out_path, double step_c,
+             double margin_c) {
+  if (!(step_c > 0.0) || !(margin_c >= 0.0)) {
+    std::cerr << "grid: --step-c must be > 0 and --margin-c >= 0\n";
+    return kExitBadInput;
+  }
+  int rc = kExitOk;
+  auto set = load_json(json_path, rc);
+  if (!set) return rc;
+  const double accels_g[] = {-1.0, -0.5, 0.0, 0.5, 1.0};
+  std::ostringstream o;
+  o << "temp_c,accel_true_g,output,expected_accel_g,expected_flags,expected_temp_used_c\n";
+  const double t0 = set->cal_min_c - margin_c, t1 = set->cal_max_c + margin_c;
+  for (int i = 0;; ++i) {
+    const double temp_c = t0 + step_c * i;
+    if (temp_c > t1 + 1e-9) break;
+    for (double a : accels_g) {
+      const double output = predict_output(*set, a, temp_c);
+      auto c = compensate(*set, output, temp_c);
+      if (!c) return fail(c.error());
+      const unsigned flags = (c.value().temp_below_range ? 1u : 0u) | (c.value().temp_above_range ? 2u : 0u);
+      o << g17(temp_c) << ',' << g17(a) << ',' << g17(output) << ',' << g17(c.value().accel_g)
+        << ',' << flags << ',' << g17(c.value().temp_used_c) << '\n';
+    }
+  }
+  const std::string text = o.str();
+  return write_file(out_path, text.data(), text.size());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"ats_blob_tool: coefficient sets for firmware (docs/coefficients.md)"};
+  app.require_subcommand(1);
+  std::string json_path, blob_path, out_path;
+  double step_c = 5.0, margin_c = 15.0;
+
+  auto* blob = app.add_subcommand("blob", "encode a JSON CoefficientSet as a version-1 blob");
+  blob->add_option("--json", json_path, "CoefficientSet JSON")->required()->check(CLI::ExistingFile);
+  blob->add_option("--out", out_path, "blob file to write")->required();
+  auto* header = app.add_subcommand("header", "write a C99 header for firmware builds");
+  header->add_option("--json", json_path, "CoefficientSet JSON")->required()->check(CLI::ExistingFile);
+  header->add_option("--out", out_path, "header file to write")->required();
+  auto* json = app.add_subcommand("json", "decode a blob (C++ decoder) and print it as JSON");
+  json->add_option("--blob", blob_path, "blob file")->required()->check(CLI::ExistingFile);
+  json->add_option("--out", out_path, "JSON file to write (default: stdout)");
+  auto* dump = app.add_subcommand("dump", "annotated hex dump of a blob, field by field");
+  dump->add_option("--blob", blob_path, "blob file")->required()->check(CLI::ExistingFile);
+  auto* grid = app.add_subcommand("grid", "simulated readings + expected compensation (CSV)");
+  grid->add_option("--json", json_path, "CoefficientSet JSON")->required()->check(CLI::ExistingFile);
+  grid->add_option("--out", out_path, "CSV file to write")->required();
+  grid->add_option("--step-c", step_c, "temperature step, degC")->capture_default_str();
+  grid->add_option("--margin-c", margin_c, "degC beyond the calibrated range on each side")
+      ->capture_default_str();
+
+  CLI11_PARSE(app, argc, argv);
+  if (*blob) return cmd_blob(json_path, out_path);
+  if (*header) return cmd_header(json_path, out_path);
+  if (*json) return cmd_json(blob_path, out_path);
+  if (*dump) return cmd_dump(blob_path);
+  return cmd_grid(json_path, out_path, step_c, margin_c);
+}
