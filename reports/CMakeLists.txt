@@ -29,3 +29,8 @@ target_link_libraries(ats_emulated_unit PRIVATE ats_coeff_c util)
 # ats_blob_tool: JSON CoefficientSet -> blob, C header, expected compensations, annotated dump.
 add_executable(ats_blob_tool tools/ats_blob_tool.cpp)
 target_link_libraries(ats_blob_tool PRIVATE ats_reports CLI11::CLI11)
+
+# The benchmark compares the C reference with the C++ model (reports/bench/coeff_bench.cpp).
+if(TARGET coeff_bench)
+  target_link_libraries(coeff_bench PRIVATE ats_coeff_c)
+endif()
