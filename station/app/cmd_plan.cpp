@@ -1,0 +1,74 @@
+// cmd_plan.cpp — `ats plan validate PLAN [--json] [--register-map-dir DIR]`.
+//
+// Reads and checks the plan before anything moves. On success prints a
+// one-line summary (or, with --json, {"ok": true, "plan": <normalised plan>})
+// and exits 0. On failure prints one line per error on stderr,
+//   fixtures/plans/broken/x.toml:12:3: devices[1].load_ohm: expected a number of ohms > 0, got -5
+// then "N errors; nothing was run" (with --json: {"ok": false, "errors": [...]}
+// on stdout) and exits 1.
+#include "cmd_plan_group.hpp"
+#include "command_registry.hpp"
+
+#include "ats/station/plan.hpp"
+#include "ats/station/plan_json.hpp"
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+namespace {
+
+struct ValidateArgs {
+  std::string plan_path;
+  std::string register_map_dir;
+  bool json = false;
+};
+
+std::string summary(const ats::station::Plan& plan) {
+  const std::size_t positions = plan.positioner ? plan.positioner->positions_deg.size() : 1;
+  char timing[160];
+  std::snprintf(timing, sizeof timing, "one sample takes %.3g s of the %.3g s interval", ats::station::scan_duration_s(plan),
+                plan.interval_s);
+  return plan.path.string() + ": ok — station " + plan.station_id + ", " + std::to_string(plan.devices.size()) +
+         " devices, " + std::to_string(plan.scanner.channels.size()) + " channels, " + std::to_string(positions) +
+         (positions == 1 ? " position, " : " positions, ") + std::to_string(plan.profile.repeat_count) + " × " +
+         std::to_string(plan.profile.segments.size()) + " segments; " + timing;
+}
+
+int run_validate(const ValidateArgs& args) {
+  ats::station::PlanLoadOptions options;
+  if (!args.register_map_dir.empty()) options.register_map_dir = args.register_map_dir;
+  const auto result = ats::station::load_plan(args.plan_path, options);
+  if (result.ok()) {
+    if (args.json) {
+      std::cout << nlohmann::json{{"ok", true}, {"plan", ats::station::plan_to_json(*result.plan)}}.dump(2) << "\n";
+    } else {
+      std::cout << summary(*result.plan) << "\n";
+    }
+    return ats::app::kExitOk;
+  }
+  if (args.json) {
+    std::cout << nlohmann::json{{"ok", false}, {"errors", ats::station::plan_errors_to_json(result.errors)}}.dump(2)
+              << "\n";
+  } else {
+    for (const auto& e : result.errors) std::cerr << ats::station::format_plan_error(e) << "\n";
+    const std::size_t n = result.errors.size();
+    std::cerr << n << (n == 1 ? " error" : " errors") << "; nothing was run\n";
+  }
+  return ats::app::kExitBadInput;
+}
+
+}  // namespace
+
+ATS_REGISTER_COMMAND("plan", 10, [](CLI::App& app) {
+  CLI::App* group = ats::app::plan_group(app);
+  auto args = std::make_shared<ValidateArgs>();
+  CLI::App* sub = group->add_subcommand(
+      "validate", "Check a plan file (types, units, ranges, unknown keys, limits, feasibility); nothing moves");
+  sub->add_option("PLAN", args->plan_path, "Test-plan TOML file")->required();
+  sub->add_flag("--json", args->json, "Print errors, or the normalised plan on success, as JSON on stdout");
+  sub->add_option("--register-map-dir", args->register_map_dir,
+                  "Where bare register-map names are looked up (default: ATS_REGISTER_MAP_DIR or "
+                  "<source>/thermal/register-maps)");
+  ats::app::set_run(sub, [args] { return run_validate(*args); });
+});
