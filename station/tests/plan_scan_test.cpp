@@ -30,29 +30,29 @@ Plan plan_with(int channels, double nplc, double mains_hz, double settle_ms) {
 
 }  // namespace
 
-TEST(ScanDuration, OneScanIsChannelsTimesIntegrationPlusSettling) {
+TEST(PlanScanDuration, OneScanIsChannelsTimesIntegrationPlusSettling) {
   // 8 channels × (10 PLC / 50 Hz + 20 ms) = 8 × 0.22 s
   EXPECT_NEAR(scan_duration_s(plan_with(8, 10, 50, 20)), 1.76, kTimeTolerance_s);
 }
 
-TEST(ScanDuration, SixtyHertzMainsShortensTheIntegration) {
+TEST(PlanScanDuration, SixtyHertzMainsShortensTheIntegration) {
   // 6 channels × (1 PLC / 60 Hz + 0 ms) = 0.1 s
   EXPECT_NEAR(scan_duration_s(plan_with(6, 1, 60, 0)), 0.1, kTimeTolerance_s);
 }
 
-TEST(ScanDuration, EachPositionAddsAMoveAndAScan) {
+TEST(PlanScanDuration, EachPositionAddsAMoveAndAScan) {
   Plan p = plan_with(9, 10, 50, 20);  // one scan 1.98 s
   p.positioner = PositionerConfig{"/dev/null", 9600, 2.0, {0.0, 180.0}};
   EXPECT_NEAR(scan_duration_s(p), 2 * 1.98 + 2 * 2.0, kTimeTolerance_s);
 }
 
-TEST(ScanDuration, APositionerWithOneAngleNeverMoves) {
+TEST(PlanScanDuration, APositionerWithOneAngleNeverMoves) {
   Plan p = plan_with(4, 10, 50, 20);
   p.positioner = PositionerConfig{"/dev/null", 9600, 5.0, {90.0}};
   EXPECT_NEAR(scan_duration_s(p), 4 * 0.22, kTimeTolerance_s);
 }
 
-class Feasibility : public ::testing::Test {
+class PlanFeasibility : public ::testing::Test {
  protected:
   void SetUp() override {
     std::ifstream in(fs::path(ATS_SOURCE_DIR) / "fixtures" / "plans" / "minimal.toml");
@@ -69,9 +69,9 @@ class Feasibility : public ::testing::Test {
 };
 
 // minimal.toml: 2 channels × (10 PLC / 50 Hz + 20 ms) = 0.44 s per sample.
-TEST_F(Feasibility, AnIntervalEqualToOneSampleIsFeasible) { EXPECT_TRUE(with_interval("0.44").ok()); }
+TEST_F(PlanFeasibility, AnIntervalEqualToOneSampleIsFeasible) { EXPECT_TRUE(with_interval("0.44").ok()); }
 
-TEST_F(Feasibility, AnIntervalShorterThanOneSampleSaysBothNumbers) {
+TEST_F(PlanFeasibility, AnIntervalShorterThanOneSampleSaysBothNumbers) {
   const auto r = with_interval("0.43");
   ASSERT_EQ(r.errors.size(), 1u);
   EXPECT_EQ(r.errors[0].key, "sampling.interval_s");
