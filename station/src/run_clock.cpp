@@ -19,7 +19,8 @@ std::optional<RigTime> probe_rig_time(thermal::ModbusLink& link) {
   std::uint16_t regs[sc::kCount] = {};
   if (!link.read_registers(thermal::RegisterType::holding, sc::kBase, sc::kCount, regs, "sim control block"))
     return std::nullopt;
-  if (regs[sc::kBlockVersion - sc::kBase] != sc::kVersion) return std::nullopt;
+  // Later layouts only append registers: the fields read here keep their place.
+  if (regs[sc::kBlockVersion - sc::kBase] < 1) return std::nullopt;
   RigTime t;
   const std::uint32_t ms = (static_cast<std::uint32_t>(regs[sc::kSimTimeMs - sc::kBase]) << 16) |
                            regs[sc::kSimTimeMs - sc::kBase + 1];

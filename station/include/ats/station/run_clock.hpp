@@ -55,7 +55,7 @@ struct RigTime {
 };
 
 /// Read mode, scale and sim time from the control block at `link`. nullopt
-/// when the block does not answer with version 1 (real hardware, or no rig).
+/// when the block does not answer with a version >= 1 (real hardware, or no rig).
 std::optional<RigTime> probe_rig_time(thermal::ModbusLink& link);
 
 class RigSteppedClock final : public thermal::Clock {
