@@ -103,7 +103,7 @@ void ChamberModbusServer::tick() {
 void ChamberModbusServer::serve(const std::uint8_t* req, int len) {
   std::lock_guard lock(mutex_);
   Impl& s = *impl_;
-  if (s.silent(Impl::WallClock::now())) {
+  if (s.silent(Impl::WallClock::now()) || (s.sim_silent() && !s.addresses_control_block(req, len))) {
     ++s.stats.ignored_silent;
     return;
   }
@@ -227,6 +227,16 @@ void ChamberModbusServer::go_silent_for_s(double wall_s) {
   impl_->silent_until = Impl::WallClock::now() +
                         std::chrono::duration_cast<Impl::WallClock::duration>(
                             std::chrono::duration<double>(std::max(0.0, wall_s)));
+}
+
+void ChamberModbusServer::silence_until_sim_s(double sim_s) {
+  std::lock_guard lock(mutex_);
+  impl_->silent_until_sim_s = sim_s > model_.sim_time_s() ? sim_s : 0.0;
+}
+
+double ChamberModbusServer::silent_until_sim_s() const {
+  std::lock_guard lock(mutex_);
+  return impl_->sim_silent() ? impl_->silent_until_sim_s : 0.0;
 }
 
 void ChamberModbusServer::raise_alarm_bits(std::uint32_t bits) {

@@ -35,6 +35,10 @@ struct ChamberModbusServer::Impl {
   void refresh();
   void advance(double dt_s);
   bool silent(WallClock::time_point now) const { return now < silent_until; }
+  /// Controller-map requests are ignored: simulated time has not reached silent_until_sim_s.
+  /// True when the request's first register address lies in the control block.
+  bool addresses_control_block(const std::uint8_t* req, int len) const;
+  bool sim_silent() const { return silent_until_sim_s > 0.0 && model.sim_time_s() < silent_until_sim_s; }
 
   SimulatedController& model;
   RegisterMap map;
@@ -59,6 +63,7 @@ struct ChamberModbusServer::Impl {
   double drop_percent = 0.0;
   double corrupt_percent = 0.0;
   WallClock::time_point silent_until{};
+  double silent_until_sim_s = 0.0;  ///< simulated-time silence of the controller map, s (0: none)
   WallClock::time_point last_tick{};
   std::mt19937_64 rng;
   ServerStats stats;

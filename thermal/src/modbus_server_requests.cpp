@@ -19,8 +19,16 @@ bool control_writable(int a) {
   namespace sc = sim_control;
   return a == sc::kAdvanceMs || a == sc::kAdvanceMs + 1 || a == sc::kMode || a == sc::kTimeScale ||
          a == sc::kDropPercent || a == sc::kCorruptPercent || a == sc::kSilentForS ||
-         a == sc::kAlarmBits;
+         a == sc::kAlarmBits || a == sc::kSilentUntilSimMs || a == sc::kSilentUntilSimMs + 1;
 }
+
+/// The two-register (uint32) values of the block: written only whole.
+bool control_u32_word(int a) {
+  namespace sc = sim_control;
+  return a == sc::kAdvanceMs || a == sc::kAdvanceMs + 1 || a == sc::kSilentUntilSimMs ||
+         a == sc::kSilentUntilSimMs + 1;
+}
+bool control_u32_start(int a) { return a == sim_control::kAdvanceMs || a == sim_control::kSilentUntilSimMs; }
 }  // namespace
 
 ChamberModbusServer::Impl::Impl(SimulatedController& m, RegisterMap rm, ModbusServerConfig c)
@@ -80,6 +88,9 @@ void ChamberModbusServer::Impl::refresh() {
   hr[sc::kSilentForS] = static_cast<std::uint16_t>(left > 0 ? std::ceil(left) : 0);
   hr[sc::kAlarmBits] = static_cast<std::uint16_t>(model.alarm_bits() & 0xFFFFu);
   hr[sc::kBlockVersion] = sc::kVersion;
+  const double until_s = sim_silent() ? silent_until_sim_s : 0.0;
+  split_u32(static_cast<std::uint32_t>(std::llround(until_s * 1000.0) & 0xFFFFFFFF), WordOrder::big,
+            hr + sc::kSilentUntilSimMs);
 }
 
 int ChamberModbusServer::Impl::check_read(RegisterType type, int address, int count) const {
@@ -140,6 +151,11 @@ int ChamberModbusServer::Impl::apply_control(int a, const std::uint16_t* w) {
       if (v > kMaxSilentS) return MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE;
       silent_until = WallClock::now() + std::chrono::seconds(v);
       return 0;
+    case sc::kSilentUntilSimMs: {
+      const double until_s = join_u32(w, WordOrder::big) / 1000.0;
+      silent_until_sim_s = until_s > model.sim_time_s() ? until_s : 0.0;
+      return 0;
+    }
     case sc::kAlarmBits: model.set_alarm_bits((model.alarm_bits() & 0xFFFF0000u) | static_cast<std::uint32_t>(v)); return 0;
     default: return MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS;
   }
@@ -155,9 +171,11 @@ int ChamberModbusServer::Impl::write_holding(int address, const std::vector<std:
   for (int a = address; a < address + count; ++a) {
     if (sim_control::contains(a)) {
       if (!control_writable(a)) return MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS;
-      const bool advance_word = a == sim_control::kAdvanceMs || a == sim_control::kAdvanceMs + 1;
-      if (advance_word && (address > sim_control::kAdvanceMs || address + count < sim_control::kAdvanceMs + 2))
-        return MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS;  // half of a 32-bit value
+      if (control_u32_word(a)) {
+        const int first = control_u32_start(a) ? a : a - 1;
+        if (address > first || address + count < first + 2)
+          return MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS;  // half of a 32-bit value
+      }
       continue;
     }
     const int o = holding_owner[a];
@@ -172,7 +190,7 @@ int ChamberModbusServer::Impl::write_holding(int address, const std::vector<std:
     int step = 1;
     if (sim_control::contains(a)) {
       rc = apply_control(a, w);
-      step = a == sim_control::kAdvanceMs ? 2 : 1;
+      step = control_u32_start(a) ? 2 : 1;
     } else {
       const auto& s = *vars[holding_owner[a]];
       rc = apply_var(s, w);
@@ -182,6 +200,11 @@ int ChamberModbusServer::Impl::write_holding(int address, const std::vector<std:
     a += step;
   }
   return 0;
+}
+
+bool ChamberModbusServer::Impl::addresses_control_block(const std::uint8_t* req, int len) const {
+  if (len < header_length + 3) return false;  // too short to carry an address: not the control block
+  return sim_control::contains((req[header_length + 1] << 8) | req[header_length + 2]);
 }
 
 Verdict ChamberModbusServer::Impl::process(const std::uint8_t* req, int len) {

@@ -59,7 +59,7 @@ struct ServerStats {
   long exceptions = 0;  ///< exception replies sent
   long dropped = 0;     ///< replies withheld by the drop fault
   long corrupted = 0;   ///< replies sent corrupted
-  long ignored_silent = 0;  ///< requests ignored while silent
+  long ignored_silent = 0;  ///< requests ignored while silent (wall-time or simulated-time silence)
 };
 
 class ChamberModbusServer {
@@ -99,6 +99,14 @@ class ChamberModbusServer {
   /// scaled mode simulated time keeps running meanwhile (wall_s · scale);
   /// in stepped mode it stands still (advance requests are ignored too).
   void go_silent_for_s(double wall_s);
+  /// Ignore every controller-map request while simulated time < sim_s (an
+  /// outage measured in simulated time: in stepped mode the control block
+  /// keeps answering, so the client advances time through the outage, which
+  /// ends when sim_time_s() reaches sim_s). sim_s <= sim_time_s() or NaN ends
+  /// any such silence. Same as writing sim_control::kSilentUntilSimMs.
+  void silence_until_sim_s(double sim_s);
+  /// The simulated time the controller map stays silent until, s (0: not silent).
+  double silent_until_sim_s() const;
   /// OR / clear bits of the model's alarm word.
   void raise_alarm_bits(std::uint32_t bits);
   void clear_alarm_bits(std::uint32_t bits);

@@ -1,6 +1,6 @@
 // sim_control.hpp — the chamber simulator's control register block.
 //
-// Holding registers at 9000..9010, outside every controller map (the map
+// Holding registers at 9000..9012, outside every controller map (the map
 // loader refuses maps that overlap them), served by ChamberModbusServer next
 // to the controller's registers, on the same unit id. A real controller does
 // not have them: only the virtual rig answers here. 32-bit values are two
@@ -9,8 +9,10 @@
 //
 // Faults never apply to this block: replies to it are not dropped or
 // corrupted (an advance-time write whose reply was lost would be repeated by
-// the client and advance time twice). While the server is silent it ignores
-// this block too.
+// the client and advance time twice). While the server is silent for wall
+// time (kSilentForS) it ignores this block too; while it is silent until a
+// simulated time (kSilentUntilSimMs) it keeps answering this block — time
+// must be advanced through it for the silence to end.
 #pragma once
 
 namespace ats::thermal::sim_control {
@@ -32,10 +34,15 @@ constexpr int kCorruptPercent = 9007;
 constexpr int kSilentForS = 9008;
 /// R/W: the controller's alarm word, low 16 bits (write sets it: fault injection).
 constexpr int kAlarmBits = 9009;
-/// R: version of this block's layout (1).
+/// R: version of this block's layout (2; version 1 had no kSilentUntilSimMs).
 constexpr int kBlockVersion = 9010;
-constexpr int kCount = 11;  ///< registers in the block: kBase .. kBase + kCount − 1
-constexpr int kVersion = 1;
+/// R/W: ignore every controller-map request while simulated time < this, ms
+/// (uint32, 2 registers, FC16; 0 or a past time = not silent). The control
+/// block keeps answering, so a stepped-time client advances through the
+/// outage. Reads back the value last set (0 once simulated time reaches it).
+constexpr int kSilentUntilSimMs = 9011;
+constexpr int kCount = 13;  ///< registers in the block: kBase .. kBase + kCount − 1
+constexpr int kVersion = 2;
 
 constexpr int kModeStepped = 0;
 constexpr int kModeScaled = 1;
