@@ -129,7 +129,8 @@ def parse_blob(blob):
 class Unit:
     """A unit's coefficient service on a serial port (line-based ASCII, docs/coefficients.md).
 
-    Owns the port: not copyable in spirit; use as a context manager."""
+    Owns the port, so it is not copyable (two owners would interleave commands on one line);
+    use it as a context manager."""
 
     def __init__(self, port, baud=115200, timeout_s=3.0):
         import serial  # pyserial; imported here so parse_blob() works without it
@@ -140,6 +141,12 @@ class Unit:
             raise LinkError(f"{port}: cannot open: {e}") from e
         self._name = port
         self._port.reset_input_buffer()
+
+    def __copy__(self):
+        raise TypeError("Unit owns a serial port and cannot be copied")
+
+    def __deepcopy__(self, memo):
+        raise TypeError("Unit owns a serial port and cannot be copied")
 
     def __enter__(self):
         return self
