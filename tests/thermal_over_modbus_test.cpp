@@ -50,9 +50,17 @@ constexpr double kWindowS = 300.0;
 constexpr double kStrideS = 30.0;
 // Requirement: the devices' rate stays within 3 % of nominal in cascade mode.
 constexpr double kRateTolerance = 0.03;
-// Loopback answers in well under a millisecond: 30 ms only fires on a dropped
-// reply or a silent server, and keeps the outage cases fast in wall time.
-constexpr int kResponseTimeoutMs = 30;
+// Response timeouts (wall ms). The simulator answers in well under a millisecond.
+// Fault cases: every dropped reply / silent period costs one timeout of wall
+// time, so it is short; a spurious one on a loaded machine is only one more
+// retryable failure there.
+constexpr int kFaultTimeoutMs = 50;
+// Fault-free cases assert that no link error happened: a generous timeout that
+// only a stalled machine would reach (it costs nothing when replies come).
+constexpr int kFaultFreeTimeoutMs = 1000;
+// Control block: never retried (a retried advance whose first reply was only
+// late would advance time twice), so its timeout is generous too.
+constexpr int kControlTimeoutMs = 2000;
 // Give up on a run that has not finished after this much simulated time.
 constexpr double kMaxSimS = 8 * 3600.0;
 
@@ -68,10 +76,10 @@ RegisterMap builtin_map(const std::string& name) {
   return m.value();
 }
 
-LinkConfig fast_link(int retries) {
+LinkConfig link_config(int response_timeout_ms, int retries) {
   LinkConfig c;
-  c.response_timeout_ms = kResponseTimeoutMs;
-  c.byte_timeout_ms = 20;
+  c.response_timeout_ms = response_timeout_ms;
+  c.byte_timeout_ms = 200;  // only waited once a reply has begun: never in these runs unless the machine stalls
   c.retries = retries;
   c.backoff_ms = 0;
   return c;
@@ -96,7 +104,8 @@ enum class Wire { tcp, rtu };
 /// ModbusChamber driver, a control-block ModbusLink and a SteppedClock whose
 /// advance writes sim_control::kAdvanceMs over that link.
 struct ModbusRig {
-  ModbusRig(Wire wire, const RegisterMap& map, int link_retries, std::uint64_t fault_seed = 1) : model(rig_params()) {
+  ModbusRig(Wire wire, const RegisterMap& map, const LinkConfig& link, std::uint64_t fault_seed = 1)
+      : model(rig_params()) {
     ModbusServerConfig cfg;
     cfg.fault_seed = fault_seed;
     if (wire == Wire::tcp) {
@@ -111,8 +120,8 @@ struct ModbusRig {
     if (!st) throw std::runtime_error(st.error().message);
     ModbusEndpoint client = server->endpoint();
     if (wire == Wire::rtu) client.device = pty.b_path();
-    chamber = make_modbus_chamber(client, map, fast_link(link_retries)).take();
-    control = std::make_unique<ModbusLink>(client, fast_link(2));
+    chamber = make_modbus_chamber(client, map, link).take();
+    control = std::make_unique<ModbusLink>(client, link_config(kControlTimeoutMs, 0));
     const Status cst = control->connect();
     if (!cst) throw std::runtime_error(cst.error().message);
     clock.set_on_advance([this](double dt_s) { advance_over_modbus(dt_s); });
@@ -233,8 +242,8 @@ RampRun run_ramp(ModbusRig& rig, const RunnerConfig& cfg) {
 TEST(ThermalOverModbus, CascadeOverTcpKeepsTheDeviceRateWithinThreePercentAndAirFollowingIsWorse) {
   // GIVEN the Watlow F4T map served over loopback TCP with the rig's chamber physics
   const RegisterMap map = builtin_map("watlow-f4t");
-  ModbusRig cascade_rig(Wire::tcp, map, /*link_retries=*/1);
-  ModbusRig air_rig(Wire::tcp, map, /*link_retries=*/1);
+  ModbusRig cascade_rig(Wire::tcp, map, link_config(kFaultFreeTimeoutMs, 1));
+  ModbusRig air_rig(Wire::tcp, map, link_config(kFaultFreeTimeoutMs, 1));
   RunnerConfig cascade_cfg;  // default: cascade on the device (fixture-probe) temperature
   RunnerConfig air_cfg;
   air_cfg.control.mode = ControlMode::air_following;
@@ -273,7 +282,7 @@ TEST(ThermalOverModbus, TheProfileCompletesWithOnePercentOfRepliesDroppedAtTheSe
   // GIVEN the F4T map over TCP, 1 % of replies dropped by the server's seeded RNG, and no
   // retries inside the driver: every drop reaches the runner, whose policy is one retry per call
   const RegisterMap map = builtin_map("watlow-f4t");
-  ModbusRig rig(Wire::tcp, map, /*link_retries=*/0, /*fault_seed=*/20261213);
+  ModbusRig rig(Wire::tcp, map, link_config(kFaultTimeoutMs, 0), /*fault_seed=*/20261213);
   rig.server->set_drop_reply_percent(1.0);
   RunnerConfig cfg;
   cfg.retries_per_call = 1;
@@ -315,7 +324,7 @@ void schedule_outage(ModbusRig& rig) {
 TEST(ThermalOverModbus, AThirtySecondOutageReachesTheSafeStateSaysWhyAndResumes) {
   // GIVEN the F4T map over TCP; at t = 1200 s the controller stops answering for 30 s of simulated time
   const RegisterMap map = builtin_map("watlow-f4t");
-  ModbusRig rig(Wire::tcp, map, /*link_retries=*/0);
+  ModbusRig rig(Wire::tcp, map, link_config(kFaultTimeoutMs, 0));
   schedule_outage(rig);
   RunnerConfig cfg;
   cfg.max_outage_s = 20.0;
@@ -343,7 +352,7 @@ TEST(ThermalOverModbus, AThirtySecondOutageReachesTheSafeStateSaysWhyAndResumes)
 TEST(ThermalOverModbus, WithoutResumeTheOutageEndsWithTheChamberStoppedOverModbus) {
   // GIVEN the same outage, but the safe state goes to +25 °C and does not resume
   const RegisterMap map = builtin_map("watlow-f4t");
-  ModbusRig rig(Wire::tcp, map, /*link_retries=*/0);
+  ModbusRig rig(Wire::tcp, map, link_config(kFaultTimeoutMs, 0));
   schedule_outage(rig);
   RunnerConfig cfg;
   cfg.max_outage_s = 20.0;
@@ -371,7 +380,7 @@ TEST(ThermalOverModbus, WithoutResumeTheOutageEndsWithTheChamberStoppedOverModbu
 TEST(ThermalOverModbus, AShortProfileOverRtuOnAPtyCompletesWithTheRunnersSetpointsAtTheServer) {
   // GIVEN the F4T map over Modbus RTU at 19200 8N1 on a socat pty pair
   const RegisterMap map = builtin_map("watlow-f4t");
-  ModbusRig rig(Wire::rtu, map, /*link_retries=*/1);
+  ModbusRig rig(Wire::rtu, map, link_config(kFaultFreeTimeoutMs, 1));
   ProfileSpec p;
   p.start_temp_c = 20.0;  // the rig starts at +20 °C: no preconditioning
   SegmentSpec hold;
