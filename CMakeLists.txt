@@ -43,6 +43,11 @@ if(ATS_GIT_DESCRIBE)
   set(ATS_SOFTWARE_VERSION "${PROJECT_VERSION}+${ATS_GIT_DESCRIBE}")
 endif()
 set(ATS_SOURCE_DIR ${CMAKE_SOURCE_DIR})
+# One generated file carries the version (configure_file rewrites it only when
+# the text changes), so a commit does not recompile every source.
+configure_file(cmake/version/ats_version.c.in ${CMAKE_BINARY_DIR}/generated/ats_version.c @ONLY)
+add_library(ats_version STATIC ${CMAKE_BINARY_DIR}/generated/ats_version.c)
+target_include_directories(ats_version PUBLIC ${CMAKE_SOURCE_DIR}/cmake/version)
 
 # Order follows the layering: db, thermal, fit know nothing of each other;
 # reports uses db + fit; station uses all of them.

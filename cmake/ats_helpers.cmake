@@ -9,14 +9,12 @@ function(ats_library folder)
   if(srcs)
     add_library(${lib} STATIC ${srcs})
     target_include_directories(${lib} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-    target_link_libraries(${lib} PUBLIC ${ARG_DEPS})
-    target_compile_definitions(${lib} PRIVATE
-      ATS_SOFTWARE_VERSION="${ATS_SOFTWARE_VERSION}"
-      ATS_SOURCE_DIR="${ATS_SOURCE_DIR}")
+    target_link_libraries(${lib} PUBLIC ${ARG_DEPS} ats_version)
+    target_compile_definitions(${lib} PRIVATE ATS_SOURCE_DIR="${ATS_SOURCE_DIR}")
   else()  # headers only so far
     add_library(${lib} INTERFACE)
     target_include_directories(${lib} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-    target_link_libraries(${lib} INTERFACE ${ARG_DEPS})
+    target_link_libraries(${lib} INTERFACE ${ARG_DEPS} ats_version)
   endif()
 
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)

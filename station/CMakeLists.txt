@@ -6,6 +6,4 @@ ats_library(station DEPS ats_db ats_thermal ats_fit ats_reports
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 add_executable(ats ${app_srcs})
 target_link_libraries(ats PRIVATE ats_station CLI11::CLI11)
-target_compile_definitions(ats PRIVATE
-  ATS_SOFTWARE_VERSION="${ATS_SOFTWARE_VERSION}"
-  ATS_SOURCE_DIR="${ATS_SOURCE_DIR}")
+target_compile_definitions(ats PRIVATE ATS_SOURCE_DIR="${ATS_SOURCE_DIR}")

@@ -1,4 +1,5 @@
 // fits.cpp — fits, fit_runs, coefficient_sets, run_parameters.
+#include "ats/version.h"
 #include "ats/db/fits.hpp"
 
 #include "sql_util.hpp"
@@ -22,7 +23,7 @@ Result<RowId> insert_fit(Database& db, const NewFit& fit, std::span<const RowId>
           "RETURNING id");
   if (!st) return st.error();
   st.value().bind(1, fit.model);
-  st.value().bind(2, fit.software_version.empty() ? std::string_view(ATS_SOFTWARE_VERSION)
+  st.value().bind(2, fit.software_version.empty() ? std::string_view(ats_software_version())
                                                    : std::string_view(fit.software_version));
   st.value().bind(3, fit.created_at_utc.empty() ? utc_now_iso8601() : fit.created_at_utc);
   st.value().bind(4, fit.result_json);

@@ -1,4 +1,5 @@
 // migrations.cpp — schema migrations keyed on PRAGMA user_version.
+#include "ats/version.h"
 #include "ats/db/migrations.hpp"
 
 #include "ats/db/database.hpp"
@@ -79,7 +80,7 @@ Result<int> apply_migrations(sqlite3* db, const std::filesystem::path& path,
         ins.value().bind(1, m.version);
         ins.value().bind(2, m.description);
         ins.value().bind(3, utc_now_iso8601());
-        ins.value().bind(4, ATS_SOFTWARE_VERSION);
+        ins.value().bind(4, ats_software_version());
         s = ins.value().run();
         if (!s) s = Error{s.error().code, what + ": " + s.error().message};
       }

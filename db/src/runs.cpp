@@ -1,4 +1,5 @@
 // runs.cpp — runs and the devices taking part in them.
+#include "ats/version.h"
 #include "ats/db/repository.hpp"
 
 #include "sql_util.hpp"
@@ -71,7 +72,7 @@ Result<RunRef> create_run(Database& db, const NewRun& run) {
   st.value().bind(3, run.operator_name);
   st.value().bind(4, run.plan_path);
   st.value().bind(5, run.plan_toml);
-  st.value().bind(6, run.software_version.empty() ? std::string_view(ATS_SOFTWARE_VERSION)
+  st.value().bind(6, run.software_version.empty() ? std::string_view(ats_software_version())
                                                    : std::string_view(run.software_version));
   st.value().bind(7, run.started_at_utc.empty() ? utc_now_iso8601() : run.started_at_utc);
   st.value().bind(8, run.notes);

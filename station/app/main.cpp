@@ -1,5 +1,6 @@
 // main.cpp — the `ats` executable: builds the CLI from the registered
 // subcommands (station/app/cmd_*.cpp) and runs the chosen one.
+#include "ats/version.h"
 #include "command_registry.hpp"
 
 #include <algorithm>
@@ -27,7 +28,7 @@ void set_run(CLI::App* sub, RunFn fn) { run_table()[sub] = std::move(fn); }
 int main(int argc, char** argv) {
   using namespace ats::app;
   CLI::App app{"ats — thermal test station for pendulous quartz accelerometers"};
-  app.set_version_flag("--version", std::string(ATS_SOFTWARE_VERSION));
+  app.set_version_flag("--version", std::string(ats_software_version()));
   app.require_subcommand(1);
 
   auto& registry = command_registry();

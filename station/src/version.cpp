@@ -1,7 +1,8 @@
+#include "ats/version.h"
 #include "ats/station/version.hpp"
 
 namespace ats::station {
 
-std::string software_version() { return ATS_SOFTWARE_VERSION; }
+std::string software_version() { return ats_software_version(); }
 
 }  // namespace ats::station
