@@ -8,6 +8,7 @@
 // Counters: max_rate_error_pct, min/max_rate_c_per_min, ramp_duration_min, and for
 // cascade error_ratio_vs_air_following (< 1: better than the baseline).
 // Time per iteration is the cost of simulating the whole profile (stepped clock).
+#include "../tests/ramp_scenario.hpp"
 #include "ats/thermal/chamber_model.hpp"
 #include "ats/thermal/chamber_model_adapter.hpp"
 #include "ats/thermal/chamber_params.hpp"
@@ -39,22 +40,8 @@ Figure simulate(ControlMode mode) {
   InProcessChamber chamber(model);
   SteppedClock clock(0.0, [&](double dt_s) { model.advance_s(dt_s); });
 
-  ThermalLimits lim;
-  lim.max_air_temp_c = 90.0;  // room for the ≈ 11 °C air lead at the top of the ramp
-  lim.max_dut_temp_c = 80.0;
-  ProfileSpec spec;
-  spec.start_temp_c = 20.0;
-  SegmentSpec ramp;
-  ramp.kind = SegmentKind::ramp;
-  ramp.target_c = 70.0;
-  ramp.rate_c_per_min = 1.0;
-  SegmentSpec soak;
-  soak.kind = SegmentKind::soak;
-  soak.target_c = 70.0;
-  soak.stable_rate_c_per_min = 0.05;
-  soak.stable_for_s = 600.0;
-  soak.max_duration_s = 3 * 3600.0;
-  spec.segments = {ramp, soak};
+  const ThermalLimits lim = ::ats::thermal::testing::ramp_limits();
+  const ProfileSpec spec = ::ats::thermal::testing::ramp_20_to_70();
   auto tl = build_timeline(spec, lim);
   if (!tl) throw std::runtime_error(tl.error().message);
 

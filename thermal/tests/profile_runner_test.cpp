@@ -1,6 +1,7 @@
 // ProfileRunner on the in-process chamber model with a stepped clock:
 // ramp uniformity (cascade vs air following), dropped replies, outages,
 // bad readings, safe state, preconditioning, ETA.
+#include "ramp_scenario.hpp"
 #include "ats/thermal/chamber_model.hpp"
 #include "ats/thermal/chamber_model_adapter.hpp"
 #include "ats/thermal/chamber_params.hpp"
@@ -55,32 +56,8 @@ struct SimRig {
   }
 };
 
-ThermalLimits ramp_limits() {
-  ThermalLimits l;
-  // The air must lead the devices by R·τ ≈ 11 °C at the top of a 1 °C/min ramp
-  // to +70 °C; with the default +75 °C air limit the last minutes would slow down.
-  l.max_air_temp_c = 90.0;
-  l.max_dut_temp_c = 80.0;
-  return l;
-}
-
-ProfileSpec ramp_20_to_70() {
-  ProfileSpec p;
-  p.start_temp_c = 20.0;
-  SegmentSpec r;
-  r.kind = SegmentKind::ramp;
-  r.target_c = 70.0;
-  r.rate_c_per_min = 1.0;
-  r.label = "up";
-  SegmentSpec s;
-  s.kind = SegmentKind::soak;
-  s.target_c = 70.0;
-  s.stable_rate_c_per_min = 0.05;
-  s.stable_for_s = 600.0;
-  s.max_duration_s = 3 * 3600.0;
-  p.segments = {r, s};
-  return p;
-}
+using ::ats::thermal::testing::ramp_20_to_70;
+using ::ats::thermal::testing::ramp_limits;
 
 struct RampRun {
   RunPhase final_phase = RunPhase::not_started;

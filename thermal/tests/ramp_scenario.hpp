@@ -1,0 +1,42 @@
+// ramp_scenario.hpp — the reference ramp, shared by the in-process
+// runner tests, the over-Modbus end-to-end test and the ramp-uniformity bench,
+// so all three measure the same scenario.
+//
+// Profile: start +20 °C, ramp to +70 °C at 1 °C/min, soak at +70 °C until
+// |dT/dt| < 0.05 °C/min for 10 min (at most 3 h).
+#pragma once
+
+#include "ats/thermal/profile_spec.hpp"
+
+namespace ats::thermal::testing {
+
+/// Limits with room for the air lead: the air must lead the devices by R·τ ≈ 11 °C
+/// at the top of a 1 °C/min ramp to +70 °C; with the default +75 °C air limit
+/// the last minutes of the ramp would slow down.
+inline ThermalLimits ramp_limits() {
+  ThermalLimits l;
+  l.max_air_temp_c = 90.0;
+  l.max_dut_temp_c = 80.0;
+  return l;
+}
+
+/// +20 → +70 °C at 1 °C/min, then a soak at +70 °C.
+inline ProfileSpec ramp_20_to_70() {
+  ProfileSpec p;
+  p.start_temp_c = 20.0;
+  SegmentSpec r;
+  r.kind = SegmentKind::ramp;
+  r.target_c = 70.0;
+  r.rate_c_per_min = 1.0;
+  r.label = "up";
+  SegmentSpec s;
+  s.kind = SegmentKind::soak;
+  s.target_c = 70.0;
+  s.stable_rate_c_per_min = 0.05;
+  s.stable_for_s = 600.0;
+  s.max_duration_s = 3 * 3600.0;
+  p.segments = {r, s};
+  return p;
+}
+
+}  // namespace ats::thermal::testing
