@@ -19,14 +19,15 @@ Result<RowId> insert_fit(Database& db, const NewFit& fit, std::span<const RowId>
   Savepoint sp(db);
   if (!sp.status()) return sp.status().error();
   auto st = Statement::prepare(
-      db, "INSERT INTO fits(model, software_version, created_at, result_json) VALUES (?, ?, ?, ?) "
-          "RETURNING id");
+      db, "INSERT INTO fits(model, software_version, created_at, result_json, device_id) "
+          "VALUES (?, ?, ?, ?, ?) RETURNING id");
   if (!st) return st.error();
   st.value().bind(1, fit.model);
   st.value().bind(2, fit.software_version.empty() ? std::string_view(ats_software_version())
                                                    : std::string_view(fit.software_version));
   st.value().bind(3, fit.created_at_utc.empty() ? utc_now_iso8601() : fit.created_at_utc);
   st.value().bind(4, fit.result_json);
+  st.value().bind(5, fit.device_id);
   if (!st.value().step_row()) return in_file(db, "insert fit", st.value().status().error());
   const RowId fit_id = st.value().column_int(0);
   st.value().reset();
@@ -43,18 +44,36 @@ Result<RowId> insert_fit(Database& db, const NewFit& fit, std::span<const RowId>
   return fit_id;
 }
 
+namespace {
+FitRecord fit_from_row(const Statement& s) {
+  return FitRecord{s.column_int(0),  s.column_text(1), s.column_text(2),
+                   s.column_text(3), s.column_text(4), s.column_optional_int(5)};
+}
+}  // namespace
+
 Result<FitRecord> find_fit(Database& db, RowId fit_id) {
   auto st = Statement::prepare(
-      db, "SELECT id, model, result_json, software_version, created_at FROM fits WHERE id = ?");
+      db, "SELECT id, model, result_json, software_version, created_at, device_id FROM fits "
+          "WHERE id = ?");
   if (!st) return st.error();
   st.value().bind(1, fit_id);
   if (!st.value().step_row()) {
     if (!st.value().status()) return in_file(db, "read fit", st.value().status().error());
     return Error{ErrorCode::not_found, db.path().string() + ": no fit with id " + std::to_string(fit_id)};
   }
-  const Statement& s = st.value();
-  return FitRecord{s.column_int(0), s.column_text(1), s.column_text(2), s.column_text(3),
-                   s.column_text(4)};
+  return fit_from_row(st.value());
+}
+
+Result<std::vector<FitRecord>> fits_for_device(Database& db, RowId device_id) {
+  auto st = Statement::prepare(
+      db, "SELECT id, model, result_json, software_version, created_at, device_id FROM fits "
+          "WHERE device_id = ? ORDER BY id");
+  if (!st) return st.error();
+  st.value().bind(1, device_id);
+  std::vector<FitRecord> out;
+  while (st.value().step_row()) out.push_back(fit_from_row(st.value()));
+  if (!st.value().status()) return in_file(db, "read fits of device", st.value().status().error());
+  return out;
 }
 
 Result<std::vector<RowId>> fit_run_ids(Database& db, RowId fit_id) {
@@ -72,8 +91,8 @@ Result<RowId> insert_coefficient_set(Database& db, const NewCoefficientSet& set)
     return Error{ErrorCode::invalid_argument, db.path().string() + ": coefficient_sets.format is empty"};
   }
   auto st = Statement::prepare(
-      db, "INSERT INTO coefficient_sets(fit_id, device_id, format, blob, exported_by, exported_at) "
-          "VALUES (?, ?, ?, ?, ?, ?) RETURNING id");
+      db, "INSERT INTO coefficient_sets(fit_id, device_id, format, blob, exported_by, exported_at, "
+          "crc32, output_path) VALUES (?, ?, ?, ?, ?, ?, ?, ?) RETURNING id");
   if (!st) return st.error();
   st.value().bind(1, set.fit_id);
   st.value().bind(2, set.device_id);
@@ -81,22 +100,28 @@ Result<RowId> insert_coefficient_set(Database& db, const NewCoefficientSet& set)
   st.value().bind_blob(4, std::span(reinterpret_cast<const std::uint8_t*>(set.blob.data()), set.blob.size()));
   st.value().bind(5, set.exported_by);
   st.value().bind(6, set.exported_at_utc.empty() ? utc_now_iso8601() : set.exported_at_utc);
+  std::optional<RowId> crc;
+  if (set.crc32) crc = static_cast<RowId>(*set.crc32);
+  st.value().bind(7, crc);
+  st.value().bind(8, set.output_path);
   if (!st.value().step_row()) return in_file(db, "insert coefficient set", st.value().status().error());
   return st.value().column_int(0);
 }
 
 Result<std::vector<CoefficientSetRecord>> coefficient_sets_for_device(Database& db, RowId device_id) {
   auto st = Statement::prepare(
-      db, "SELECT id, fit_id, device_id, format, blob, exported_by, exported_at "
+      db, "SELECT id, fit_id, device_id, format, blob, exported_by, exported_at, crc32, output_path "
           "FROM coefficient_sets WHERE device_id = ? ORDER BY exported_at, id");
   if (!st) return st.error();
   st.value().bind(1, device_id);
   std::vector<CoefficientSetRecord> out;
   while (st.value().step_row()) {
     const Statement& s = st.value();
+    std::optional<std::uint32_t> crc;
+    if (auto c = s.column_optional_int(7)) crc = static_cast<std::uint32_t>(*c);
     out.push_back(CoefficientSetRecord{s.column_int(0), s.column_int(1), s.column_int(2),
                                        s.column_text(3), s.column_blob_string(4), s.column_text(5),
-                                       s.column_text(6)});
+                                       s.column_text(6), crc, s.column_text(8)});
   }
   if (!st.value().status()) return in_file(db, "read coefficient sets", st.value().status().error());
   return out;

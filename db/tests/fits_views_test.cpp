@@ -44,36 +44,52 @@ class FitsAndViews : public ::testing::Test {
 
 TEST_F(FitsAndViews, AFitRemembersTheRunsItCameFrom) {
   const RowId used[] = {runs_[2], runs_[0]};
-  auto fit = insert_fit(db(), {"poly3_bias_sf", R"({"b0":1e-3})", "", ""}, used);
+  auto fit = insert_fit(db(), {"poly3_bias_sf", R"({"b0":1e-3})", "", "", device_a_}, used);
   ASSERT_TRUE(fit) << fit.error().message;
   auto got = find_fit(db(), fit.value()).value();
   EXPECT_EQ(got.model, "poly3_bias_sf");
   EXPECT_EQ(got.result_json, R"({"b0":1e-3})");
   EXPECT_EQ(fit_run_ids(db(), fit.value()).value(), (std::vector<RowId>{runs_[0], runs_[2]}));
+  EXPECT_EQ(got.device_id, std::optional<RowId>(device_a_));
+}
+
+TEST_F(FitsAndViews, FitsOfADeviceComeBackOldestFirstAndOnlyThatDevice) {
+  const RowId used[] = {runs_[0]};
+  const RowId first = insert_fit(db(), {"m", "{}", "", "", device_a_}, used).value();
+  insert_fit(db(), {"m", "{}", "", "", device_b_}, used).value();
+  const RowId second = insert_fit(db(), {"m", "{}", "", "", device_a_}, used).value();
+  auto fits = fits_for_device(db(), device_a_).value();
+  ASSERT_EQ(fits.size(), 2u);
+  EXPECT_EQ(fits[0].id, first);
+  EXPECT_EQ(fits[1].id, second);
+  EXPECT_EQ(insert_fit(db(), {"m", "{}", "", "", RowId{4242}}, used).error().code, ErrorCode::not_found)
+      << "a fit of an unknown device is refused";
 }
 
 TEST_F(FitsAndViews, AFitWithInvalidJsonNoRunsOrAMissingRunIsRefusedAndStoresNothing) {
   const RowId one[] = {runs_[0]};
-  EXPECT_EQ(insert_fit(db(), {"m", "{oops", "", ""}, one).error().code, ErrorCode::invalid_argument);
-  EXPECT_EQ(insert_fit(db(), {"m", "{}", "", ""}, {}).error().code, ErrorCode::invalid_argument);
+  EXPECT_EQ(insert_fit(db(), {"m", "{oops", "", "", device_a_}, one).error().code, ErrorCode::invalid_argument);
+  EXPECT_EQ(insert_fit(db(), {"m", "{}", "", "", device_a_}, {}).error().code, ErrorCode::invalid_argument);
   const RowId missing[] = {runs_[0], 777};
-  EXPECT_EQ(insert_fit(db(), {"m", "{}", "", ""}, missing).error().code, ErrorCode::not_found);
+  EXPECT_EQ(insert_fit(db(), {"m", "{}", "", "", device_a_}, missing).error().code, ErrorCode::not_found);
   EXPECT_EQ(db().query_int("SELECT count(*) FROM fits").value(), 0) << "a refused fit must roll back";
 }
 
 TEST_F(FitsAndViews, CoefficientBlobsComeBackByteForByte) {
   const RowId used[] = {runs_[0]};
-  const RowId fit = insert_fit(db(), {"m", "{}", "", ""}, used).value();
+  const RowId fit = insert_fit(db(), {"m", "{}", "", "", device_a_}, used).value();
   const std::string blob("\x00\x01\xff\x7f\x80 ats", 9);  // includes NUL and high bytes
-  auto id = insert_coefficient_set(db(), {fit, device_a_, "ats-coef-v1", blob, "bob", ""});
+  auto id = insert_coefficient_set(db(), {fit, device_a_, "ats-coef-v1", blob, "bob", "", 0xDEADBEEFu, "out/a.bin"});
   ASSERT_TRUE(id) << id.error().message;
   auto sets = coefficient_sets_for_device(db(), device_a_).value();
   ASSERT_EQ(sets.size(), 1u);
   EXPECT_EQ(sets[0].blob, blob);
   EXPECT_EQ(sets[0].format, "ats-coef-v1");
   EXPECT_EQ(sets[0].exported_by, "bob");
+  EXPECT_EQ(sets[0].crc32, std::optional<std::uint32_t>(0xDEADBEEFu)) << "crc32 is unsigned 32-bit";
+  EXPECT_EQ(sets[0].output_path, "out/a.bin");
   EXPECT_EQ(db().query_int("SELECT blob_bytes FROM v_coefficient_sets").value(), 9);
-  EXPECT_EQ(insert_coefficient_set(db(), {fit + 5, device_a_, "ats-coef-v1", blob, "", ""}).error().code,
+  EXPECT_EQ(insert_coefficient_set(db(), {fit + 5, device_a_, "ats-coef-v1", blob, "", "", std::nullopt, ""}).error().code,
             ErrorCode::not_found);
 }
 

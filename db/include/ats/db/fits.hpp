@@ -15,10 +15,13 @@
 namespace ats::db {
 
 /// Store a fit and link it to the runs it used (fit_runs), in one transaction.
+/// NewFit::device_id names the device it describes (not_found if unknown).
 /// invalid_argument if result_json is not valid JSON, model is empty or
 /// run_ids is empty; not_found if a run does not exist. Returns fits.id.
 Result<RowId> insert_fit(Database& db, const NewFit& fit, std::span<const RowId> run_ids);
 Result<FitRecord> find_fit(Database& db, RowId fit_id);  ///< not_found if none
+/// Fits of one device (fits.device_id), oldest first (ascending id).
+Result<std::vector<FitRecord>> fits_for_device(Database& db, RowId device_id);
 /// Runs a fit was made from, ascending id.
 Result<std::vector<RowId>> fit_run_ids(Database& db, RowId fit_id);
 

@@ -160,6 +160,7 @@ struct NewFit {
   std::string result_json;       ///< full fit results, must be valid JSON
   std::string software_version;  ///< empty = this build's version
   std::string created_at_utc;    ///< empty = now
+  std::optional<RowId> device_id;  ///< the device this fit describes (one fit per device)
 };
 
 struct FitRecord {
@@ -168,6 +169,7 @@ struct FitRecord {
   std::string result_json;
   std::string software_version;
   std::string created_at_utc;
+  std::optional<RowId> device_id;  ///< NULL only for fits stored by schema v1
 };
 
 struct NewCoefficientSet {
@@ -177,6 +179,8 @@ struct NewCoefficientSet {
   std::string blob;    ///< bytes as stored (std::string holds arbitrary bytes)
   std::string exported_by;
   std::string exported_at_utc;  ///< empty = now
+  std::optional<std::uint32_t> crc32;  ///< CRC-32 carried by the blob, when it has one
+  std::string output_path;             ///< file written, "" = stdout
 };
 
 struct CoefficientSetRecord {
@@ -187,6 +191,8 @@ struct CoefficientSetRecord {
   std::string blob;
   std::string exported_by;
   std::string exported_at_utc;
+  std::optional<std::uint32_t> crc32;
+  std::string output_path;
 };
 
 /// One fitted parameter of one device in one run (row of run_parameters).
