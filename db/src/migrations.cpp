@@ -21,11 +21,17 @@ constexpr std::string_view kSchemaV2 =
 #include "schema_v2.sql.inc"
     ;
 
+constexpr std::string_view kSchemaV3 =
+#include "schema_v3.sql.inc"
+    ;
+
 constexpr std::array kMigrations{
     Migration{1, "initial schema: stations, lots, devices, runs, samples, events, fits, views",
               kSchemaV1},
     Migration{2, "samples input/pendulous/output-axis g, run source, fit device, export crc",
               kSchemaV2},
+    Migration{3, "trend/SPC views (series, moving range, I-MR, lot/station summaries), indexes",
+              kSchemaV3},
 };
 static_assert(kMigrations.size() == static_cast<std::size_t>(kSchemaVersion),
               "one migration per schema version");

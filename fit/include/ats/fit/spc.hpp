@@ -1,0 +1,145 @@
+// spc.hpp — statistical process control of per-run parameters (pure math, no I/O).
+//
+// Conventions (docs/spc.md):
+//   * Individuals + moving-range (I-MR) chart, limits from a baseline index range
+//     [begin, end) the engineer chooses:
+//         MR_i   = |x_i − x_{i−1}|                     (i ≥ 1; MR_0 undefined)
+//         MR̄     = mean of MR_i over the baseline (pairs with both points inside it)
+//         centre = x̄ of the baseline
+//         UCL/LCL = x̄ ± 2.66·MR̄      (2.66 = 3/d2, d2 = 1.128 for n = 2)
+//         MR UCL  = 3.267·MR̄         (D4 for n = 2), MR LCL = 0
+//         σ̂_within = MR̄ / 1.128
+//   * Nelson rules 1–8 on the zones of σ̂_within around the centre (see NelsonRule).
+//   * Cp/Cpk from σ̂_within, Pp/Ppk from the overall sample standard deviation.
+//   * Group comparison: Welch t-test (2 groups), one-way ANOVA and Welch ANOVA (k ≥ 2);
+//     p-values from the t and F distributions through the regularized incomplete beta.
+// Every function is pure; expected failures (too few points, bad ranges) are values.
+#pragma once
+
+#include "ats/fit/outcome.hpp"
+
+#include <cstddef>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace ats::fit::spc {
+
+/// Control-chart constants for subgroups of size 2 (moving range of 2 points).
+inline constexpr double kD2 = 1.128;   ///< E[MR]/σ for n = 2
+inline constexpr double kE2 = 2.66;    ///< 3/d2, individuals limits factor
+inline constexpr double kD4 = 3.267;   ///< MR upper limit factor
+
+// ---------------------------------------------------------------- I-MR chart
+struct ImrLimits {
+  std::size_t baseline_begin = 0;  ///< first index of the baseline
+  std::size_t baseline_end = 0;    ///< one past the last index of the baseline
+  double centre = 0.0;             ///< x̄ of the baseline, value unit
+  double mr_bar = 0.0;             ///< mean moving range of the baseline, value unit
+  double ucl = 0.0;                ///< centre + 2.66·MR̄
+  double lcl = 0.0;                ///< centre − 2.66·MR̄
+  double mr_ucl = 0.0;             ///< 3.267·MR̄
+  double sigma_within = 0.0;       ///< MR̄ / 1.128
+};
+
+/// Moving ranges of x: element 0 is nullopt, element i is |x_i − x_{i−1}|.
+std::vector<std::optional<double>> moving_ranges(std::span<const double> x);
+
+/// I-MR limits from x[begin, end). Fails when end > x.size(), begin ≥ end or the
+/// baseline has fewer than 2 points (no moving range).
+Result<ImrLimits> imr_limits(std::span<const double> x, std::size_t begin, std::size_t end);
+
+// ---------------------------------------------------------------- Nelson rules
+/// Nelson (1984) rules, zones in units of σ around the centre line:
+///  1 one point beyond 3σ
+///  2 nine points in a row on the same side of the centre
+///  3 six points in a row steadily increasing or decreasing
+///  4 fourteen points in a row alternating up and down
+///  5 two out of three points in a row beyond 2σ on the same side
+///  6 four out of five points in a row beyond 1σ on the same side
+///  7 fifteen points in a row within 1σ (either side)
+///  8 eight points in a row beyond 1σ, on either side, none within 1σ
+/// A rule is flagged at the index of the point that completes the pattern; a
+/// longer pattern keeps flagging every further point that still completes it.
+struct NelsonFlag {
+  std::size_t index = 0;  ///< point (run) index in the series, 0-based
+  int rule = 0;           ///< 1..8
+};
+
+/// Rule window lengths (points that complete a pattern), index = rule number.
+inline constexpr int kNelsonWindow[9] = {0, 1, 9, 6, 14, 3, 5, 15, 8};
+
+/// All Nelson flags of x against centre and sigma (sigma > 0; sigma ≤ 0 gives no
+/// flags). `rules` selects which rules to evaluate (empty = all 1..8). Sorted by
+/// index, then rule.
+std::vector<NelsonFlag> nelson_rules(std::span<const double> x, double centre, double sigma,
+                                     std::span<const int> rules = {});
+
+/// Flags grouped per point: result[i] = sorted rule numbers flagged at i.
+std::vector<std::vector<int>> flags_per_point(std::size_t n, std::span<const NelsonFlag> flags);
+
+// ---------------------------------------------------------------- capability
+struct SpecLimits {
+  std::optional<double> lower;  ///< LSL, value unit; nullopt = one-sided
+  std::optional<double> upper;  ///< USL, value unit
+};
+
+/// Process capability:  Cp = (USL − LSL)/(6σ_w),  Cpu = (USL − μ)/(3σ_w),
+/// Cpl = (μ − LSL)/(3σ_w), Cpk = min(Cpu, Cpl) over the limits given; Pp/Ppk the
+/// same with the overall σ. Cp/Pp only when both limits are given.
+struct Capability {
+  std::optional<double> cp, cpk, pp, ppk;
+};
+
+/// Fails when no limit is given, lower ≥ upper, or a σ ≤ 0.
+Result<Capability> capability(double mean, double sigma_within, double sigma_overall,
+                              const SpecLimits& spec);
+
+// ---------------------------------------------------------------- repeatability
+struct Repeatability {
+  std::size_t n = 0;
+  double mean = 0.0;
+  double stddev = 0.0;             ///< sample std over all values (n−1); 0 for n < 2
+  std::size_t last_n = 0;          ///< points used for stddev_last (≤ requested)
+  double stddev_last = 0.0;        ///< sample std of the last `last_n` values; 0 if < 2
+};
+
+/// Run-to-run repeatability: mean and sample standard deviation (two-pass), and
+/// the same over the last `last_n` values. Empty input gives n = 0.
+Repeatability repeatability(std::span<const double> x, std::size_t last_n);
+
+// ---------------------------------------------------------------- group tests
+struct GroupTest {
+  std::string method;     ///< "welch_t", "anova", "welch_anova"
+  double statistic = 0.0; ///< t (welch_t) or F
+  double df1 = 0.0;       ///< t: Welch–Satterthwaite df; F: numerator df
+  double df2 = 0.0;       ///< F: denominator df (0 for t)
+  double p_value = 1.0;   ///< two-sided for t; upper tail for F
+};
+
+/// Welch's t-test of equal means:  t = (x̄a − x̄b)/√(sa²/na + sb²/nb),
+/// ν = (sa²/na + sb²/nb)² / ((sa²/na)²/(na−1) + (sb²/nb)²/(nb−1)), p = 2·P(T_ν > |t|).
+/// Fails when a group has < 2 values or both variances are 0.
+Result<GroupTest> welch_t_test(std::span<const double> a, std::span<const double> b);
+
+/// Classic one-way ANOVA F = MS_between/MS_within, df (k−1, N−k), p = P(F > f).
+/// Fails when k < 2, a group is empty, N − k < 1 or MS_within = 0.
+Result<GroupTest> one_way_anova(const std::vector<std::vector<double>>& groups);
+
+/// Welch's ANOVA (unequal variances): w_i = n_i/s_i², weighted mean, F* = A/B with
+///   A = Σ w_i(x̄_i − x̄_w)²/(k−1),  Λ = Σ (1 − w_i/W)²/(n_i − 1),
+///   B = 1 + 2(k−2)Λ/(k²−1),  df = (k−1, (k²−1)/(3Λ)).
+/// Fails when k < 2, a group has < 2 values or zero variance.
+Result<GroupTest> welch_anova(const std::vector<std::vector<double>>& groups);
+
+// ---------------------------------------------------------------- distributions
+/// Regularized incomplete beta I_x(a, b), a, b > 0, x in [0, 1] (continued
+/// fraction, Lentz; relative accuracy ~1e-14). NaN outside the domain.
+double incomplete_beta(double a, double b, double x);
+/// Student t CDF P(T_ν ≤ t), ν > 0 (NaN otherwise).
+double student_t_cdf(double t, double df);
+/// F distribution CDF P(F_{d1,d2} ≤ f), d1, d2 > 0 (0 for f ≤ 0).
+double f_cdf(double f, double d1, double d2);
+
+}  // namespace ats::fit::spc
