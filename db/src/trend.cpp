@@ -35,12 +35,36 @@ std::string where_clause(const TrendQuery& q, bool with_name) {
   return w;
 }
 
-constexpr const char* kFrom =
-    " FROM run_parameters p"
-    " JOIN devices d ON d.id = p.device_id"
-    " JOIN runs r ON r.id = p.run_id"
-    " LEFT JOIN lots l ON l.id = d.lot_id"
-    " LEFT JOIN stations st ON st.id = r.station_id";
+// FROM clause per scope. CROSS JOIN fixes SQLite's join order so the selective
+// key is looked up first (lot -> its devices -> ix_run_parameters_device;
+// station -> ix_runs_station -> the run's rows by primary key); without it the
+// planner scans every row of the parameter (measured 12 ms vs <1 ms per lot).
+std::string from_clause(TrendScope scope) {
+  switch (scope) {
+    case TrendScope::device:
+      return " FROM devices d CROSS JOIN run_parameters p ON p.device_id = d.id"
+             " JOIN runs r ON r.id = p.run_id"
+             " LEFT JOIN lots l ON l.id = d.lot_id"
+             " LEFT JOIN stations st ON st.id = r.station_id";
+    case TrendScope::lot:
+      return " FROM lots l CROSS JOIN devices d ON d.lot_id = l.id"
+             " CROSS JOIN run_parameters p ON p.device_id = d.id"
+             " JOIN runs r ON r.id = p.run_id"
+             " LEFT JOIN stations st ON st.id = r.station_id";
+    case TrendScope::station:
+      return " FROM stations st CROSS JOIN runs r ON r.station_id = st.id"
+             " CROSS JOIN run_parameters p ON p.run_id = r.id"
+             " JOIN devices d ON d.id = p.device_id"
+             " LEFT JOIN lots l ON l.id = d.lot_id";
+    case TrendScope::all:
+      break;
+  }
+  return " FROM run_parameters p"
+         " JOIN devices d ON d.id = p.device_id"
+         " JOIN runs r ON r.id = p.run_id"
+         " LEFT JOIN lots l ON l.id = d.lot_id"
+         " LEFT JOIN stations st ON st.id = r.station_id";
+}
 
 void bind_common(Statement& st, const TrendQuery& q) {
   st.bind(1, q.parameter);
@@ -80,7 +104,7 @@ std::string join_names(const std::vector<std::string>& names) {
 Result<std::vector<std::string>> available_parameters(Database& db, const TrendQuery& q) {
   if (auto s = check_key(db, q); !s) return s.error();
   auto st = Statement::prepare(
-      db, std::string("SELECT DISTINCT p.name") + kFrom + " WHERE " + where_clause(q, false) +
+      db, std::string("SELECT DISTINCT p.name") + from_clause(q.scope) + " WHERE " + where_clause(q, false) +
               " ORDER BY p.name");
   if (!st) return detail::in_file(db, "trend parameters", st.error());
   bind_common(st.value(), q);
@@ -98,7 +122,7 @@ Result<std::vector<TrendPoint>> parameter_series(Database& db, const TrendQuery&
   auto st = Statement::prepare(
       db, std::string("SELECT r.id, r.guid, d.id, d.serial, d.model, coalesce(l.name, ''),"
                       " coalesce(st.name, ''), r.started_at, p.value, p.sigma, p.unit") +
-              kFrom + " WHERE " + where_clause(q, true) +
+              from_clause(q.scope) + " WHERE " + where_clause(q, true) +
               " ORDER BY r.started_at, r.id, d.serial");
   if (!st) return detail::in_file(db, "trend series", st.error());
   bind_common(st.value(), q);
