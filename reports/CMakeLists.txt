@@ -34,3 +34,27 @@ target_link_libraries(ats_blob_tool PRIVATE ats_reports CLI11::CLI11)
 if(TARGET coeff_bench)
   target_link_libraries(coeff_bench PRIVATE ats_coeff_c)
 endif()
+
+# --- Charting library embedded into HTML reports (html_assets.hpp) ------------------------
+# uPlot is installed from npm by scripts/setup (pinned in reports/web/package-lock.json) and
+# compiled into ats_reports as byte arrays, so a report is one offline file.
+set(ATS_UPLOT_DIR ${CMAKE_CURRENT_SOURCE_DIR}/web/node_modules/uplot)
+foreach(asset dist/uPlot.iife.min.js dist/uPlot.min.css package.json)
+  if(NOT EXISTS ${ATS_UPLOT_DIR}/${asset})
+    message(FATAL_ERROR "HTML report assets missing: ${ATS_UPLOT_DIR}/${asset} not found. "
+                        "Run scripts/setup (it runs `npm ci` in reports/web) and configure again.")
+  endif()
+endforeach()
+set(ATS_REPORT_ASSETS_CPP ${CMAKE_BINARY_DIR}/generated/ats_report_assets.cpp)
+add_custom_command(
+  OUTPUT ${ATS_REPORT_ASSETS_CPP}
+  COMMAND ${CMAKE_COMMAND} -DJS=${ATS_UPLOT_DIR}/dist/uPlot.iife.min.js
+          -DCSS=${ATS_UPLOT_DIR}/dist/uPlot.min.css -DPACKAGE_JSON=${ATS_UPLOT_DIR}/package.json
+          -DOUT=${ATS_REPORT_ASSETS_CPP} -P ${ATS_SOURCE_DIR}/cmake/embed_assets.cmake
+  DEPENDS ${ATS_UPLOT_DIR}/dist/uPlot.iife.min.js ${ATS_UPLOT_DIR}/dist/uPlot.min.css
+          ${ATS_UPLOT_DIR}/package.json ${ATS_SOURCE_DIR}/cmake/embed_assets.cmake
+  COMMENT "Embedding uPlot into ats_reports"
+  VERBATIM)
+target_sources(ats_reports PRIVATE ${ATS_REPORT_ASSETS_CPP})
+# The run report reads the plan snapshot (runs.plan_toml) for the verdict limits.
+target_link_libraries(ats_reports PRIVATE tomlplusplus::tomlplusplus)
