@@ -1,16 +1,19 @@
-// sample_writer.cpp — buffer swap + writer thread + checkpoint thread
+// sample_writer.cpp — chunk queue + writer thread + checkpoint thread
 // (contract in ats/db/sample_writer.hpp).
 #include "ats/db/sample_writer.hpp"
 
 #include "ats/db/database.hpp"
 #include "batch_inserter.hpp"
 
+#include <pthread.h>
 #include <sqlite3.h>
 
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
+#include <optional>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -31,7 +34,12 @@ struct SampleWriter::Impl {
   mutable std::mutex mu;
   std::condition_variable wake;     // writer waits here
   std::condition_variable flushed;  // flush() waits here
-  std::vector<Sample> pending;
+  detail::ChunkList full;                    // filled chunks, in push order
+  std::unique_ptr<detail::SampleChunk> current;  // being filled by push()
+  detail::ChunkList free_chunks;             // recycled, pages resident
+  std::size_t pending_samples = 0;           // in full + current
+  std::vector<std::string> units;            // raw_unit table (append-only)
+  std::uint16_t last_unit = 0;
   std::vector<ChamberLogEntry> pending_chamber;
   Clock::time_point oldest_pending{};
   std::uint64_t flush_requested = 0;
@@ -52,7 +60,89 @@ struct SampleWriter::Impl {
   std::thread writer;
   std::thread checkpointer;
 
-  bool empty_locked() const { return pending.empty() && pending_chamber.empty(); }
+  bool overflowed = false;  // the buffer was full once: later pushes count as overflow too
+
+  // A push refused because of an earlier error (or close).
+  void count_refused_locked(std::size_t n) {
+    stats.dropped_samples += n;
+    if (overflowed) stats.overflow_samples += n;
+  }
+
+  bool empty_locked() const { return pending_samples == 0 && pending_chamber.empty(); }
+
+  // Room for one more sample in `current` (a recycled chunk, else a new one
+  // while under max_pending_samples). False = buffer full. Called with mu held.
+  bool make_room_locked() {
+    if (pending_samples >= options.max_pending_samples) return false;
+    if (current && current->size < detail::SampleChunk::kCapacity) return true;
+    if (current) full.push_back(std::move(current));
+    if (!free_chunks.empty()) {
+      current = std::move(free_chunks.back());
+      free_chunks.pop_back();
+    } else {
+      // Beyond the pool: allocated once, then kept (bounded by max_pending_samples).
+      // Touched here in one go: one slow push (~0.1 ms) instead of a page fault
+      // every 42 pushes while it fills.
+      current = detail::new_touched_chunk();
+      stats.buffer_chunks += 1;
+    }
+    return true;
+  }
+
+  // Index of `unit` in the unit table (the last one used is checked first).
+  std::optional<std::uint16_t> unit_index_locked(const std::string& unit) {
+    if (last_unit < units.size() && units[last_unit] == unit) return last_unit;
+    for (std::size_t i = 0; i < units.size(); ++i) {
+      if (units[i] == unit) return last_unit = static_cast<std::uint16_t>(i);
+    }
+    if (units.size() >= 65'535) return std::nullopt;
+    units.push_back(unit);
+    return last_unit = static_cast<std::uint16_t>(units.size() - 1);
+  }
+
+  // Queue one sample; false (and the error set) when it had to be dropped.
+  bool enqueue_locked(const Sample& s) {
+    if (!make_room_locked()) {
+      overflowed = true;
+      stats.overflow_samples += 1;
+      stats.dropped_samples += 1;
+      if (error.is_ok()) {
+        error = Error{ErrorCode::io, db.path().string() + ": sample writer fell behind: " +
+                                         std::to_string(options.max_pending_samples) +
+                                         " samples waiting (max_pending_samples), sample seq " +
+                                         std::to_string(s.seq) + " and later dropped"};
+      }
+      return false;
+    }
+    const auto unit = unit_index_locked(s.raw_unit);
+    if (!unit) {
+      stats.dropped_samples += 1;
+      if (error.is_ok()) {
+        error = Error{ErrorCode::invalid_argument,
+                      db.path().string() + ": more than 65535 distinct raw_unit values"};
+      }
+      return false;
+    }
+    detail::QueuedSample& q = current->rows[current->size++];
+    q.run_id = s.run_id;
+    q.device_id = s.device_id;
+    q.seq = s.seq;
+    q.time_s = s.time_s;
+    q.setpoint_c = s.setpoint_c;
+    q.air_temp_c = s.air_temp_c;
+    q.has_fixture_temp = s.fixture_temp_c.has_value();
+    q.fixture_temp_c = s.fixture_temp_c.value_or(0.0);
+    q.has_dut_temp = s.dut_temp_c.has_value();
+    q.dut_temp_c = s.dut_temp_c.value_or(0.0);
+    q.position_deg = s.position_deg;
+    q.raw_value = s.raw_value;
+    q.cycle = s.cycle;
+    q.segment = s.segment;
+    q.unit = *unit;
+    pending_samples += 1;
+    stats.pushed_samples += 1;
+    return true;
+  }
 
   // Called with mu held, before appending.
   bool note_first_locked() {
@@ -67,8 +157,8 @@ struct SampleWriter::Impl {
 };
 
 void SampleWriter::Impl::writer_loop() {
-  std::vector<Sample> batch;
-  batch.reserve(2 * options.max_batch_samples);
+  detail::ChunkList batch;
+  std::vector<std::string> batch_units;  // the writer's copy of the unit table
   std::vector<ChamberLogEntry> batch_chamber;
   const auto interval = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(options.commit_interval_s));
@@ -77,7 +167,7 @@ void SampleWriter::Impl::writer_loop() {
     // Wait for a reason to commit: stop, flush, a full batch, or the oldest
     // pending sample reaching its deadline (started early by the last commit's
     // duration so that it is durable within commit_interval_s).
-    while (!(stopping || flush_requested > flush_done || pending.size() >= options.max_batch_samples)) {
+    while (!(stopping || flush_requested > flush_done || pending_samples >= options.max_batch_samples)) {
       if (empty_locked()) {
         wake.wait(lk);
         continue;
@@ -88,30 +178,38 @@ void SampleWriter::Impl::writer_loop() {
     }
     const std::uint64_t flush_target = flush_requested;
     const bool stop_after = stopping;
-    batch.swap(pending);
+    if (current && current->size > 0) full.push_back(std::move(current));  // push() takes a fresh one
+    batch.swap(full);
+    const std::size_t batch_samples = pending_samples;
+    pending_samples = 0;
+    for (std::size_t i = batch_units.size(); i < units.size(); ++i) batch_units.push_back(units[i]);
     batch_chamber.swap(pending_chamber);
     const bool failed = !error.is_ok();
     lk.unlock();
 
     Status s;
     const auto t0 = Clock::now();
-    if (!failed) s = inserter->write(batch, batch_chamber);
+    if (!failed) s = inserter->write(batch, batch_units, batch_chamber);
     const auto took = Clock::now() - t0;
 
     lk.lock();
     if (failed || !s) {
       if (error.is_ok()) error = s;
-      stats.dropped_samples += batch.size();
-    } else if (!batch.empty() || !batch_chamber.empty()) {
-      stats.committed_samples += batch.size();
+      stats.dropped_samples += batch_samples;
+    } else if (batch_samples > 0 || !batch_chamber.empty()) {
+      stats.committed_samples += batch_samples;
       stats.committed_chamber += batch_chamber.size();
       stats.commits += 1;
-      stats.max_batch_samples = std::max(stats.max_batch_samples, batch.size());
+      stats.max_batch_samples = std::max(stats.max_batch_samples, batch_samples);
       stats.max_commit_s = std::max(stats.max_commit_s, std::chrono::duration<double>(took).count());
       last_commit = took;
     }
     flush_done = flush_target;
     flushed.notify_all();
+    for (auto& c : batch) {
+      c->size = 0;
+      free_chunks.push_back(std::move(c));
+    }
     batch.clear();
     batch_chamber.clear();
     if (stop_after && empty_locked()) break;
@@ -161,8 +259,16 @@ Result<std::unique_ptr<SampleWriter>> SampleWriter::open(const std::filesystem::
   if (options.max_batch_samples == 0) {
     return Error{ErrorCode::invalid_argument, "SampleWriter: max_batch_samples must be > 0"};
   }
+  if (options.max_pending_samples < options.max_batch_samples) {
+    return Error{ErrorCode::invalid_argument,
+                 "SampleWriter: max_pending_samples must be >= max_batch_samples"};
+  }
+  if (options.cache_kib <= 0) {
+    return Error{ErrorCode::invalid_argument, "SampleWriter: cache_kib must be > 0"};
+  }
   OpenOptions open_options;
   open_options.busy_timeout_ms = options.busy_timeout_ms;
+  open_options.cache_kib = options.cache_kib;
   auto db = Database::open(path, open_options);
   if (!db) return db.error();
   std::optional<Database> ckpt;
@@ -175,19 +281,29 @@ Result<std::unique_ptr<SampleWriter>> SampleWriter::open(const std::filesystem::
     ckpt.emplace(std::move(c.value()));
   }
   auto impl = std::make_unique<Impl>(std::move(db.value()), std::move(ckpt), options);
-  // Both swap buffers hold two full batches without reallocating (address
-  // space only: pages are touched as samples arrive), so push() stays a copy
-  // into reserved memory even when the writer is one batch behind.
-  impl->pending.reserve(2 * options.max_batch_samples);
+  // A pool of two full batches, allocated and zeroed (touched) here, so push()
+  // is a copy into resident memory even while the writer is one batch behind.
+  constexpr std::size_t kCap = detail::SampleChunk::kCapacity;
+  const std::size_t pool_chunks = std::min(
+      std::max<std::size_t>(2, (2 * options.max_batch_samples + kCap - 1) / kCap),
+      (options.max_pending_samples + kCap - 1) / kCap + 1);
+  for (std::size_t i = 0; i < pool_chunks; ++i) impl->free_chunks.push_back(detail::new_touched_chunk());
+  impl->stats.buffer_chunks = pool_chunks;
   auto inserter = detail::BatchInserter::create(impl->db);
   if (!inserter) return inserter.error();
   impl->inserter.emplace(std::move(inserter.value()));
   if (impl->ckpt_db) {
     // Replaces SQLite's auto-checkpoint on the writer connection.
     sqlite3_wal_hook(impl->db.handle(), &Impl::wal_hook, impl.get());
-    impl->checkpointer = std::thread([p = impl.get()] { p->checkpoint_loop(); });
+    impl->checkpointer = std::thread([p = impl.get()] {
+      ::pthread_setname_np(::pthread_self(), "ats-db-ckpt");  // shown by top -H, perf, gdb
+      p->checkpoint_loop();
+    });
   }
-  impl->writer = std::thread([p = impl.get()] { p->writer_loop(); });
+  impl->writer = std::thread([p = impl.get()] {
+    ::pthread_setname_np(::pthread_self(), "ats-db-writer");
+    p->writer_loop();
+  });
   return std::unique_ptr<SampleWriter>(new SampleWriter(std::move(impl)));
 }
 
@@ -201,14 +317,13 @@ void SampleWriter::push(const Sample& sample) {
   {
     std::lock_guard g(m.mu);
     if (m.closed || !m.error.is_ok()) {
-      m.stats.dropped_samples += 1;
+      m.count_refused_locked(1);
       return;
     }
     notify = m.note_first_locked();
-    m.pending.push_back(sample);
-    m.stats.pushed_samples += 1;
-    if (m.pending.size() > m.stats.max_pending_samples) m.stats.max_pending_samples = m.pending.size();
-    if (m.pending.size() == m.options.max_batch_samples) notify = true;
+    if (!m.enqueue_locked(sample)) return;
+    m.stats.max_pending_samples = std::max(m.stats.max_pending_samples, m.pending_samples);
+    if (m.pending_samples == m.options.max_batch_samples) notify = true;
   }
   if (notify) m.wake.notify_one();
 }
@@ -219,15 +334,19 @@ void SampleWriter::push(std::span<const Sample> samples) {
   {
     std::lock_guard g(m.mu);
     if (m.closed || !m.error.is_ok()) {
-      m.stats.dropped_samples += samples.size();
+      m.count_refused_locked(samples.size());
       return;
     }
-    notify = m.note_first_locked();
-    m.pending.insert(m.pending.end(), samples.begin(), samples.end());
-    m.stats.pushed_samples += samples.size();
-    m.stats.max_pending_samples = std::max(m.stats.max_pending_samples, m.pending.size());
-    if (m.pending.size() >= m.options.max_batch_samples &&
-        m.pending.size() - samples.size() < m.options.max_batch_samples) {
+    if (!samples.empty()) notify = m.note_first_locked();
+    const std::size_t before = m.pending_samples;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      if (!m.enqueue_locked(samples[i])) {
+        m.count_refused_locked(samples.size() - i - 1);
+        break;
+      }
+    }
+    m.stats.max_pending_samples = std::max(m.stats.max_pending_samples, m.pending_samples);
+    if (m.pending_samples >= m.options.max_batch_samples && before < m.options.max_batch_samples) {
       notify = true;
     }
   }

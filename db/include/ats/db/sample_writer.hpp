@@ -1,9 +1,9 @@
 // sample_writer.hpp — non-blocking ingestion of samples into the store.
 //
 // The acquisition side calls push(); a background thread owns its OWN SQLite
-// connection and writes everything pushed in batches:
+// connection and writes everything pushed in batches, one statement per batch:
 //
-//   BEGIN IMMEDIATE;  multi-row prepared INSERTs (64 rows per statement);  COMMIT
+//   BEGIN IMMEDIATE;  INSERT INTO samples(...) SELECT ... FROM <queued chunks>;  COMMIT
 //
 // A batch is committed when the oldest pushed-but-uncommitted sample is about
 // to become `commit_interval_s` old (the writer starts the commit early by the
@@ -13,13 +13,19 @@
 // commit_interval_s of samples is lost. (A power cut may lose the last commits
 // too, never older checkpointed data.)
 //
-// push() never waits for I/O: it appends to an in-memory buffer under a mutex
-// that the writer thread holds only to swap buffers (O(1)). The buffer is not
-// bounded; stats().max_pending_samples shows how far the writer fell behind.
+// push() never waits for I/O: it copies the sample (96 bytes, no allocation)
+// into a chunk of a pre-allocated, pre-touched pool under a mutex that the
+// writer thread holds only to take the filled chunks (O(chunks)). The buffer
+// is bounded by `max_pending_samples`: past it push() refuses the sample, the
+// writer is in error (the disk did not keep up; abort the run) and, as after
+// any writer error, later pushes are refused too; all of them are counted in
+// stats().overflow_samples. push() never blocks the caller.
 //
 // WAL checkpoints (copying the WAL back into the database file) run on a third
 // thread with its own connection (PASSIVE mode, never blocking the writer)
-// whenever the WAL exceeds `checkpoint_wal_pages`.
+// whenever the WAL exceeds `checkpoint_wal_pages`. close() ends with the
+// connections closing, which checkpoints what is left in the WAL into the file
+// (and fsyncs it): see stats() / the benchmark for how long that takes.
 //
 // Errors on the writer thread (disk full, unknown run/device, duplicate seq) are
 // never silent: the failing batch is rolled back, the first error is kept, every
@@ -46,11 +52,21 @@ struct WriterOptions {
   /// Longest a pushed sample waits for its commit, s. Must be > 0.
   double commit_interval_s = 1.0;
   /// Commit as soon as this many samples are pending (bounds transaction size).
-  /// The writer reserves two push buffers of 2 x this many samples each.
+  /// The writer pre-allocates and touches a pool of 2 x this many queued
+  /// samples (96 bytes each) at open, so push() does not page-fault.
   std::size_t max_batch_samples = 65'536;
+  /// Most samples waiting for the writer; past this push() drops (and the
+  /// writer reports an error). Memory beyond the pool is allocated on demand.
+  /// Must be >= max_batch_samples. Default: 2 Mi samples (~200 MB).
+  std::size_t max_pending_samples = 2'097'152;
   /// Checkpoint the WAL from a helper thread once it holds this many pages
-  /// (4 KiB each); 0 = leave SQLite's own auto-checkpoint on the writer thread.
-  std::size_t checkpoint_wal_pages = 16'384;
+  /// (page_size each: 16 KiB for files created by this version, 4 KiB for
+  /// older ones); 0 = leave SQLite's own auto-checkpoint on the writer thread.
+  std::size_t checkpoint_wal_pages = 1'024;
+  /// Page cache of the writer's connection, KiB. It only needs the right edge
+  /// of the samples B-tree and one batch's dirty pages (larger caches measured
+  /// slower: fresh pages cost a malloc and page faults).
+  int cache_kib = 8 * 1024;
   /// Wait this long for another connection's write lock before failing, ms.
   int busy_timeout_ms = 5000;
 };
@@ -64,6 +80,10 @@ struct WriterStats {
   std::uint64_t commits = 0;            ///< transactions committed
   std::size_t max_batch_samples = 0;    ///< largest batch in one transaction
   std::size_t max_pending_samples = 0;  ///< deepest the push buffer grew
+  /// Refused because max_pending_samples were waiting: the first sample past
+  /// the limit (which puts the writer in error) and every push after it.
+  std::uint64_t overflow_samples = 0;
+  std::size_t buffer_chunks = 0;        ///< chunks of 2048 samples allocated (pool + on demand)
   double max_commit_s = 0.0;            ///< longest BEGIN..COMMIT, s
   std::uint64_t checkpoints = 0;        ///< WAL checkpoints run by the helper thread
 };
