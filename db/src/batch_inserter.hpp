@@ -19,7 +19,6 @@
 
 #include <array>
 #include <cstdint>
-#include <cstring>
 #include <memory>
 #include <span>
 #include <string>
@@ -58,12 +57,16 @@ struct SampleChunk {
   std::array<QueuedSample, kCapacity> rows;  // not initialised (see new_touched_chunk)
 };
 
-/// A chunk whose pages are resident: its rows are written once here (with
-/// zeros) so that filling it later does not page-fault.
+/// A chunk whose pages are resident: one byte per 4 KiB page is written here
+/// (the kernel zero-fills the page on that first touch), so that filling it
+/// later does not page-fault; no full memset on top of the kernel's.
 inline std::unique_ptr<SampleChunk> new_touched_chunk() {
   auto c = std::make_unique_for_overwrite<SampleChunk>();
   c->size = 0;
-  std::memset(c->rows.data(), 0, sizeof c->rows);
+  auto* bytes = reinterpret_cast<volatile unsigned char*>(c->rows.data());
+  constexpr std::size_t kPage = 4096;
+  for (std::size_t i = 0; i < sizeof c->rows; i += kPage) bytes[i] = 0;
+  bytes[sizeof c->rows - 1] = 0;
   return c;
 }
 

@@ -234,7 +234,7 @@ void SampleWriter::Impl::checkpoint_loop() {
   std::unique_lock lk(ckpt_mu);
   while (true) {
     ckpt_wake.wait(lk, [&] { return ckpt_requested || ckpt_stop; });
-    if (ckpt_stop) break;
+    if (!ckpt_requested) break;  // stopping; a request still pending is served first
     lk.unlock();
     // PASSIVE: copies what it can without waiting for (or blocking) the writer.
     // A failure here is harmless (the WAL just stays longer) and is retried at

@@ -3,7 +3,8 @@
 // GIVEN a child process (fork) pushing samples at a steady rate and reporting
 // over a pipe, after every tick, how many samples it has pushed, how many the
 // writer has committed, and the CLOCK_MONOTONIC time;
-// WHEN the parent kills it with SIGKILL at a random (seeded) moment;
+// WHEN the parent kills it with SIGKILL at a random (seeded) moment after its
+// first report;
 // THEN the file passes PRAGMA integrity_check, holds a gap-free prefix
 // seq 0..n-1 with the exact values pushed, including every sample the writer
 // had reported committed and every sample pushed more than one commit interval
@@ -41,6 +42,7 @@ constexpr auto kTick = std::chrono::milliseconds(2);
 constexpr double kKillAfterMin_s = 1.4;     // > one commit interval, so some commits exist
 constexpr double kKillAfterMax_s = 2.8;
 constexpr unsigned kSeed = 20261213;        // fixed: the test is reproducible
+constexpr int kStartupTimeout_s = 20;       // child must report once by then (else the test fails)
 
 struct Progress {
   std::int64_t pushed = 0;     // samples 0..pushed-1 have been pushed
@@ -91,8 +93,6 @@ Trial run_and_kill(const std::filesystem::path& path, const RunFixture& f, doubl
   ::close(fds[1]);
   Trial t;
   std::vector<Progress> all;
-  const std::int64_t start = now_ns();
-  const std::int64_t kill_at = start + static_cast<std::int64_t>(kill_after_s * 1e9);
   auto read_some = [&](int timeout_ms) {
     pollfd pfd{fds[0], POLLIN, 0};
     if (::poll(&pfd, 1, timeout_ms) <= 0) return false;
@@ -101,6 +101,13 @@ Trial run_and_kill(const std::filesystem::path& path, const RunFixture& f, doubl
     if (n == static_cast<ssize_t>(sizeof p)) all.push_back(p);
     return n > 0;
   };
+  // The kill time counts from the child's first report, not from fork():
+  // opening the writer (and its buffer pool) on a loaded machine takes a
+  // variable time that is not what this test is about.
+  const std::int64_t first_report_deadline = now_ns() + kStartupTimeout_s * 1'000'000'000LL;
+  while (all.empty() && now_ns() < first_report_deadline) read_some(20);
+  const std::int64_t start = all.empty() ? now_ns() : all.front().t_ns;
+  const std::int64_t kill_at = start + static_cast<std::int64_t>(kill_after_s * 1e9);
   while (now_ns() < kill_at) {
     const int left_ms = static_cast<int>((kill_at - now_ns()) / 1'000'000);
     read_some(std::max(0, std::min(left_ms, 20)));
