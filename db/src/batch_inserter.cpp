@@ -4,6 +4,7 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <new>
 #include <string>
 
@@ -175,18 +176,22 @@ Status BatchInserter::register_pairs(const ChunkList& chunks) {
     for (std::size_t i = 0; i < chunk->size; ++i) {
       const QueuedSample& s = chunk->rows[i];
       const std::pair<RowId, RowId> key{s.run_id, s.device_id};
-      if (key == last_pair_) continue;
-      last_pair_ = key;
-      if (known_pairs_.contains(key)) continue;
+      // Devices of a fixture are read in turn, so the pair changes every row:
+      // a scan of the last few pairs seen avoids a hash lookup per row.
+      if (std::find(recent_pairs_.begin(), recent_pairs_.end(), key) != recent_pairs_.end()) continue;
+      if (known_pairs_.contains(key)) {
+        remember_recent(key);
+        continue;
+      }
       pair_.bind(1, s.run_id);
       pair_.bind(2, s.device_id);
       if (auto st = pair_.run(); !st) {
-        last_pair_ = {-1, -1};
         return Error{st.error().code, db_->path().string() + ": sample seq " + std::to_string(s.seq) +
                                           " of run " + std::to_string(s.run_id) + ", device " +
                                           std::to_string(s.device_id) + ": " + st.error().message};
       }
       known_pairs_.insert(key);
+      remember_recent(key);
     }
   }
   return Status::ok();
@@ -239,7 +244,7 @@ Status BatchInserter::write(const ChunkList& chunks, const std::vector<std::stri
     (void)db_->exec("ROLLBACK");
     // Pairs registered in the rolled-back transaction are gone again.
     known_pairs_.clear();
-    last_pair_ = {-1, -1};
+    recent_pairs_.fill({-1, -1});
   }
   return s;
 }

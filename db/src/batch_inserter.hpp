@@ -112,7 +112,18 @@ class BatchInserter {
   Statement chamber_;
   Statement pair_;
   std::unordered_set<std::pair<RowId, RowId>, PairHash> known_pairs_;
-  std::pair<RowId, RowId> last_pair_{-1, -1};
+  // The last pairs seen (all also in known_pairs_), replaced round-robin.
+  std::array<std::pair<RowId, RowId>, 16> recent_pairs_ = filled_pairs();
+  std::size_t next_recent_ = 0;
+  void remember_recent(const std::pair<RowId, RowId>& key) {
+    recent_pairs_[next_recent_] = key;
+    next_recent_ = (next_recent_ + 1) % recent_pairs_.size();
+  }
+  static std::array<std::pair<RowId, RowId>, 16> filled_pairs() {
+    std::array<std::pair<RowId, RowId>, 16> a;
+    a.fill({-1, -1});  // no real row id is negative
+    return a;
+  }
 };
 
 }  // namespace ats::db::detail
