@@ -52,13 +52,18 @@ nlohmann::json to_json(const FitResult& r) {
                      {"h", coef_json(r.hysteresis_g)},
                      {"c", coef_json(r.rate_coeff_g_per_c_per_min)}};
   nlohmann::json cands = nlohmann::json::array();
-  for (const auto& c : r.order_candidates)
-    cands.push_back({{"bias_order", c.bias_order}, {"sf_order", c.sf_order}, {"n_params", c.n_params},
-                     {"bic", c.bic}});
+  for (const auto& c : r.order_candidates) {
+    nlohmann::json cj = {{"bias_order", c.bias_order}, {"sf_order", c.sf_order}, {"n_params", c.n_params},
+                         {"bic", c.bic}};
+    if (r.order_method == "cv") cj["cv_rms_ug"] = c.cv_rms_ug ? nlohmann::json(*c.cv_rms_ug) : nlohmann::json(nullptr);
+    cands.push_back(std::move(cj));
+  }
+  const char* score_kind = r.order_method == "cv" ? "cv_rms_ug" : (r.order_method == "bic" ? "bic" : "none");
   j["order"] = {{"method", r.order_method},
                 {"bias_order", r.bias_order},
                 {"sf_order", r.sf_order},
                 {"score", r.order_score ? nlohmann::json(*r.order_score) : nlohmann::json(nullptr)},
+                {"score_kind", score_kind},
                 {"candidates", cands}};
   nlohmann::json bins = nlohmann::json::array();
   for (const auto& b : r.residual_bins)

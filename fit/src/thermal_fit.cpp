@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "observability.hpp"
+#include "order_cv.hpp"
 #include "prepared.hpp"
 #include "result_assembly.hpp"
 #include "solve.hpp"
@@ -58,12 +59,14 @@ int count_free(const FreeMask& f) { return static_cast<int>(std::count(f.begin()
 
 Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& opt) {
   const std::string dev = "device " + data.device_serial + ": ";
-  const bool bic = opt.order_selection == OrderSelection::bic;
+  const bool cv = opt.order_selection == OrderSelection::cross_validation;
+  const bool bic = opt.order_selection == OrderSelection::bic || cv;  // cv searches the same candidates
   const int nmax = bic ? opt.max_bias_order : opt.bias_order;
   const int mmax = bic ? opt.max_sf_order : opt.sf_order;
   if (nmax < 0 || nmax > kMaxOrder || mmax < 0 || mmax > kMaxOrder)
     return FitError{dev + (bic ? "max_bias_order/max_sf_order" : "bias_order/sf_order") +
                     " must be within 0..5"};
+  if (cv && !(opt.cv_tolerance >= 0.0)) return FitError{dev + "cv_tolerance must be >= 0"};
   if (opt.lag == LagMode::fixed && !(opt.tau_s >= 0.0))
     return FitError{dev + "tau_s must be >= 0 when lag = fixed"};
   if (opt.lag == LagMode::auto_fit && !(opt.tau_min_s > 0.0 && opt.tau_max_s > opt.tau_min_s))
@@ -74,6 +77,9 @@ Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& op
   if (!prepared) return prepared.error();
   Prepared& p = prepared.value();
   const double n_samples = static_cast<double>(p.size());
+  if (cv && p.runs.size() < 3)
+    return FitError{dev + "cross-validation of the orders needs at least 3 runs, got " +
+                    std::to_string(p.runs.size()) + " (use BIC or fixed orders)"};
 
   Plan plan;
   for (int k = 0; k <= kMaxOrder; ++k) plan.set(b_id(k), TermStatus::estimated);
@@ -150,6 +156,8 @@ Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& op
   FitResult out;
   int n_best = nmax, m_best = chk.sf ? mmax : 0;
   ParamVector theta{};
+  std::vector<ParamVector> cand_theta;
+  std::vector<FreeMask> cand_free;
   {
     double best = INFINITY;
     const int n_lo = bic ? 0 : nmax, m_lo = bic ? 0 : m_best;
@@ -164,7 +172,9 @@ Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& op
         if (!so.ok) continue;
         const int k = count_free(req.free) + (plan.free(kTau) ? 1 : 0);
         const double score = n_samples * std::log(std::max(so.ssr, 1e-300) / n_samples) + k * std::log(n_samples);
-        out.order_candidates.push_back({n, m, k, score});
+        out.order_candidates.push_back({n, m, k, score, std::nullopt});
+        cand_theta.push_back(so.theta);
+        cand_free.push_back(req.free);
         if (score < best) {
           best = score;
           n_best = n;
@@ -175,7 +185,24 @@ Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& op
     if (out.order_candidates.empty()) return FitError{dev + "the solver failed for every order"};
     if (bic) out.order_score = best;
   }
-  out.order_method = bic ? "bic" : "fixed";
+  if (cv) {  // leave-one-run-out scores of every candidate, then the parsimonious choice
+    const LeaveOneRunOut folds(p, full);
+    std::vector<int> k;
+    std::vector<std::optional<double>> scores;
+    for (std::size_t c = 0; c < out.order_candidates.size(); ++c) {
+      auto& oc = out.order_candidates[c];
+      oc.cv_rms_ug = folds.score_ug(oc.bias_order, oc.sf_order, cand_free[c], chk.sf, used);
+      k.push_back(oc.n_params);
+      scores.push_back(oc.cv_rms_ug);
+    }
+    const auto pick = choose_by_cv(k, scores, opt.cv_tolerance);
+    if (!pick) return FitError{dev + "cross-validation failed for every order (a fold could not be solved)"};
+    n_best = out.order_candidates[*pick].bias_order;
+    m_best = out.order_candidates[*pick].sf_order;
+    theta = cand_theta[*pick];
+    out.order_score = *out.order_candidates[*pick].cv_rms_ug;
+  }
+  out.order_method = cv ? "cv" : (bic ? "bic" : "fixed");
   out.bias_order = n_best;
   out.sf_order = m_best;
   theta[kTau] = tau;

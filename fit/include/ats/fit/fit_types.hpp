@@ -20,7 +20,14 @@
 
 namespace ats::fit {
 
-enum class OrderSelection { bic, fixed };
+/// How the polynomial orders n (bias) and m (scale factor) are chosen:
+///   bic              — minimum BIC = N·ln(SSR/N) + k·ln N over n ≤ max_bias_order, m ≤ max_sf_order;
+///   fixed            — n = bias_order, m = sf_order;
+///   cross_validation — leave-one-run-out (needs ≥ 3 runs): for each candidate, fit all runs
+///                      but one and predict the held-out run; score = RMS of all held-out
+///                      input-referred residuals, µg; choose the candidate with the fewest
+///                      parameters whose score is within (1 + cv_tolerance) of the best.
+enum class OrderSelection { bic, fixed, cross_validation };
 enum class LagMode { auto_fit, off, fixed };
 enum class RobustLoss { none, huber, cauchy };
 
@@ -31,6 +38,7 @@ struct FitOptions {
   OrderSelection order_selection = OrderSelection::bic;
   int bias_order = 3;            ///< n when order_selection = fixed
   int sf_order = 2;              ///< m when order_selection = fixed
+  double cv_tolerance = 0.01;    ///< cross_validation: a candidate within this fraction of the best CV score counts as equal
   LagMode lag = LagMode::auto_fit;  ///< only used when the device sensor was not read
   double tau_s = 0.0;            ///< τ when lag = fixed, s
   double tau_min_s = 1.0;        ///< search range of τ when lag = auto_fit, s
@@ -71,6 +79,7 @@ struct OrderCandidate {
   int sf_order = 0;
   int n_params = 0;
   double bic = 0.0;
+  std::optional<double> cv_rms_ug;  ///< leave-one-run-out score, µg (cross_validation only; unset when a fold failed)
 };
 
 struct ResidualBin {
@@ -105,9 +114,9 @@ struct FitResult {
   bool scale_factor_determined = false;
   std::optional<double> nominal_k1_used;  ///< set when SF was not determined
 
-  std::string order_method;  ///< "bic" or "fixed"
+  std::string order_method;  ///< "bic", "fixed" or "cv"
   int bias_order = 0, sf_order = 0;
-  std::optional<double> order_score;  ///< BIC of the chosen orders
+  std::optional<double> order_score;  ///< BIC of the chosen orders (bic), or their CV score in µg (cv)
   std::vector<OrderCandidate> order_candidates;
 
   double residual_sigma_ug = 0.0;  ///< sqrt(SSR/dof), input-referred
