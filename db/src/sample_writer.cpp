@@ -151,6 +151,31 @@ struct SampleWriter::Impl {
     return true;
   }
 
+  // Move whole chunks, oldest first, into `batch`: everything if `all` (flush
+  // and close: what was pushed before them goes in this transaction), else up
+  // to max_batch_samples (at least one chunk), so a transaction stays bounded
+  // when the writer fell behind. The partly filled `current` goes only when
+  // everything before it does (push() then starts a fresh chunk). Returns the
+  // samples taken.
+  std::size_t take_batch_locked(detail::ChunkList& batch, bool all) {
+    const std::size_t limit = all ? pending_samples : options.max_batch_samples;
+    std::size_t taken = 0;
+    std::size_t n = 0;
+    while (n < full.size() && (n == 0 || taken + full[n]->size <= limit)) {
+      taken += full[n]->size;
+      ++n;
+    }
+    for (std::size_t i = 0; i < n; ++i) batch.push_back(std::move(full[i]));
+    full.erase(full.begin(), full.begin() + static_cast<std::ptrdiff_t>(n));
+    if (full.empty() && current && current->size > 0 &&
+        (taken == 0 || taken + current->size <= limit)) {
+      taken += current->size;
+      batch.push_back(std::move(current));
+    }
+    pending_samples -= taken;
+    return taken;
+  }
+
   void writer_loop();
   void checkpoint_loop();
   static int wal_hook(void* self, sqlite3* db, const char* name, int pages);
@@ -178,10 +203,7 @@ void SampleWriter::Impl::writer_loop() {
     }
     const std::uint64_t flush_target = flush_requested;
     const bool stop_after = stopping;
-    if (current && current->size > 0) full.push_back(std::move(current));  // push() takes a fresh one
-    batch.swap(full);
-    const std::size_t batch_samples = pending_samples;
-    pending_samples = 0;
+    const std::size_t batch_samples = take_batch_locked(batch, stop_after || flush_target > flush_done);
     for (std::size_t i = batch_units.size(); i < units.size(); ++i) batch_units.push_back(units[i]);
     batch_chamber.swap(pending_chamber);
     const bool failed = !error.is_ok();

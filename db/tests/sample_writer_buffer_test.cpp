@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <thread>
 
 namespace ats::db {
 namespace {
@@ -85,6 +86,34 @@ TEST(SampleWriterBuffer, ADuplicateSeqDeepInAManyChunkBatchIsNamedAndTheWholeBat
   EXPECT_EQ(w->stats().committed_samples, 0u);
   auto db = Database::open(path).value();
   EXPECT_EQ(count_samples(db, f.run_id).value(), 0);
+}
+
+TEST(SampleWriterBuffer, AWriterThatFellBehindCatchesUpInTransactionsOfAtMostMaxBatchSamples) {
+  // GIVEN a writer stuck on another connection's write lock while 10 batches pile up;
+  TempDir dir;
+  const auto path = dir / "ats.db";
+  const RunFixture f = testing::make_run(path, 4);
+  WriterOptions o;
+  o.commit_interval_s = 0.2;
+  o.max_batch_samples = 4096;  // two whole chunks of 2048
+  o.busy_timeout_ms = 20'000;
+  auto blocker = Database::open(path).value();
+  ASSERT_TRUE(blocker.exec("BEGIN IMMEDIATE"));
+  auto w = SampleWriter::open(path, o).value();
+  constexpr std::int64_t kCount = 10 * 4096;
+  for (std::int64_t i = 0; i < kCount; ++i) w->push(sample_for(f, i));
+  // WHEN the lock is released and the writer catches up on its own (no flush);
+  ASSERT_TRUE(blocker.exec("COMMIT"));
+  constexpr int kPolls = 1000;  // 1000 x 10 ms = 10 s upper bound on a loaded machine
+  for (int i = 0; i < kPolls && w->stats().committed_samples < static_cast<std::uint64_t>(kCount); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  // THEN every sample is committed and no transaction took more than one batch.
+  const WriterStats st = w->stats();
+  EXPECT_EQ(st.committed_samples, static_cast<std::uint64_t>(kCount));
+  EXPECT_LE(st.max_batch_samples, o.max_batch_samples);
+  EXPECT_GE(st.commits, 10u);
+  ASSERT_TRUE(w->close());
 }
 
 TEST(SampleWriterBuffer, MaxPendingSamplesBelowTheBatchSizeIsRefused) {
