@@ -1,6 +1,7 @@
 #include "ats/station/engine.hpp"
 
 #include "ats/station/run_clock.hpp"
+#include "ats/station/training_session.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -60,6 +61,7 @@ struct RunEngine::Impl {
   bool pause_pending = false;        // pause asked while suspended
   bool scan_failing = false;
   double slice_s = 0.0;
+  std::unique_ptr<TrainingSession> training;  // plans with [training] only
 
   explicit Impl(RunEngine& engine) : e(engine), profile_clock(engine.clock_) {}
 
@@ -146,6 +148,7 @@ struct RunEngine::Impl {
     }
     full = tl.value();
     devices.resize(e.plan_.devices.size());
+    if (e.plan_.training) training = std::make_unique<TrainingSession>(e.plan_, e.options_.resume.has_value());
     for (std::size_t i = 0; i < devices.size(); ++i) devices[i].serial = e.plan_.devices[i].serial;
     if (e.options_.resume) {
       const ResumePoint& r = *e.options_.resume;
@@ -382,6 +385,7 @@ struct RunEngine::Impl {
       s.segment = planned.index_in_cycle + 1;
     }
     e.recorder_.record_sample(s);
+    const bool training_stop = training && training_after_sample(s);
     for (const auto& r : s.readings) {
       DeviceReading dr;
       dr.a_i_g = r.a_i_g;
@@ -393,9 +397,41 @@ struct RunEngine::Impl {
     ++samples;
     last_k = tick.index;
     have_k = true;
-    if (st != S::paused) follow_runner();
+    if (st != S::paused && !training_stop) follow_runner();
     publish_progress();
     if (e.options_.after_sample) e.options_.after_sample(s.time_s, tick.index);
+  }
+
+  // ---- thermal training (training_session.hpp) --------------------------------
+  // Hook at every sample: a sample of a later cycle completes the one held.
+  bool training_after_sample(const RunSample& s) {
+    bool stop = false;
+    if (auto done = training->completed_by(s)) stop = end_training_cycle(*done, false);
+    training->add(s);
+    return stop;
+  }
+
+  // Evaluate `cycle`, record every decision as a 'training' event, and end the
+  // run early (chamber to its safe state, then finishing) when the rule says stop.
+  bool end_training_cycle(int cycle, bool profile_done) {
+    const TrainingConfig& cfg = *e.plan_.training;
+    const CycleOutcome o = training->end_cycle(cycle, profile_done || cycle >= full.repeat_count);
+    for (const auto& d : o.devices) {
+      const std::string line = format_training_line(d, cfg);
+      event(db::EventKind::training, line, training_decision_json(d, cfg));
+      message("training: " + line);
+    }
+    const std::string what = "training after cycle " + std::to_string(cycle) + ": " +
+                             (o.stop ? "stop: " : o.final_cycle ? "final: " : "continue: ") + o.reason;
+    event(db::EventKind::training, what, cycle_outcome_json(o, cfg));
+    message(what);
+    if (o.stop && !profile_done && cycle < full.repeat_count && e.machine_.state() == S::running) {
+      apply_safe_action();
+      go(S::finishing, "thermal training: " + o.reason + "; profile ended after cycle " + std::to_string(cycle) +
+                           " of " + std::to_string(full.repeat_count));
+      return true;
+    }
+    return false;
   }
 
   std::vector<DeviceVerdict> verdicts() {
@@ -405,6 +441,10 @@ struct RunEngine::Impl {
     for (std::size_t i = 0; i < devices.size(); ++i) {
       devices[i].expected_readings = grid * e.plan_.devices[i].positions_deg.size();
       out.push_back(evaluate_device(devices[i], vo));
+      if (training) {
+        out.back().checks.push_back(training->verdict_check(i));
+        out.back().overall = overall_of(out.back().checks);
+      }
     }
     return out;
   }
@@ -430,6 +470,7 @@ RunSummary RunEngine::run() {
       m.handle_requests();
       if (is_terminal(machine_.state())) break;
       if (machine_.state() == S::finishing) {
+        if (m.training && m.training->pending_cycle() > 0) (void)m.end_training_cycle(m.training->pending_cycle(), true);
         if (auto st = recorder_.flush(); !st) m.event(db::EventKind::fault, "store flush: " + st.error().message);
         verdicts = m.verdicts();
         for (const auto& v : verdicts)

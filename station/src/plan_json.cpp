@@ -118,7 +118,10 @@ json plan_to_json(const Plan& p) {
     j["training"] = {{"max_cycles", p.training->max_cycles},
                      {"last_n", p.training->last_n},
                      {"bias_spread_limit_ug", p.training->bias_spread_limit_ug},
-                     {"sf_spread_limit_ppm", p.training->sf_spread_limit_ppm}};
+                     {"sf_spread_limit_ppm", p.training->sf_spread_limit_ppm},
+                     {"stop_early", p.training->stop_early},
+                     {"bias_order", p.training->bias_order},
+                     {"sf_order", p.training->sf_order}};
   } else {
     j["training"] = nullptr;
   }

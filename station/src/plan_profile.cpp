@@ -3,12 +3,30 @@
 #include "ats/station/plan_sections.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace ats::station::detail {
 
 namespace {
 
 bool clean_since(const PlanErrorSink& sink, std::size_t before) { return sink.count() == before; }
+
+/// Thermal training estimates bias and scale factor per cycle: every device
+/// must be read at two or more input-axis angles with different a_i = cos θ.
+void check_training_positions(const Plan& plan, PlanErrorSink& sink) {
+  constexpr double kSameAxis_g = 1e-6;  // same tolerance as the verdict's estimate
+  for (std::size_t i = 0; i < plan.devices.size(); ++i) {
+    const auto& pos = plan.devices[i].positions_deg;
+    bool two = false;
+    for (double p : pos) two = two || std::abs(std::cos(p * M_PI / 180.0) - std::cos(pos.front() * M_PI / 180.0)) > kSameAxis_g;
+    if (pos.empty() || two) continue;
+    sink.add_at("training", "thermal training needs every device read at two or more input-axis angles with "
+                            "different cos θ (e.g. positioner.positions_deg = [0, 180]) to separate bias from scale "
+                            "factor; devices[" + std::to_string(i) + "] (\"" + plan.devices[i].serial +
+                            "\") is read at one");
+    return;  // one message is enough: the cause is the plan's positions
+  }
+}
 
 const std::vector<std::string> kHoldKeys = {"duration_s"};
 const std::vector<std::string> kRampKeys = {"target_c", "rate_c_per_min"};
@@ -161,16 +179,21 @@ bool read_analysis_sections(TableReader& root, Plan& plan, PlanErrorSink& sink) 
     r.finish();
   }
   if (const toml::table* t = root.sub_table("training", false)) {
+    const std::size_t training_before = sink.count();
     TableReader r(*t, "training", sink);
     TrainingConfig c;
     c.max_cycles = r.integer_or("max_cycles", 10, int_in_range("a number of cycles", 1, 1000));
     c.last_n = r.integer_or("last_n", 3, int_in_range("a number of cycles", 2, 1000));
     c.bias_spread_limit_ug = r.number_or("bias_spread_limit_ug", 10.0, positive("a bias spread in µg"));
     c.sf_spread_limit_ppm = r.number_or("sf_spread_limit_ppm", 10.0, positive("a scale-factor spread in ppm"));
+    c.stop_early = r.boolean_or("stop_early", true);
+    c.bias_order = r.integer_or("bias_order", 2, int_in_range("a polynomial order of the per-cycle fit", 0, 3));
+    c.sf_order = r.integer_or("sf_order", 1, int_in_range("a polynomial order of the per-cycle fit", 0, 2));
     if (c.last_n > c.max_cycles)
       sink.add_at("training.last_n", "expected a number of cycles <= max_cycles (" + std::to_string(c.max_cycles) +
                                          "), got " + std::to_string(c.last_n));
     r.finish();
+    if (clean_since(sink, training_before)) check_training_positions(plan, sink);  // one mistake, one message
     plan.training = c;
   }
   if (const toml::table* t = root.sub_table("acceptance", false)) {

@@ -214,12 +214,16 @@ DeviceVerdict evaluate_device(const DeviceData& data, const VerdictOptions& o) {
                             "needs readings at two or more input-axis angles and enough temperatures"});
     }
   }
-  const bool any_fail = std::any_of(v.checks.begin(), v.checks.end(),
-                                    [](const VerdictCheck& c) { return c.status == CheckStatus::fail; });
-  const bool any_unknown = std::any_of(v.checks.begin(), v.checks.end(),
-                                       [](const VerdictCheck& c) { return c.status == CheckStatus::not_evaluated; });
-  v.overall = any_fail ? OverallVerdict::fail : any_unknown ? OverallVerdict::inconclusive : OverallVerdict::pass;
+  v.overall = overall_of(v.checks);
   return v;
+}
+
+OverallVerdict overall_of(const std::vector<VerdictCheck>& checks) {
+  const bool any_fail =
+      std::any_of(checks.begin(), checks.end(), [](const VerdictCheck& c) { return c.status == CheckStatus::fail; });
+  const bool any_unknown = std::any_of(checks.begin(), checks.end(),
+                                       [](const VerdictCheck& c) { return c.status == CheckStatus::not_evaluated; });
+  return any_fail ? OverallVerdict::fail : any_unknown ? OverallVerdict::inconclusive : OverallVerdict::pass;
 }
 
 std::string format_verdict_line(const DeviceVerdict& v) {
@@ -229,7 +233,7 @@ std::string format_verdict_line(const DeviceVerdict& v) {
   s += "  " + v.serial;
   for (const auto& c : v.checks) {
     s += "  " + c.name + " " + to_string(c.status);
-    if (c.status == CheckStatus::fail) s += " (" + c.detail + ")";
+    if (c.status == CheckStatus::fail || (c.name == "training" && !c.detail.empty())) s += " (" + c.detail + ")";
   }
   return s;
 }

@@ -97,6 +97,12 @@ struct TrainingConfig {
   int last_n = 3;                      ///< settled when the last N cycles agree within the limits
   double bias_spread_limit_ug = 10.0;  ///< max spread of bias at T_ref over the last N cycles, µg
   double sf_spread_limit_ppm = 10.0;   ///< max spread of scale factor at T_ref over the last N, ppm
+  /// true: end the run (normally, chamber to its safe state) after the cycle
+  /// at which every unit has settled; false: run the profile on (up to
+  /// max_cycles), recording every decision. Spread = sample std-dev (docs/training.md).
+  bool stop_early = true;
+  int bias_order = 2;                  ///< fixed n of the per-cycle fit K0(T), 0..3
+  int sf_order = 1;                    ///< fixed m of the per-cycle fit K1(T), 0..2
 };
 
 /// Verdict limits per device (section [acceptance]).

@@ -102,6 +102,11 @@ struct DeviceVerdict {
   std::optional<LinearEstimate> estimate;
 };
 
+/// Overall from checks: fail if any fails, inconclusive if none fails but one
+/// was not evaluated, pass otherwise. Used again after the engine appends the
+/// "training" check of a plan with [training] (training_session.hpp).
+OverallVerdict overall_of(const std::vector<VerdictCheck>& checks);
+
 /// Evaluate one device. Never throws for data (empty data → completeness fails).
 DeviceVerdict evaluate_device(const DeviceData& data, const VerdictOptions& options);
 
@@ -111,7 +116,8 @@ DeviceVerdict evaluate_device(const DeviceData& data, const VerdictOptions& opti
 std::optional<LinearEstimate> estimate_linear_model(const std::vector<DeviceReading>& readings,
                                                     double t_ref_c, int bias_order, int sf_order);
 
-/// "PASS  SN123  completeness 1.000 ≥ 0.990 ok; …" — one line per device.
+/// "PASS  SN123  completeness pass  temp_band pass  …" — one line per device;
+/// a failed check and the training check carry their detail in parentheses.
 std::string format_verdict_line(const DeviceVerdict& v);
 
 }  // namespace ats::station
