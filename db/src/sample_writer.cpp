@@ -44,6 +44,8 @@ struct SampleWriter::Impl {
   Clock::time_point oldest_pending{};
   std::uint64_t flush_requested = 0;
   std::uint64_t flush_done = 0;
+  std::uint64_t flush_samples_target = 0;  // pushed_samples when the latest flush() was called
+  std::uint64_t settled_samples = 0;       // taken by the writer and committed or dropped
   bool stopping = false;
   bool closed = false;
   bool writer_exited = false;
@@ -151,14 +153,13 @@ struct SampleWriter::Impl {
     return true;
   }
 
-  // Move whole chunks, oldest first, into `batch`: everything if `all` (flush
-  // and close: what was pushed before them goes in this transaction), else up
-  // to max_batch_samples (at least one chunk), so a transaction stays bounded
-  // when the writer fell behind. The partly filled `current` goes only when
-  // everything before it does (push() then starts a fresh chunk). Returns the
-  // samples taken.
-  std::size_t take_batch_locked(detail::ChunkList& batch, bool all) {
-    const std::size_t limit = all ? pending_samples : options.max_batch_samples;
+  // Move whole chunks, oldest first, into `batch`: up to max_batch_samples (at
+  // least one chunk), so a transaction stays bounded when the writer fell
+  // behind (flush() and close() then take several). The partly filled
+  // `current` goes only when everything before it does (push() then starts a
+  // fresh chunk). Returns the samples taken.
+  std::size_t take_batch_locked(detail::ChunkList& batch) {
+    const std::size_t limit = options.max_batch_samples;
     std::size_t taken = 0;
     std::size_t n = 0;
     while (n < full.size() && (n == 0 || taken + full[n]->size <= limit)) {
@@ -202,8 +203,9 @@ void SampleWriter::Impl::writer_loop() {
       wake.wait_until(lk, deadline);
     }
     const std::uint64_t flush_target = flush_requested;
+    const std::uint64_t flush_samples = flush_samples_target;
     const bool stop_after = stopping;
-    const std::size_t batch_samples = take_batch_locked(batch, stop_after || flush_target > flush_done);
+    const std::size_t batch_samples = take_batch_locked(batch);
     for (std::size_t i = batch_units.size(); i < units.size(); ++i) batch_units.push_back(units[i]);
     batch_chamber.swap(pending_chamber);
     const bool failed = !error.is_ok();
@@ -226,7 +228,10 @@ void SampleWriter::Impl::writer_loop() {
       stats.max_commit_s = std::max(stats.max_commit_s, std::chrono::duration<double>(took).count());
       last_commit = took;
     }
-    flush_done = flush_target;
+    settled_samples += batch_samples;
+    // Samples are taken in push order: the flush is done once all that were
+    // pushed before it are settled (possibly over several bounded batches).
+    if (settled_samples >= flush_samples) flush_done = flush_target;
     flushed.notify_all();
     for (auto& c : batch) {
       c->size = 0;
@@ -393,6 +398,7 @@ Status SampleWriter::flush() {
   std::unique_lock lk(m.mu);
   if (m.writer_exited) return m.error;
   const std::uint64_t ticket = ++m.flush_requested;
+  m.flush_samples_target = m.stats.pushed_samples;
   m.wake.notify_one();
   m.flushed.wait(lk, [&] { return m.flush_done >= ticket || m.writer_exited; });
   return m.error;

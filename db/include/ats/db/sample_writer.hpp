@@ -52,7 +52,8 @@ struct WriterOptions {
   /// Longest a pushed sample waits for its commit, s. Must be > 0.
   double commit_interval_s = 1.0;
   /// Commit as soon as this many samples are pending; also the most samples
-  /// one transaction takes (rounded to whole chunks of 2048, at least one).
+  /// one transaction takes (whole chunks of 2048, at least one chunk), also
+  /// when flush() or close() write a backlog.
   /// The writer pre-allocates and touches a pool of 2 x this many queued
   /// samples (96 bytes each) at open, so push() does not page-fault.
   std::size_t max_batch_samples = 65'536;
