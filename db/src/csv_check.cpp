@@ -40,8 +40,7 @@ std::string fnv1a64_hex(std::string_view bytes) {
 
 }  // namespace detail
 
-CsvCheck check_csv(std::string_view text, std::string_view file, const CsvImportOptions& options) {
-  (void)file;  // messages carry line numbers; the caller prefixes the file with format_csv_issue
+CsvCheck check_csv(std::string_view text, const CsvImportOptions& options) {
   CsvCheck out;
   CsvIssueSink issues(options.max_issues);
   CsvReader reader(text);
@@ -69,11 +68,11 @@ CsvCheck check_csv(std::string_view text, std::string_view file, const CsvImport
       CsvDeviceSummary& dev = out.devices[d];
       const std::string time_name = layout.names[static_cast<std::size_t>(layout.at(CsvCol::time_s))];
       if (dev.samples > 0 && !(row.time_s > dev.last_time_s)) {
-        char msg[200];
+        char msg[200], found[40];
         std::snprintf(msg, sizeof msg, "expected a time after %.9g s (line %zu, the previous row of device ",
                       dev.last_time_s, last_line[d]);
-        issues.add(row.line, time_name,
-                   std::string(msg) + dev.serial + "), got " + detail::quote_found(std::to_string(row.time_s)));
+        std::snprintf(found, sizeof found, "%.9g", row.time_s);
+        issues.add(row.line, time_name, std::string(msg) + dev.serial + "), got " + detail::quote_found(found));
       }
       if (row.load_ohm) {
         if (!dev.load_ohm) {

@@ -223,7 +223,7 @@ Status write_import(Database& db, std::string_view text, const std::string& file
 CsvImportResult import_csv_text(Database& db, std::string_view text, const std::string& file,
                                 const CsvImportOptions& options) {
   CsvImportResult out;
-  out.check = check_csv(text, file, options);
+  out.check = check_csv(text, options);
   if (!out.check.ok()) {
     out.failure = CsvImportFailure::bad_input;
     return out;

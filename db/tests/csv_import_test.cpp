@@ -36,7 +36,7 @@ std::string first_issue(const CsvCheck& c) { return c.issues.empty() ? "" : form
 
 TEST(CsvCheck, GoodTwoOrientationFixtureChecksCleanWithBothDevices) {
   const std::string text = read_file(kFixtures / "good_two_orientation.csv");
-  const CsvCheck c = check_csv(text, "good.csv");
+  const CsvCheck c = check_csv(text);
   ASSERT_TRUE(c.ok()) << first_issue(c);
   ASSERT_EQ(c.devices.size(), 2u);
   EXPECT_EQ(c.devices[0].serial, "SN-IMP-001");
@@ -50,14 +50,14 @@ TEST(CsvCheck, GoodTwoOrientationFixtureChecksCleanWithBothDevices) {
 }
 
 TEST(CsvCheck, ColumnsMayComeInAnyOrderAndCase) {
-  const CsvCheck c = check_csv("Output[mA], INPUT_G ,device,temp_c,time_s\n1.3,1,SN1,20,0\n1.3,1,SN1,20,10\n", "f");
+  const CsvCheck c = check_csv("Output[mA], INPUT_G ,device,temp_c,time_s\n1.3,1,SN1,20,0\n1.3,1,SN1,20,10\n");
   ASSERT_TRUE(c.ok()) << first_issue(c);
   EXPECT_EQ(c.rows, 2);
   EXPECT_EQ(c.devices[0].last_time_s, 10.0);
 }
 
 TEST(CsvCheck, UnknownColumnIsNamedWithTheAcceptedOnes) {
-  const CsvCheck c = check_csv("device,time_s,tmp_c,input_g,output[mA]\nSN1,0,20,1,1.3\n", "f");
+  const CsvCheck c = check_csv("device,time_s,tmp_c,input_g,output[mA]\nSN1,0,20,1,1.3\n");
   ASSERT_FALSE(c.ok());
   EXPECT_EQ(c.issues[0].line, 1u);
   EXPECT_EQ(c.issues[0].column, "tmp_c");
@@ -65,30 +65,30 @@ TEST(CsvCheck, UnknownColumnIsNamedWithTheAcceptedOnes) {
 }
 
 TEST(CsvCheck, MissingRequiredColumnIsReported) {
-  const CsvCheck c = check_csv("device,time_s,temp_c,output[mA]\nSN1,0,20,1.3\n", "f");
+  const CsvCheck c = check_csv("device,time_s,temp_c,output[mA]\nSN1,0,20,1.3\n");
   ASSERT_EQ(c.issue_count, 1u);
   EXPECT_EQ(c.issues[0].column, "input_g");
   EXPECT_THAT(c.issues[0].message, HasSubstr("missing required column"));
 }
 
 TEST(CsvCheck, DuplicateColumnNamesBothFields) {
-  const CsvCheck c = check_csv("device,time_s,temp_c,input_g,TIME_S,output[mA]\nSN1,0,20,1,0,1.3\n", "f");
+  const CsvCheck c = check_csv("device,time_s,temp_c,input_g,TIME_S,output[mA]\nSN1,0,20,1,0,1.3\n");
   ASSERT_EQ(c.issue_count, 1u);
   EXPECT_THAT(c.issues[0].message, HasSubstr("appears twice (fields 2 and 5)"));
 }
 
 TEST(CsvCheck, OutputNeedsAnAcceptedUnitInTheHeader) {
-  const CsvCheck none = check_csv("device,time_s,temp_c,input_g,output\nSN1,0,20,1,1.3\n", "f");
+  const CsvCheck none = check_csv("device,time_s,temp_c,input_g,output\nSN1,0,20,1,1.3\n");
   ASSERT_EQ(none.issue_count, 1u) << "a unitless output is one issue, not also a missing column";
   EXPECT_THAT(none.issues[0].message, HasSubstr("output[mA] or output[V]"));
-  const CsvCheck ua = check_csv("device,time_s,temp_c,input_g,output[uA]\nSN1,0,20,1,1300\n", "f");
+  const CsvCheck ua = check_csv("device,time_s,temp_c,input_g,output[uA]\nSN1,0,20,1,1300\n");
   ASSERT_EQ(ua.issue_count, 1u);
   EXPECT_THAT(ua.issues[0].message, HasSubstr("unit 'uA' not accepted"));
 }
 
 TEST(CsvCheck, NonNumericValueNamesLineColumnAndTextFound) {
   const std::string text = std::string(kHeader) + "SN1,0,20,1,1.3\nSN1,10,warm,1,1.3\n";
-  const CsvCheck c = check_csv(text, "f");
+  const CsvCheck c = check_csv(text);
   ASSERT_EQ(c.issue_count, 1u);
   EXPECT_EQ(format_csv_issue("f.csv", c.issues[0]),
             "f.csv:3: column 'temp_c': expected a finite number, a temperature in degC, got \"warm\"");
@@ -96,7 +96,7 @@ TEST(CsvCheck, NonNumericValueNamesLineColumnAndTextFound) {
 
 TEST(CsvCheck, NonFiniteAndEmptyValuesAreRefused) {
   const std::string text = std::string(kHeader) + "SN1,0,20,1,nan\nSN1,10,20,inf,1.3\nSN1,20,,1,1.3\n";
-  const CsvCheck c = check_csv(text, "f");
+  const CsvCheck c = check_csv(text);
   ASSERT_EQ(c.issue_count, 3u);
   EXPECT_EQ(c.issues[0].line, 2u);
   EXPECT_EQ(c.issues[0].column, "output[mA]");
@@ -106,43 +106,42 @@ TEST(CsvCheck, NonFiniteAndEmptyValuesAreRefused) {
 
 TEST(CsvCheck, TimeMustIncreasePerDeviceButDevicesMayInterleave) {
   const std::string ok = std::string(kHeader) + "A,0,20,1,1.3\nB,0,20,1,1.3\nA,5,20,1,1.3\nB,5,20,1,1.3\n";
-  EXPECT_TRUE(check_csv(ok, "f").ok());
+  EXPECT_TRUE(check_csv(ok).ok());
   const std::string bad = std::string(kHeader) + "A,0,20,1,1.3\nB,9,20,1,1.3\nA,5,20,1,1.3\nA,5,20,1,1.3\n";
-  const CsvCheck c = check_csv(bad, "f");
+  const CsvCheck c = check_csv(bad);
   ASSERT_EQ(c.issue_count, 1u);
   EXPECT_EQ(c.issues[0].line, 5u);
   EXPECT_THAT(c.issues[0].message, HasSubstr("expected a time after 5 s (line 4, the previous row of device A)"));
 }
 
 TEST(CsvCheck, AccelerationBeyondThePhysicalLimitIsRefused) {
-  const CsvCheck c = check_csv(std::string(kHeader) + "A,0,20,9.81,12.7\n", "f");
+  const CsvCheck c = check_csv(std::string(kHeader) + "A,0,20,9.81,12.7\n");
   ASSERT_EQ(c.issue_count, 1u);
   EXPECT_THAT(c.issues[0].message, HasSubstr("expected an acceleration in g in [-1.5, 1.5], got \"9.81\""));
 }
 
 TEST(CsvCheck, EmptyFileAndHeaderWithoutRowsAreRefused) {
-  EXPECT_THAT(first_issue(check_csv("", "f")), HasSubstr("empty file"));
-  EXPECT_THAT(first_issue(check_csv("# station: X\n\n", "f")), HasSubstr("no header line"));
-  EXPECT_THAT(first_issue(check_csv(std::string(kHeader), "f")), HasSubstr("no data rows after the header (line 1)"));
+  EXPECT_THAT(first_issue(check_csv("")), HasSubstr("empty file"));
+  EXPECT_THAT(first_issue(check_csv("# station: X\n\n")), HasSubstr("no header line"));
+  EXPECT_THAT(first_issue(check_csv(std::string(kHeader))), HasSubstr("no data rows after the header (line 1)"));
 }
 
 TEST(CsvCheck, WrongFieldCountNamesBothCounts) {
-  const CsvCheck c = check_csv(std::string(kHeader) + "A,0,20,1\n", "f");
+  const CsvCheck c = check_csv(std::string(kHeader) + "A,0,20,1\n");
   ASSERT_EQ(c.issue_count, 1u);
   EXPECT_THAT(c.issues[0].message, HasSubstr("expected 5 fields as in the header (line 1), got 4"));
 }
 
 TEST(CsvCheck, VoltsNeedALoadFromMetadataOptionOrColumn) {
   const std::string body = "device,time_s,temp_c,input_g,output[V]\nA,0,20,1,0.325\n";
-  EXPECT_THAT(first_issue(check_csv(body, "f")), HasSubstr("readings in V need the load resistor"));
-  const CsvCheck meta = check_csv("# load_ohm: 250\n" + body, "f");
+  EXPECT_THAT(first_issue(check_csv(body)), HasSubstr("readings in V need the load resistor"));
+  const CsvCheck meta = check_csv("# load_ohm: 250\n" + body);
   ASSERT_TRUE(meta.ok()) << first_issue(meta);
   EXPECT_EQ(meta.devices[0].load_ohm, 250.0);
   CsvImportOptions opt;
   opt.load_ohm = 249.5;
-  EXPECT_EQ(check_csv("# load_ohm: 250\n" + body, "f", opt).devices[0].load_ohm, 249.5) << "the option overrides";
-  const CsvCheck col = check_csv("# load_ohm: 250\ndevice,time_s,temp_c,input_g,output[V],load_ohm\nA,0,20,1,0.3,251\n",
-                                 "f", opt);
+  EXPECT_EQ(check_csv("# load_ohm: 250\n" + body, opt).devices[0].load_ohm, 249.5) << "the option overrides";
+  const CsvCheck col = check_csv("# load_ohm: 250\ndevice,time_s,temp_c,input_g,output[V],load_ohm\nA,0,20,1,0.3,251\n", opt);
   ASSERT_TRUE(col.ok()) << first_issue(col);
   EXPECT_EQ(col.devices[0].load_ohm, 251.0) << "the column wins";
 }
@@ -150,7 +149,7 @@ TEST(CsvCheck, VoltsNeedALoadFromMetadataOptionOrColumn) {
 TEST(CsvCheck, IssuesAreCappedButAllCounted) {
   std::string text(kHeader);
   for (int i = 0; i < 30; ++i) text += "A," + std::to_string(i) + ",hot,1,1.3\n";
-  const CsvCheck c = check_csv(text, "f");
+  const CsvCheck c = check_csv(text);
   EXPECT_EQ(c.issue_count, 30u);
   EXPECT_EQ(c.issues.size(), kCsvDefaultMaxIssues);
   EXPECT_EQ(c.issues.back().line, 21u) << "the first ones, in line order";
@@ -158,15 +157,14 @@ TEST(CsvCheck, IssuesAreCappedButAllCounted) {
 
 TEST(CsvCheck, MetadataTypoIsAnErrorAndFreeCommentsAreKept) {
   const std::string rows = std::string(kHeader) + "A,0,20,1,1.3\n";
-  EXPECT_THAT(first_issue(check_csv("# opertor: ivanova\n" + rows, "f")), HasSubstr("did you mean 'operator'"));
-  const CsvCheck c = check_csv("# exported by LabVIEW 2019: v3\n# broken: nothing\n#\n" + rows, "f");
+  EXPECT_THAT(first_issue(check_csv("# opertor: ivanova\n" + rows)), HasSubstr("did you mean 'operator'"));
+  const CsvCheck c = check_csv("# exported by LabVIEW 2019: v3\n# broken: nothing\n#\n" + rows);
   ASSERT_TRUE(c.ok()) << first_issue(c);
   EXPECT_EQ(c.comments, (std::vector<std::string>{"exported by LabVIEW 2019: v3", "broken: nothing"}));
 }
 
 TEST(CsvCheck, QuotedFieldsCrlfAndByteOrderMarkAreRead) {
-  const CsvCheck c = check_csv("\xEF\xBB\xBF\"device\",time_s,temp_c,input_g,output[mA]\r\n\"SN,1 \"\"x\"\"\",0,20,1,1.3\r\n",
-                               "f");
+  const CsvCheck c = check_csv("\xEF\xBB\xBF\"device\",time_s,temp_c,input_g,output[mA]\r\n\"SN,1 \"\"x\"\"\",0,20,1,1.3\r\n");
   ASSERT_TRUE(c.ok()) << first_issue(c);
   EXPECT_EQ(c.devices[0].serial, "SN,1 \"x\"");
 }
@@ -175,8 +173,7 @@ TEST(CsvCheck, OptionsOverrideMetadata) {
   CsvImportOptions opt;
   opt.station = "ST-9";
   opt.lot = "L-9";
-  const CsvCheck c = check_csv("# station: ST-1\n# lot: L-1\n# model: M-1\n" + std::string(kHeader) + "A,0,20,1,1.3\n",
-                               "f", opt);
+  const CsvCheck c = check_csv("# station: ST-1\n# lot: L-1\n# model: M-1\n" + std::string(kHeader) + "A,0,20,1,1.3\n", opt);
   EXPECT_EQ(c.station, "ST-9");
   EXPECT_EQ(c.lot, "L-9");
   EXPECT_EQ(c.model, "M-1");
@@ -184,11 +181,11 @@ TEST(CsvCheck, OptionsOverrideMetadata) {
 
 TEST(CsvCheck, StartedAtMustBeUtcIso8601) {
   const std::string rows = std::string(kHeader) + "A,0,20,1,1.3\n";
-  EXPECT_THAT(first_issue(check_csv("# started_at: 30.11.2026 08:00\n" + rows, "f")),
+  EXPECT_THAT(first_issue(check_csv("# started_at: 30.11.2026 08:00\n" + rows)),
               HasSubstr("expected UTC ISO-8601"));
-  EXPECT_FALSE(check_csv("# started_at: 2026-02-30T08:00:00Z\n" + rows, "f").ok()) << "no 30 February";
-  EXPECT_FALSE(check_csv("# started_at: 2026-11-30T08:00:00+03:00\n" + rows, "f").ok()) << "UTC only";
-  EXPECT_EQ(check_csv("# started_at: 2026-11-30T08:00:00.25+00:00\n" + rows, "f").started_at_utc,
+  EXPECT_FALSE(check_csv("# started_at: 2026-02-30T08:00:00Z\n" + rows).ok()) << "no 30 February";
+  EXPECT_FALSE(check_csv("# started_at: 2026-11-30T08:00:00+03:00\n" + rows).ok()) << "UTC only";
+  EXPECT_EQ(check_csv("# started_at: 2026-11-30T08:00:00.25+00:00\n" + rows).started_at_utc,
             "2026-11-30T08:00:00.250Z");
 }
 
@@ -204,7 +201,7 @@ class CsvBrokenFixture : public ::testing::TestWithParam<BrokenCase> {};
 
 TEST_P(CsvBrokenFixture, IsRefusedAtTheRightLineAndColumn) {
   const BrokenCase& k = GetParam();
-  const CsvCheck c = check_csv(read_file(kFixtures / "broken" / k.file), k.file);
+  const CsvCheck c = check_csv(read_file(kFixtures / "broken" / k.file));
   ASSERT_FALSE(c.ok());
   EXPECT_EQ(c.issues[0].line, k.line) << first_issue(c);
   EXPECT_EQ(c.issues[0].column, k.column) << first_issue(c);

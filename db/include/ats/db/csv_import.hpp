@@ -98,9 +98,9 @@ struct CsvCheck {
   std::string content_hash;  ///< FNV-1a 64-bit of the file bytes, 16 lowercase hex digits
 };
 
-/// Parse and check `text` (the file's bytes) as if read from `file` (used only
-/// in messages). Pure: no I/O. Never throws on bad input; every problem is an issue.
-CsvCheck check_csv(std::string_view text, std::string_view file, const CsvImportOptions& options = {});
+/// Parse and check `text` (the file's bytes). Pure: no I/O. Never throws on bad
+/// input; every problem is an issue (prefix the file name with format_csv_issue).
+CsvCheck check_csv(std::string_view text, const CsvImportOptions& options = {});
 
 /// Why an import did not happen.
 enum class CsvImportFailure {
