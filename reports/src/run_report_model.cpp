@@ -1,0 +1,175 @@
+// run_report_model.cpp — fit JSON back to a FitResult; model and residuals per reading.
+#include "ats/reports/run_report_model.hpp"
+
+#include "ats/fit/lag.hpp"
+#include "ats/fit/thermal_fit.hpp"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace ats::reports {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+db::Error bad(const std::string& field, const std::string& expected) {
+  return db::Error{db::ErrorCode::invalid_argument, "fit result_json: " + field + ": expected " + expected};
+}
+
+fit::TermStatus parse_status(const std::string& s) {
+  if (s == "estimated") return fit::TermStatus::estimated;
+  if (s == "undetermined") return fit::TermStatus::undetermined;
+  return fit::TermStatus::not_modelled;
+}
+
+/// A coefficient object {name, unit, status, value, sigma, reason}; absent → not_modelled.
+std::optional<db::Error> read_coefficient(const nlohmann::json& j, const std::string& field, fit::Coefficient& out) {
+  if (j.is_null()) return std::nullopt;
+  if (!j.is_object()) return bad(field, "a coefficient object");
+  out.name = j.value("name", std::string{});
+  out.unit = j.value("unit", std::string{});
+  out.status = parse_status(j.value("status", std::string{"not_modelled"}));
+  out.reason = j.value("reason", std::string{});
+  if (j.contains("value") && !j["value"].is_null()) {
+    if (!j["value"].is_number()) return bad(field + ".value", "a number or null");
+    out.value = j["value"].get<double>();
+  }
+  if (j.contains("sigma") && j["sigma"].is_number()) out.sigma = j["sigma"].get<double>();
+  return std::nullopt;
+}
+
+const nlohmann::json& member(const nlohmann::json& j, const char* key) {
+  static const nlohmann::json null_json;
+  return j.is_object() && j.contains(key) ? j[key] : null_json;
+}
+
+}  // namespace
+
+double coefficient_or_zero(const fit::Coefficient& c) {
+  return c.status == fit::TermStatus::estimated && c.value ? *c.value : 0.0;
+}
+
+db::Result<fit::FitResult> fit_result_from_json(const nlohmann::json& doc) {
+  if (!doc.is_object()) return bad("document", "a JSON object (docs/fit-json.md)");
+  fit::FitResult r;
+  r.device_serial = doc.value("device_serial", std::string{});
+  r.output_unit = doc.value("output_unit", std::string{"mA"});
+  if (!member(doc, "t_ref_c").is_number()) return bad("t_ref_c", "a number (°C)");
+  r.t_ref_c = doc["t_ref_c"].get<double>();
+  const auto& range = member(doc, "temp_range_c");
+  if (range.is_array() && range.size() == 2 && range[0].is_number() && range[1].is_number()) {
+    r.temp_min_c = range[0].get<double>();
+    r.temp_max_c = range[1].get<double>();
+  } else {
+    return bad("temp_range_c", "[min, max] in °C");
+  }
+  r.temperature_source = doc.value("temperature_source", std::string{"device_sensor"});
+  r.n_samples = doc.value("n_samples", 0);
+  r.n_runs = doc.value("n_runs", 0);
+  r.n_free_params = doc.value("n_free_params", 0);
+
+  const auto& bias = member(doc, "bias");
+  if (!bias.is_array() || bias.empty()) return bad("bias", "a non-empty array of coefficient objects b0..bn");
+  for (std::size_t k = 0; k < bias.size(); ++k) {
+    fit::Coefficient c;
+    if (auto e = read_coefficient(bias[k], "bias[" + std::to_string(k) + "]", c)) return *e;
+    r.bias.push_back(c);
+  }
+  const auto& sf = member(doc, "scale_factor");
+  if (!sf.is_object()) return bad("scale_factor", "an object with k1_ref and s");
+  r.scale_factor_determined = sf.value("determined", false);
+  if (auto e = read_coefficient(member(sf, "k1_ref"), "scale_factor.k1_ref", r.k1_ref)) return *e;
+  if (member(sf, "nominal_k1_used").is_number()) r.nominal_k1_used = sf["nominal_k1_used"].get<double>();
+  const auto& s = member(sf, "s");
+  if (s.is_array()) {
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      fit::Coefficient c;
+      if (auto e = read_coefficient(s[k], "scale_factor.s[" + std::to_string(k) + "]", c)) return *e;
+      r.sf.push_back(c);
+    }
+  }
+  if (coefficient_or_zero(r.k1_ref) == 0.0 && !r.nominal_k1_used)
+    return bad("scale_factor.k1_ref", "an estimated value, or scale_factor.nominal_k1_used");
+  if (auto e = read_coefficient(member(doc, "k2"), "k2", r.k2)) return *e;
+  if (auto e = read_coefficient(member(doc, "delta_o"), "delta_o", r.delta_o)) return *e;
+  if (auto e = read_coefficient(member(doc, "delta_p"), "delta_p", r.delta_p)) return *e;
+  if (auto e = read_coefficient(member(doc, "tau_s"), "tau_s", r.tau_s)) return *e;
+  if (auto e = read_coefficient(member(member(doc, "hysteresis"), "h"), "hysteresis.h", r.hysteresis_g)) return *e;
+  const auto& order = member(doc, "order");
+  r.order_method = order.is_object() ? order.value("method", std::string{}) : "";
+  r.bias_order = order.is_object() ? order.value("bias_order", 0) : 0;
+  r.sf_order = order.is_object() ? order.value("sf_order", 0) : 0;
+  const auto& res = member(doc, "residual");
+  if (res.is_object()) {
+    r.residual_rms_ug = res.value("rms_ug", 0.0);
+    r.residual_max_ug = res.value("max_abs_ug", 0.0);
+    r.residual_sigma_ug = res.value("sigma_ug", 0.0);
+  }
+  const auto& solver = member(doc, "solver");
+  if (solver.is_object()) {
+    r.converged = solver.value("converged", false);
+    r.solver_iterations = solver.value("iterations", 0);
+    r.solver_message = solver.value("message", std::string{});
+  }
+  return r;
+}
+
+db::Result<fit::FitResult> fit_result_from_json_text(std::string_view text) {
+  try {
+    return fit_result_from_json(nlohmann::json::parse(text));
+  } catch (const nlohmann::json::parse_error& e) {
+    return db::Error{db::ErrorCode::invalid_argument,
+                     "fit result_json: not JSON at byte " + std::to_string(e.byte) + ": " + e.what()};
+  } catch (const nlohmann::json::exception& e) {  // type errors inside value()
+    return db::Error{db::ErrorCode::invalid_argument, std::string("fit result_json: ") + e.what()};
+  }
+}
+
+std::vector<double> model_temperatures(const fit::FitResult& fit, const std::vector<ModelInput>& inputs) {
+  std::vector<double> t(inputs.size(), kNaN);
+  if (fit.temperature_source == "device_sensor") {
+    for (std::size_t i = 0; i < inputs.size(); ++i) t[i] = inputs[i].device_temp_c.value_or(kNaN);
+    return t;
+  }
+  // Case temperature, optionally lagged; the lag runs over the readings that have it.
+  std::vector<double> time_s, case_c;
+  std::vector<std::size_t> where;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    if (!inputs[i].case_temp_c) continue;
+    time_s.push_back(inputs[i].time_s);
+    case_c.push_back(*inputs[i].case_temp_c);
+    where.push_back(i);
+  }
+  const double tau_s = fit.temperature_source == "case_lagged" && fit.tau_s.value ? *fit.tau_s.value : 0.0;
+  const std::vector<double> lagged =
+      tau_s > 0.0 ? fit::lag_temperature(time_s, case_c, tau_s).temp_c : case_c;
+  for (std::size_t k = 0; k < where.size(); ++k) t[where[k]] = lagged[k];
+  return t;
+}
+
+std::vector<ModelPoint> evaluate_fit(const fit::FitResult& fit, const std::vector<ModelInput>& inputs) {
+  const std::vector<double> temps = model_temperatures(fit, inputs);
+  const double k2 = coefficient_or_zero(fit.k2);
+  const double d_o = coefficient_or_zero(fit.delta_o);
+  const double d_p = coefficient_or_zero(fit.delta_p);
+  std::vector<ModelPoint> out(inputs.size());
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const ModelInput& in = inputs[i];
+    ModelPoint& p = out[i];
+    p.model_temp_c = temps[i];
+    if (!std::isfinite(temps[i])) {
+      p.model_output = p.residual_ug = kNaN;
+      continue;
+    }
+    const fit::ModelAtTemperature m = fit::evaluate_model(fit, temps[i]);
+    p.clipped = m.clipped;
+    p.model_output = m.k1_per_g * (m.k0_g + in.input_g + k2 * in.input_g * in.input_g + d_o * in.pendulous_g -
+                                   d_p * in.output_axis_g);
+    const fit::Compensated c = fit::compensate(fit, in.output, temps[i]);
+    p.residual_ug = (c.accel_g - in.input_g) * 1e6;
+  }
+  return out;
+}
+
+}  // namespace ats::reports
