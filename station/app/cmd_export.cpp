@@ -1,0 +1,383 @@
+// cmd_export.cpp — coefficient sets for firmware, from the fits in the database.
+//
+//   ats export --device SN [--fit ID] --format json|c|bin [-o FILE|-] [--by NAME] [--db FILE]
+//       builds the set from the device's latest fit (or fit ID, which must be that device's),
+//       writes it atomically (temporary file + rename; nothing on any error; default
+//       out/export/<SN>-fit<ID>.<json|h|bin>; "-" = stdout) and records the export in
+//       coefficient_sets (fit, blob bytes, format, CRC-32, path, who, when) in the same step.
+//   ats export --list --device SN [--json] [--db FILE]      what was exported when, by whom, CRC
+//   ats export --check FILE [--serial SN] [--json] [--db FILE]
+//       decodes a blob (e.g. read back from a unit) and prints it, or the reason it is rejected;
+//       names the recorded export it is, when the database has it.
+// User documentation: docs/coefficients.md ("Exporting from the database").
+// Exit codes: 0 ok; 1 bad input (unknown device, no fit, fit of another device, fit with an
+// undetermined term or no scale factor, blob rejected); 2 usage; 3 database or file failure.
+#include "command_registry.hpp"
+
+#include "ats/db/database.hpp"
+#include "ats/db/fits.hpp"
+#include "ats/db/repository.hpp"
+#include "ats/db/statement.hpp"
+#include "ats/reports/coeff_blob.hpp"
+#include "ats/reports/coeff_export.hpp"
+#include "ats/reports/coeff_from_fit.hpp"
+
+#include <nlohmann/json.hpp>
+#include <pwd.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <memory>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace ats;
+using app::kExitBadInput;
+using app::kExitOk;
+using app::kExitRuntime;
+using app::kExitUsage;
+
+struct ExportArgs {
+  std::string device, format, output, by, db, check, serial;
+  db::RowId fit_id = 0;
+  bool fit_given = false, list = false, json = false;
+};
+
+int fail(int code, const std::string& message) {
+  std::cerr << "ats export: " << message << "\n";
+  return code;
+}
+
+fs::path db_path(const ExportArgs& a) { return a.db.empty() ? db::default_database_path() : fs::path(a.db); }
+
+std::string hex32(std::uint32_t v) {
+  char buf[11];
+  std::snprintf(buf, sizeof buf, "0x%08X", static_cast<unsigned>(v));
+  return buf;
+}
+
+std::string num(double v) { return nlohmann::json(v).dump(); }  // shortest round-trip form
+
+/// Who exports: --by, else $USER / $LOGNAME, else the account name.
+std::string exporter(const std::string& by) {
+  if (!by.empty()) return by;
+  for (const char* var : {"USER", "LOGNAME"})
+    if (const char* v = std::getenv(var); v != nullptr && *v != '\0') return v;
+  if (const passwd* pw = getpwuid(geteuid()); pw != nullptr && pw->pw_name != nullptr) return pw->pw_name;
+  return "unknown";
+}
+
+/// A serial number as a file-name part: anything but [A-Za-z0-9._-] becomes '_'.
+std::string file_safe(std::string s) {
+  for (char& c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-')) c = '_';
+  return s;
+}
+
+/// Opens an existing store; a missing file is bad input (nothing to export from).
+db::Result<db::Database> open_existing(const fs::path& path, bool read_only) {
+  if (!fs::exists(path))
+    return db::Error{db::ErrorCode::not_found,
+                     path.string() + ": no such database (give --db FILE, or create it with `ats run` / `ats db init`)"};
+  db::OpenOptions o;
+  o.read_only = read_only;
+  return db::Database::open(path, o);
+}
+
+int db_fail(const db::Error& e) {
+  const bool input = e.code == db::ErrorCode::not_found || e.code == db::ErrorCode::schema_too_new ||
+                     e.code == db::ErrorCode::invalid_argument;
+  return fail(input ? kExitBadInput : kExitRuntime, e.message);
+}
+
+// ---- ats export --device SN --format F --------------------------------------------------
+
+/// Writes `bytes` to a temporary file beside `final_path` (flushed and fsync'ed); "" on failure.
+fs::path write_temp(const fs::path& final_path, const std::string& bytes, std::string& why) {
+  std::error_code ec;
+  if (!final_path.parent_path().empty()) fs::create_directories(final_path.parent_path(), ec);
+  if (ec) {
+    why = final_path.parent_path().string() + ": cannot create directory: " + ec.message();
+    return {};
+  }
+  const fs::path tmp = final_path.parent_path() /
+                       ("." + final_path.filename().string() + ".tmp-" + std::to_string(getpid()));
+  FILE* f = std::fopen(tmp.c_str(), "wb");
+  bool ok = f != nullptr && std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() &&
+            std::fflush(f) == 0 && fsync(fileno(f)) == 0;
+  if (f != nullptr && std::fclose(f) != 0) ok = false;
+  if (!ok) {
+    why = tmp.string() + ": cannot write";
+    fs::remove(tmp, ec);
+    return {};
+  }
+  return tmp;
+}
+
+int run_export(const ExportArgs& a) {
+  if (a.device.empty()) return fail(kExitUsage, "--device SN is required (or --check FILE)");
+  if (a.format.empty()) return fail(kExitUsage, "--format json|c|bin is required");
+  auto opened = open_existing(db_path(a), false);
+  if (!opened) return db_fail(opened.error());
+  db::Database& store = opened.value();
+  const std::string file = store.path().string();
+
+  auto dev = db::find_device(store, a.device);
+  if (!dev) return fail(kExitBadInput, "device " + a.device + " is not in " + file + "; nothing written");
+  auto fits = db::fits_for_device(store, dev.value().id);
+  if (!fits) return db_fail(fits.error());
+  db::FitRecord fit;
+  if (a.fit_given) {
+    auto f = db::find_fit(store, a.fit_id);
+    if (!f) return fail(kExitBadInput, "fit " + std::to_string(a.fit_id) + " does not exist in " + file +
+                                           "; nothing written");
+    if (f.value().device_id && *f.value().device_id != dev.value().id) {
+      auto owner = db::find_device(store, *f.value().device_id);
+      return fail(kExitBadInput, "fit " + std::to_string(a.fit_id) + " belongs to device " +
+                                     (owner ? owner.value().serial : "id " + std::to_string(*f.value().device_id)) +
+                                     ", not " + a.device + "; nothing written");
+    }
+    fit = f.value();
+  } else if (fits.value().empty()) {
+    return fail(kExitBadInput, "device " + a.device + " has no fit in " + file + " (fit it first: ats fit)" +
+                                   "; nothing written");
+  } else {
+    fit = fits.value().back();  // ascending id: the latest
+  }
+
+  const std::int64_t now_s = static_cast<std::int64_t>(std::time(nullptr));
+  const auto set = reports::coefficient_set_from_fit_record(fit, dev.value(), now_s);
+  if (!set) return fail(kExitBadInput, set.error().message + "; nothing written");
+  const auto blob = reports::encode_blob(set.value());
+  if (!blob) return fail(kExitBadInput, "fit " + std::to_string(fit.id) + ": " + blob.error().message);
+  const std::vector<std::uint8_t>& bin = blob.value();
+  const std::uint32_t crc = reports::crc32_ieee(std::span(bin).first(bin.size() - reports::kBlobCrcBytes));
+
+  std::string content, ext;
+  if (a.format == "bin") {
+    content.assign(bin.begin(), bin.end());
+    ext = "bin";
+  } else if (a.format == "c") {
+    auto h = reports::to_c_header(set.value());
+    if (!h) return fail(kExitBadInput, "fit " + std::to_string(fit.id) + ": " + h.error().message);
+    content = h.value();
+    ext = "h";
+  } else {
+    content = reports::to_json(set.value()).dump(2) + "\n";
+    ext = "json";
+  }
+
+  const bool to_stdout = a.output == "-";
+  fs::path out = a.output.empty() ? fs::path("out") / "export" /
+                                        (file_safe(a.device) + "-fit" + std::to_string(fit.id) + "." + ext)
+                                  : fs::path(a.output);
+  std::error_code ec;
+  if (!to_stdout) out = fs::absolute(out, ec);
+
+  db::NewCoefficientSet row;
+  row.fit_id = fit.id;
+  row.device_id = dev.value().id;
+  row.format = "ats-coef-v" + std::to_string(reports::kBlobFormatVersion) + "-" + a.format;
+  row.blob.assign(bin.begin(), bin.end());
+  row.exported_by = exporter(a.by);
+  row.crc32 = crc;
+  row.output_path = to_stdout ? "" : out.string();
+
+  // The file and its record appear together: temp file, row inside a transaction, rename, commit.
+  fs::path tmp;
+  if (!to_stdout) {
+    std::string why;
+    tmp = write_temp(out, content, why);
+    if (tmp.empty()) return fail(kExitRuntime, why + "; nothing written");
+  }
+  auto discard = [&](const std::string& why) {
+    (void)store.rollback();
+    if (!tmp.empty()) fs::remove(tmp, ec);
+    return fail(kExitRuntime, why + "; nothing written or recorded");
+  };
+  if (auto st = store.begin(); !st) return discard(st.error().message);
+  auto id = db::insert_coefficient_set(store, row);
+  if (!id) return discard(id.error().message);
+  if (to_stdout) {
+    std::cout.write(content.data(), static_cast<std::streamsize>(content.size()));
+    std::cout.flush();
+    if (!std::cout) return discard("cannot write to stdout");
+  } else {
+    fs::rename(tmp, out, ec);
+    if (ec) return discard(out.string() + ": cannot rename " + tmp.string() + ": " + ec.message());
+  }
+  if (auto st = store.commit(); !st) {
+    (void)store.rollback();
+    if (!to_stdout) fs::remove(out, ec);
+    return fail(kExitRuntime, st.error().message + "; export not recorded, " +
+                                  (to_stdout ? std::string("output already on stdout is void") : out.string() + " removed"));
+  }
+
+  const reports::CoefficientSet& s = set.value();
+  std::ostream& info = to_stdout ? std::cerr : std::cout;
+  info << "ats export: " << a.device << " fit " << fit.id << " (" << s.bias_g.size() << " b_k, K1_ref, "
+       << s.scale.size() << " s_k; T_ref " << num(s.t_ref_c) << " degC, calibrated " << num(s.cal_min_c) << " .. "
+       << num(s.cal_max_c) << " degC) -> " << (to_stdout ? std::string("stdout") : out.string()) << " ("
+       << a.format << ", " << content.size() << " bytes; blob CRC-32 " << hex32(crc) << "), recorded as coefficient set "
+       << id.value() << " by " << row.exported_by << "\n";
+  const auto doc = nlohmann::json::parse(fit.result_json, nullptr, false);
+  const auto skipped = reports::not_exported_terms(doc);
+  if (!skipped.empty()) {
+    info << "ats export: not compensated by firmware:";
+    for (std::size_t i = 0; i < skipped.size(); ++i) info << (i ? "; " : " ") << skipped[i];
+    info << "\n";
+  }
+  return kExitOk;
+}
+
+// ---- ats export --list --device SN -----------------------------------------------------
+
+int run_list(const ExportArgs& a) {
+  if (a.device.empty()) return fail(kExitUsage, "--list needs --device SN");
+  auto opened = open_existing(db_path(a), true);
+  if (!opened) return db_fail(opened.error());
+  auto dev = db::find_device(opened.value(), a.device);
+  if (!dev) return fail(kExitBadInput, "device " + a.device + " is not in " + opened.value().path().string());
+  auto sets = db::coefficient_sets_for_device(opened.value(), dev.value().id);
+  if (!sets) return db_fail(sets.error());
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& c : sets.value()) {
+    out.push_back({{"coefficient_set_id", c.id}, {"exported_at", c.exported_at_utc}, {"exported_by", c.exported_by},
+                   {"fit_id", c.fit_id}, {"format", c.format}, {"blob_bytes", c.blob.size()},
+                   {"crc32", c.crc32 ? nlohmann::json(hex32(*c.crc32)) : nlohmann::json(nullptr)},
+                   {"output_path", c.output_path}});
+  }
+  if (a.json) {
+    std::cout << nlohmann::json{{"device_serial", a.device}, {"exports", out}}.dump(2) << "\n";
+    return kExitOk;
+  }
+  if (out.empty()) {
+    std::cout << a.device << ": no coefficient set exported yet\n";
+    return kExitOk;
+  }
+  std::cout << a.device << ": " << out.size() << " export(s), oldest first; the unit carries the one last loaded\n";
+  std::printf("%-5s %-24s %-12s %-6s %-17s %-6s %-10s %s\n", "id", "exported_at (UTC)", "by", "fit", "format",
+              "bytes", "crc32", "output");
+  for (const auto& r : out) {
+    std::printf("%-5lld %-24s %-12s %-6lld %-17s %-6zu %-10s %s\n", static_cast<long long>(r["coefficient_set_id"]),
+                r["exported_at"].get<std::string>().c_str(), r["exported_by"].get<std::string>().c_str(),
+                static_cast<long long>(r["fit_id"]), r["format"].get<std::string>().c_str(),
+                r["blob_bytes"].get<std::size_t>(), r["crc32"].is_null() ? "-" : r["crc32"].get<std::string>().c_str(),
+                r["output_path"].get<std::string>().empty() ? "(stdout)" : r["output_path"].get<std::string>().c_str());
+  }
+  return kExitOk;
+}
+
+// ---- ats export --check FILE -------------------------------------------------------------
+
+/// Recorded exports whose blob is exactly `bytes`; nullopt when the database cannot be read.
+std::optional<nlohmann::json> recorded_exports(const ExportArgs& a, const std::vector<std::uint8_t>& bytes) {
+  nlohmann::json out = nlohmann::json::array();
+  auto opened = open_existing(db_path(a), true);
+  if (!opened) return std::nullopt;
+  auto st = db::Statement::prepare(
+      opened.value(), "SELECT c.id, d.serial, c.fit_id, c.exported_at, c.exported_by, c.output_path "
+                      "FROM coefficient_sets c JOIN devices d ON d.id = c.device_id WHERE c.blob = ? ORDER BY c.id");
+  if (!st) return std::nullopt;
+  st.value().bind_blob(1, bytes);
+  while (st.value().step_row()) {
+    const auto& s = st.value();
+    out.push_back({{"coefficient_set_id", s.column_int(0)}, {"device_serial", s.column_text(1)},
+                   {"fit_id", s.column_int(2)}, {"exported_at", s.column_text(3)}, {"exported_by", s.column_text(4)},
+                   {"output_path", s.column_text(5)}});
+  }
+  return out;
+}
+
+int run_check(const ExportArgs& a) {
+  std::ifstream in(a.check, std::ios::binary);
+  if (!in) return fail(kExitBadInput, a.check + ": cannot read");
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto decoded = reports::decode_blob(bytes);
+  std::optional<reports::CoeffError> rejected;
+  if (!decoded) rejected = decoded.error();
+  else if (!a.serial.empty() && decoded.value().device_serial != a.serial)
+    rejected = reports::CoeffError{reports::CoeffErrorCode::serial_mismatch,
+                                   "device_serial at offset 16 is \"" + decoded.value().device_serial +
+                                       "\", expected \"" + a.serial + "\""};
+  if (rejected) {
+    const std::string name(reports::to_string(rejected->code));
+    if (a.json)
+      std::cout << nlohmann::json{{"file", a.check}, {"valid", false}, {"reason", name}, {"message", rejected->message}}
+                       .dump(2)
+                << "\n";
+    return fail(kExitBadInput, a.check + ": blob rejected: " + name + ": " + rejected->message);
+  }
+  const reports::CoefficientSet& s = decoded.value();
+  const std::uint32_t crc = reports::crc32_ieee(std::span(bytes).first(bytes.size() - reports::kBlobCrcBytes));
+  const auto recorded = recorded_exports(a, bytes);
+  if (a.json) {
+    std::cout << nlohmann::json{{"file", a.check}, {"valid", true}, {"bytes", bytes.size()}, {"crc32", hex32(crc)},
+                                {"set", reports::to_json(s)},
+                                {"recorded", recorded ? *recorded : nlohmann::json(nullptr)}}
+                     .dump(2)
+              << "\n";
+    return kExitOk;
+  }
+  std::cout << a.check << ": valid coefficient blob, format version " << reports::kBlobFormatVersion << ", "
+            << bytes.size() << " bytes, CRC-32 " << hex32(crc) << "\n"
+            << "  device_serial  " << s.device_serial << "\n"
+            << "  model          " << s.model << "\n"
+            << "  fit            " << s.fit_id << " (" << s.fit_guid << ")\n"
+            << "  created        " << reports::format_utc(s.created_unix_s) << "\n"
+            << "  T_ref          " << num(s.t_ref_c) << " degC\n"
+            << "  calibrated     " << num(s.cal_min_c) << " .. " << num(s.cal_max_c) << " degC\n"
+            << "  K1_ref         " << num(s.k1_ref) << " " << s.output_unit << "/g\n";
+  for (std::size_t k = 0; k < s.bias_g.size(); ++k)
+    std::cout << "  b" << k << "             " << num(s.bias_g[k]) << " g" << (k ? "/degC^" + std::to_string(k) : "")
+              << "\n";
+  for (std::size_t k = 0; k < s.scale.size(); ++k)
+    std::cout << "  s" << k + 1 << "             " << num(s.scale[k]) << " 1/degC^" << k + 1 << "\n";
+  if (!recorded)
+    std::cout << "  recorded       not looked up (cannot read " << db_path(a).string() << ")\n";
+  else if (recorded->empty())
+    std::cout << "  recorded       no export with these exact bytes in " << db_path(a).string() << "\n";
+  for (const auto& r : recorded ? *recorded : nlohmann::json::array())
+    std::cout << "  recorded       coefficient set " << r["coefficient_set_id"] << " of "
+              << r["device_serial"].get<std::string>() << ", exported " << r["exported_at"].get<std::string>()
+              << " by " << r["exported_by"].get<std::string>() << "\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+ATS_REGISTER_COMMAND("export", 60, [](CLI::App& app) {
+  auto a = std::make_shared<ExportArgs>();
+  auto* sub = app.add_subcommand("export", "Export a device's fitted coefficients for firmware (JSON, C header, "
+                                           "blob), list exports, or check a blob");
+  auto* device = sub->add_option("--device", a->device, "device serial number");
+  auto* fit = sub->add_option("--fit", a->fit_id, "fit id (default: the device's latest fit); must be that device's");
+  auto* format = sub->add_option("--format", a->format, "json (tools), c (C99 header), bin (blob for the loader)")
+                     ->check(CLI::IsMember({"json", "c", "bin"}));
+  auto* output = sub->add_option("-o,--output", a->output,
+                                 "file to write (default out/export/<SN>-fit<ID>.<json|h|bin>; - = stdout)");
+  auto* by = sub->add_option("--by", a->by, "who exports (default: $USER)");
+  auto* list = sub->add_flag("--list", a->list, "list the device's recorded exports (with --device)");
+  auto* check = sub->add_option("--check", a->check, "decode and check a blob file; exit 1 with the reason if bad");
+  auto* serial = sub->add_option("--serial", a->serial, "with --check: the serial the blob must carry");
+  sub->add_flag("--json", a->json, "with --list / --check: print JSON");
+  sub->add_option("--db", a->db, "database file (default: $ATS_DB, else out/ats.db)");
+  for (CLI::Option* o : {device, fit, format, output, by, list}) check->excludes(o);
+  for (CLI::Option* o : {fit, format, output, by}) list->excludes(o);
+  serial->needs(check);
+  ats::app::set_run(sub, [a, fit] {
+    a->fit_given = fit->count() > 0;
+    if (!a->check.empty()) return run_check(*a);
+    if (a->list) return run_list(*a);
+    return run_export(*a);
+  });
+});
