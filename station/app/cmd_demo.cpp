@@ -8,9 +8,13 @@
 // 3. Runs `ats run PLAN --db FILE --chamber <rig endpoint>` as a child process
 //    (the station proper: it cannot tell the rig from hardware except by the
 //    endpoints) and waits for it; the run advances the rig's time itself.
-// 4. Prints where everything went: database file, run GUID, queries to try.
-// Fit, report and export join this sequence as those issues land.
-// Exit code: the run's (0 completed; 1 bad plan / device failed; 3 runtime).
+// 4. Analysis, each as its own `ats` command on the stored run (what a user
+//    would type): `ats fit --run ID`, `ats report --run ID`, `ats report
+//    --device SN` for the first device, `ats export --device SN --format bin`
+//    for every device. `--run-only` stops after step 3.
+// 5. Prints where everything went: database, report files, coefficient blobs.
+// Exit code: the run's (0 completed; 1 bad plan / device failed; 3 runtime),
+// else the first failing analysis step's.
 #include "command_registry.hpp"
 
 #include "ats/db/database.hpp"
@@ -36,6 +40,7 @@ namespace fs = std::filesystem;
 struct DemoArgs {
   std::string plan_path = std::string(ATS_SOURCE_DIR) + "/fixtures/plans/demo.toml";
   std::string db_path;
+  bool run_only = false;
 };
 
 /// Run this executable with `args`; returns its exit code (or 128+signal).
@@ -57,6 +62,29 @@ int run_self(const std::vector<std::string>& args) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+/// Step 4: fit, reports and export of run `run_id`, each a separate `ats`
+/// command. Returns 0 or the first failing step's exit code.
+int run_analysis(const fs::path& db_path, std::int64_t run_id, const ats::station::Plan& plan) {
+  const std::string db = db_path.string();
+  const std::string run = std::to_string(run_id);
+  std::cout << "\n== 4/4 analysis of run " << run << "\n-- ats fit --run " << run << "\n" << std::flush;
+  if (int c = run_self({"fit", "--run", run, "--db", db}); c != 0) return c;
+  std::cout << "-- ats report --run " << run << "\n" << std::flush;
+  if (int c = run_self({"report", "--run", run, "--db", db}); c != 0) return c;
+  if (!plan.devices.empty()) {
+    std::cout << "-- ats report --device " << plan.devices.front().serial << "\n" << std::flush;
+    if (int c = run_self({"report", "--device", plan.devices.front().serial, "--db", db}); c != 0) return c;
+  }
+  for (const auto& device : plan.devices) {
+    std::cout << "-- ats export --device " << device.serial << " --format bin\n" << std::flush;
+    if (int c = run_self({"export", "--device", device.serial, "--format", "bin", "--by", "ats-demo", "--db", db});
+        c != 0) {
+      return c;
+    }
+  }
+  return 0;
+}
+
 int run_demo(const DemoArgs& args) {
   const fs::path db_path = args.db_path.empty() ? ats::db::default_database_path() : fs::path(args.db_path);
 
@@ -74,7 +102,7 @@ int run_demo(const DemoArgs& args) {
     return ats::app::kExitBadInput;
   }
 
-  std::cout << "== 2/3 virtual rig (stepped time)\n";
+  std::cout << "== 2/4 virtual rig (stepped time)\n";
   ats::station::RigOptions rig_options;
   rig_options.params_dir = ats::station::default_rig_params_dir();
   rig_options.stepped = true;
@@ -88,21 +116,38 @@ int run_demo(const DemoArgs& args) {
   auto rig_owner = rig.take();
   std::cout << rig_owner->endpoints_json() << "\n";
 
-  std::cout << "== 3/3 run (station process: ats run)\n" << std::flush;
+  std::cout << "== 3/4 run (station process: ats run)\n" << std::flush;
   const auto started = std::chrono::steady_clock::now();
   const int code = run_self({"run", args.plan_path, "--db", db_path.string(), "--clock", "rig", "--chamber",
                              rig_owner->endpoints().chamber});
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   rig_owner.reset();
 
-  std::cout << "\n== demo finished in " << wall_s << " s wall, run exit code " << code << "\n";
-  std::cout << "database: " << fs::absolute(db_path).string() << "\n";
+  // The run just stored is the newest one (this demo's station process wrote it).
+  std::int64_t run_id = 0;
   if (auto db = ats::db::Database::open(db_path); db.is_ok()) {
-    std::cout << "try:\n"
-              << "  sqlite3 " << db_path.string() << " 'SELECT * FROM v_run_summary ORDER BY run_id DESC LIMIT 1'\n"
-              << "  build/bin/ats db info --db " << db_path.string() << "\n";
+    if (auto id = db.value().query_int("SELECT coalesce(max(id), 0) FROM runs"); id.is_ok()) run_id = id.value();
   }
-  return code;
+  int analysis_code = 0;
+  // A device that failed its verdict (exit 1) is still analysed: that is when the
+  // report matters most. A runtime failure (3) leaves nothing worth fitting.
+  if (!args.run_only && run_id > 0 && (code == 0 || code == ats::app::kExitBadInput)) {
+    analysis_code = run_analysis(db_path, run_id, plan);
+  }
+
+  std::cout << "\n== demo finished in " << wall_s << " s wall (run), run exit code " << code << "\n";
+  std::cout << "database: " << fs::absolute(db_path).string() << " (run " << run_id << ")\n";
+  if (!args.run_only && analysis_code == 0 && run_id > 0) {
+    std::cout << "reports:  " << fs::absolute("out/reports").string() << "/run-" << run_id << ".html, device-"
+              << plan.devices.front().serial << ".html\n"
+              << "blobs:    " << fs::absolute("out/export").string() << "/<serial>-fit<id>.bin\n";
+  }
+  std::cout << "try:\n"
+            << "  sqlite3 " << db_path.string() << " 'SELECT * FROM v_run_summary ORDER BY run_id DESC LIMIT 1'\n"
+            << "  build/bin/ats trend --device " << (plan.devices.empty() ? "SN" : plan.devices.front().serial)
+            << " --param bias_tref_g --db " << db_path.string() << "\n"
+            << "  build/bin/ats plan check " << args.plan_path << "\n";
+  return code != 0 ? code : analysis_code;
 }
 
 }  // namespace
@@ -112,5 +157,6 @@ ATS_REGISTER_COMMAND("demo", 90, [](CLI::App& app) {
   auto* sub = app.add_subcommand("demo", "Run the demo plan on the virtual rig into the database");
   sub->add_option("--plan", args->plan_path, "plan to run (default fixtures/plans/demo.toml)");
   sub->add_option("--db", args->db_path, "database file (default $ATS_DB, else out/ats.db)");
+  sub->add_flag("--run-only", args->run_only, "stop after the run (no fit, reports or export)");
   ats::app::set_run(sub, [args] { return run_demo(*args); });
 });
