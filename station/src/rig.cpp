@@ -1,6 +1,7 @@
 #include "ats/station/rig.hpp"
 
 #include "ats/station/sim_accelerometer_config.hpp"
+#include "ats/station/sim_thermal_cycles.hpp"
 #include "ats/thermal/chamber_params.hpp"
 #include "ats/thermal/register_map.hpp"
 
@@ -53,6 +54,9 @@ struct VirtualRig::Parts : public ScanSource {
   std::map<int, int> device_of_volts, device_of_temp;  // channel -> device index
   std::vector<int> fixture_channels;
   std::vector<double> last_time_s;                     // per device: the model needs non-decreasing time
+  // Per device: thermal cycles it went through; cycle n reads run n's training
+  // scatter (SimAccelerometer::start_run). Empty when the plan has one cycle.
+  std::vector<std::optional<ThermalCycleCounter>> cycles;
   const thermal::ChamberModbusServer* server = nullptr;
   SimPositionerServer* positioner = nullptr;
   ServerClock clock{server};
@@ -73,7 +77,10 @@ struct VirtualRig::Parts : public ScanSource {
       last_time_s[static_cast<std::size_t>(i)] = t;
       const double angle = positioner ? positioner->angle_deg_now() : wiring[static_cast<std::size_t>(i)].fixed_angle_deg;
       const AxisInputs g = gravity_at_angle(angle);
-      return accels[static_cast<std::size_t>(i)].output_volts(t, case_temp_c(i), g.a_i_g, g.a_p_g, g.a_o_g);
+      const double case_c = case_temp_c(i);
+      auto& counter = cycles[static_cast<std::size_t>(i)];
+      if (counter && counter->update(case_c)) accels[static_cast<std::size_t>(i)].start_run(counter->cycles());
+      return accels[static_cast<std::size_t>(i)].output_volts(t, case_c, g.a_i_g, g.a_p_g, g.a_o_g);
     }
     if (auto it = device_of_temp.find(channel); it != device_of_temp.end()) {
       const int i = it->second;
@@ -142,6 +149,7 @@ thermal::OwnedResult<VirtualRig> VirtualRig::start(const RigOptions& o) {
     if (chosen[i].temp_channel > 0) p.device_of_temp[chosen[i].temp_channel] = static_cast<int>(i);
   }
   p.last_time_s.assign(chosen.size(), 0.0);
+  p.cycles.assign(chosen.size(), o.plan ? cycle_counter_for(o.plan->profile) : std::nullopt);
   p.model = std::make_unique<thermal::ChamberModel>(p.chamber_params, static_cast<int>(chosen.size()));
 
   // ---- chamber server ---------------------------------------------------------
