@@ -12,7 +12,8 @@
 //    would type): `ats fit --run ID`, `ats report --run ID`, `ats report
 //    --device SN` for the first device, `ats export --device SN --format bin`
 //    for every device. `--run-only` stops after step 3.
-// 5. Prints where everything went: database, report files, coefficient blobs.
+// 5. Prints where everything went: database, report files, coefficient blobs
+//    (reports/ and export/ beside the database: out/ for the default out/ats.db).
 // Exit code: the run's (0 completed; 1 bad plan / device failed; 3 runtime),
 // else the first failing analysis step's.
 #include "command_registry.hpp"
@@ -66,18 +67,28 @@ int run_self(const std::vector<std::string>& args) {
 /// command. Returns 0 or the first failing step's exit code.
 int run_analysis(const fs::path& db_path, std::int64_t run_id, const ats::station::Plan& plan) {
   const std::string db = db_path.string();
+  const fs::path out_dir = fs::absolute(db_path).parent_path();
   const std::string run = std::to_string(run_id);
   std::cout << "\n== 4/4 analysis of run " << run << "\n-- ats fit --run " << run << "\n" << std::flush;
   if (int c = run_self({"fit", "--run", run, "--db", db}); c != 0) return c;
   std::cout << "-- ats report --run " << run << "\n" << std::flush;
-  if (int c = run_self({"report", "--run", run, "--db", db}); c != 0) return c;
+  if (int c = run_self({"report", "--run", run, "--db", db, "-o", (out_dir / "reports" / ("run-" + run + ".html")).string()});
+      c != 0) {
+    return c;
+  }
   if (!plan.devices.empty()) {
     std::cout << "-- ats report --device " << plan.devices.front().serial << "\n" << std::flush;
-    if (int c = run_self({"report", "--device", plan.devices.front().serial, "--db", db}); c != 0) return c;
+    const std::string& serial = plan.devices.front().serial;
+    if (int c = run_self({"report", "--device", serial, "--db", db, "-o",
+                          (out_dir / "reports" / ("device-" + serial + ".html")).string()});
+        c != 0) {
+      return c;
+    }
   }
   for (const auto& device : plan.devices) {
     std::cout << "-- ats export --device " << device.serial << " --format bin\n" << std::flush;
-    if (int c = run_self({"export", "--device", device.serial, "--format", "bin", "--by", "ats-demo", "--db", db});
+    if (int c = run_self({"export", "--device", device.serial, "--format", "bin", "--by", "ats-demo", "--db", db, "-o",
+                          (out_dir / "export").string() + "/"});
         c != 0) {
       return c;
     }
@@ -88,7 +99,7 @@ int run_analysis(const fs::path& db_path, std::int64_t run_id, const ats::statio
 int run_demo(const DemoArgs& args) {
   const fs::path db_path = args.db_path.empty() ? ats::db::default_database_path() : fs::path(args.db_path);
 
-  std::cout << "== ATS demo\n== 1/3 plan " << args.plan_path << "\n";
+  std::cout << "== ATS demo\n== 1/4 plan " << args.plan_path << "\n";
   const auto loaded = ats::station::load_plan(args.plan_path);
   if (!loaded.ok()) {
     for (const auto& e : loaded.errors) std::cerr << ats::station::format_plan_error(e) << "\n";
@@ -138,9 +149,10 @@ int run_demo(const DemoArgs& args) {
   std::cout << "\n== demo finished in " << wall_s << " s wall (run), run exit code " << code << "\n";
   std::cout << "database: " << fs::absolute(db_path).string() << " (run " << run_id << ")\n";
   if (!args.run_only && analysis_code == 0 && run_id > 0) {
-    std::cout << "reports:  " << fs::absolute("out/reports").string() << "/run-" << run_id << ".html, device-"
+    const fs::path out_dir = fs::absolute(db_path).parent_path();
+    std::cout << "reports:  " << (out_dir / "reports").string() << "/run-" << run_id << ".html, device-"
               << plan.devices.front().serial << ".html\n"
-              << "blobs:    " << fs::absolute("out/export").string() << "/<serial>-fit<id>.bin\n";
+              << "blobs:    " << (out_dir / "export").string() << "/<serial>-fit<id>.bin\n";
   }
   std::cout << "try:\n"
             << "  sqlite3 " << db_path.string() << " 'SELECT * FROM v_run_summary ORDER BY run_id DESC LIMIT 1'\n"

@@ -177,8 +177,12 @@ int run_export(const ExportArgs& a) {
   }
 
   const bool to_stdout = a.output == "-";
-  fs::path out = a.output.empty() ? fs::path("out") / "export" /
-                                        (file_safe(a.device) + "-fit" + std::to_string(fit.id) + "." + ext)
+  // -o names a file; a folder (ending in '/' or existing) gets the default file name in it.
+  const std::string default_name = file_safe(a.device) + "-fit" + std::to_string(fit.id) + "." + ext;
+  const bool to_folder = !a.output.empty() && !to_stdout &&
+                         (a.output.back() == '/' || fs::is_directory(fs::path(a.output)));
+  fs::path out = a.output.empty() ? fs::path("out") / "export" / default_name
+                 : to_folder      ? fs::path(a.output) / default_name
                                   : fs::path(a.output);
   std::error_code ec;
   if (!to_stdout) out = fs::absolute(out, ec);
@@ -364,7 +368,8 @@ ATS_REGISTER_COMMAND("export", 60, [](CLI::App& app) {
   auto* format = sub->add_option("--format", a->format, "json (tools), c (C99 header), bin (blob for the loader)")
                      ->check(CLI::IsMember({"json", "c", "bin"}));
   auto* output = sub->add_option("-o,--output", a->output,
-                                 "file to write (default out/export/<SN>-fit<ID>.<json|h|bin>; - = stdout)");
+                                 "file to write, or a folder (ending in /) for the default name "
+                                 "(default out/export/<SN>-fit<ID>.<json|h|bin>; - = stdout)");
   auto* by = sub->add_option("--by", a->by, "who exports (default: $USER)");
   auto* list = sub->add_flag("--list", a->list, "list the device's recorded exports (with --device)");
   auto* check = sub->add_option("--check", a->check, "decode and check a blob file; exit 1 with the reason if bad");
