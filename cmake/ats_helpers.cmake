@@ -1,3 +1,24 @@
+# ats_test_build_speed(target): test executables build faster — test bodies at
+# -O1 (the code under test is in the -O3 libraries), GoogleTest precompiled, and
+# test files compiled in batches of 6 (unity build: the headers are parsed once
+# per batch). A test file whose file-local names clash with another's in a batch
+# is listed in ATS_TESTS_OUTSIDE_UNITY below.
+set(ATS_TESTS_OUTSIDE_UNITY
+    fit/tests/fit_robust_linear_test.cpp fit/tests/fit_observability_test.cpp
+    reports/tests/coeff_from_fit_test.cpp station/tests/pty_test.cpp station/tests/scanner_test.cpp
+    station/tests/plan_check_test.cpp fit/tests/fit_recovery_test.cpp station/tests/serial_port_test.cpp
+    station/tests/sim_accelerometer_bank_test.cpp station/tests/training_test.cpp
+    station/tests/plan_rules_test.cpp tests/run_e2e_test.cpp)
+function(ats_test_build_speed target)
+  target_compile_options(${target} PRIVATE -O1)
+  target_precompile_headers(${target} PRIVATE <gtest/gtest.h> <gmock/gmock.h> <string> <vector>)
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
+  foreach(f ${ATS_TESTS_OUTSIDE_UNITY})
+    set_source_files_properties(${ATS_SOURCE_DIR}/${f} TARGET_DIRECTORY ${target}
+                                PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+  endforeach()
+endfunction()
+
 # ats_library(NAME folder DEPS ...): one static library per folder.
 #   sources: <folder>/src/*.cpp (and *.c), public headers: <folder>/include/ats/<folder>/
 #   tests:   <folder>/tests/*_test.cpp -> one GoogleTest executable ats_<folder>_tests
@@ -21,6 +42,7 @@ function(ats_library folder)
   if(tests)
     add_executable(${lib}_tests ${tests})
     target_link_libraries(${lib}_tests PRIVATE ${lib} ${ARG_TEST_DEPS} GTest::gtest_main GTest::gmock)
+    ats_test_build_speed(${lib}_tests)
     target_compile_definitions(${lib}_tests PRIVATE
       ATS_SOURCE_DIR="${ATS_SOURCE_DIR}"
       ATS_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
@@ -31,7 +53,9 @@ function(ats_library folder)
   file(GLOB benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*_bench.cpp)
   foreach(b ${benches})
     get_filename_component(name ${b} NAME_WE)
-    add_executable(${name} ${b})
+    # Benchmarks are built by the `bench` target (scripts/bench), not by `all`:
+    # the test suite does not need them and they are a tenth of the build.
+    add_executable(${name} EXCLUDE_FROM_ALL ${b})
     target_link_libraries(${name} PRIVATE ${lib} ${ARG_TEST_DEPS} benchmark::benchmark)
     target_compile_definitions(${name} PRIVATE
       ATS_SOURCE_DIR="${ATS_SOURCE_DIR}"

@@ -7,3 +7,5 @@ file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 add_executable(ats ${app_srcs})
 target_link_libraries(ats PRIVATE ats_station CLI11::CLI11)
 target_compile_definitions(ats PRIVATE ATS_SOURCE_DIR="${ATS_SOURCE_DIR}")
+# Every subcommand file parses CLI11 and most nlohmann-json: parse them once.
+target_precompile_headers(ats PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <string> <vector>)

@@ -8,6 +8,7 @@ if(e2e_tests)
     ATS_SOURCE_DIR="${ATS_SOURCE_DIR}"
     ATS_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   add_dependencies(ats_e2e_tests ats)
+  ats_test_build_speed(ats_e2e_tests)
   gtest_discover_tests(ats_e2e_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS e2e TIMEOUT 300)
 endif()
 
