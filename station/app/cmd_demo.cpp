@@ -157,7 +157,9 @@ int run_demo(const DemoArgs& args) {
   std::cout << "try:\n"
             << "  sqlite3 " << db_path.string() << " 'SELECT * FROM v_run_summary ORDER BY run_id DESC LIMIT 1'\n"
             << "  build/bin/ats trend --device " << (plan.devices.empty() ? "SN" : plan.devices.front().serial)
-            << " --param bias_tref_g --db " << db_path.string() << "\n"
+            << " --param bias_tref_g --db " << db_path.string() << "   (needs two or more runs: run the demo again)\n"
+            << "  build/bin/ats trend-gen --db out/trend.db && build/bin/ats trend --lot TLOT-01 --param bias_tref_g"
+               " --db out/trend.db\n"
             << "  build/bin/ats plan check " << args.plan_path << "\n";
   return code != 0 ? code : analysis_code;
 }
