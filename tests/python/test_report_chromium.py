@@ -7,7 +7,6 @@ unhandledrejection, console.error). The test requires all charts drawn, no error
 "Uncaught" in Chromium's console log; it saves a screenshot of the run report in
 $ATS_ARTIFACT_DIR (default build/artifacts/) and prints its path. A deliberately broken copy
 of the page must be caught by the same check (so the check can fail)."""
-import html.parser
 import os
 import re
 import shutil
@@ -16,18 +15,14 @@ import subprocess
 import tempfile
 import unittest
 
+from chromium_page import VIRTUAL_TIME_BUDGET_MS, chromium, page_status, problems
+
 BIN = os.environ.get("ATS_BIN_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "build", "bin"))
 ATS = os.path.join(BIN, "ats")
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 DEMO_DEVICES = 4      # fixtures/plans/demo.toml has four [[devices]]
 DEMO_ANGLES = 2       # and two positioner angles per device
 # profile + one output chart per device and angle + one residual chart per fitted device
 RUN_REPORT_CHARTS = 1 + DEMO_DEVICES * DEMO_ANGLES + DEMO_DEVICES
-# Generous: Chromium start-up on a loaded 2-core machine takes a few seconds.
-BROWSER_TIMEOUT_S = 120
-# Virtual time Chromium lets the page run before dumping the DOM (scripts are synchronous;
-# the budget only has to cover uPlot's first draw).
-VIRTUAL_TIME_BUDGET_MS = 10000
 
 
 def run_ats(args):
@@ -38,54 +33,6 @@ def artifact_dir():
     d = os.environ.get("ATS_ARTIFACT_DIR") or os.path.join(BIN, "..", "artifacts")
     os.makedirs(d, exist_ok=True)
     return os.path.abspath(d)
-
-
-class _StatusParser(html.parser.HTMLParser):
-    def __init__(self):
-        super().__init__()
-        self.status = None
-
-    def handle_starttag(self, tag, attrs):
-        if tag == "div" and dict(attrs).get("id") == "ats-status":
-            self.status = dict(attrs)
-
-
-def chromium(args, workdir):
-    profile = tempfile.mkdtemp(prefix="chromium-profile-", dir=workdir)
-    cmd = [CHROMIUM, "--headless=new", "--no-sandbox", "--disable-gpu", "--no-first-run",
-           "--disable-extensions", "--user-data-dir=" + profile, "--enable-logging=stderr", "--v=0",
-           ] + args
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=BROWSER_TIMEOUT_S)
-
-
-def page_status(path, workdir):
-    """(status attributes, console log) of the page at `path` after its scripts ran."""
-    r = chromium(["--virtual-time-budget=%d" % VIRTUAL_TIME_BUDGET_MS, "--window-size=1280,1600",
-                  "--dump-dom", "file://" + os.path.abspath(path)], workdir)
-    if r.returncode != 0:
-        raise AssertionError("chromium failed (%d): %s" % (r.returncode, r.stderr[-2000:]))
-    p = _StatusParser()
-    p.feed(r.stdout)
-    if p.status is None:
-        raise AssertionError("no #ats-status element in the DOM Chromium dumped")
-    return p.status, r.stderr
-
-
-def problems(status, console, expected_charts=None):
-    """Everything wrong with a loaded page, as readable lines (empty when all is well)."""
-    out = []
-    expected = int(status.get("data-charts-expected", "-1"))
-    rendered = int(status.get("data-charts-rendered", "-1"))
-    if expected_charts is not None and expected != expected_charts:
-        out.append("page declares %d charts, expected %d" % (expected, expected_charts))
-    if rendered != expected:
-        out.append("%d of %d charts rendered (failed: %r)" % (rendered, expected, status.get("data-charts-failed")))
-    if status.get("data-errors"):
-        out.append("JS errors: " + status["data-errors"])
-    uncaught = [l for l in console.splitlines() if "Uncaught" in l]
-    if uncaught:
-        out.append("console: " + " | ".join(uncaught[:5]))
-    return out
 
 
 class ReportInChromiumTest(unittest.TestCase):
@@ -112,7 +59,7 @@ class ReportInChromiumTest(unittest.TestCase):
         shutil.rmtree(cls.tmp, ignore_errors=True)
 
     def test_run_report_draws_every_chart_without_errors_and_is_saved_as_a_screenshot(self):
-        status, console = page_status(self.run_html, self.tmp)
+        status, console, _ = page_status(self.run_html, self.tmp)
         self.assertEqual(problems(status, console, RUN_REPORT_CHARTS), [])
         shot = os.path.join(artifact_dir(), "report-run-1.png")
         r = chromium(["--virtual-time-budget=%d" % VIRTUAL_TIME_BUDGET_MS, "--hide-scrollbars",
@@ -133,7 +80,7 @@ class ReportInChromiumTest(unittest.TestCase):
         out = os.path.join(self.tmp, "device.html")
         rep = run_ats(["report", "--device", self.serial, "--db", self.db, "-o", out])
         self.assertEqual(rep.returncode, 0, rep.stderr)
-        status, console = page_status(out, self.tmp)
+        status, console, _ = page_status(out, self.tmp)
         self.assertGreaterEqual(int(status["data-charts-expected"]), 1)
         self.assertEqual(problems(status, console), [])
 
@@ -146,7 +93,7 @@ class ReportInChromiumTest(unittest.TestCase):
         with open(broken, "w", encoding="utf-8") as f:
             f.write(text.replace("new uPlot(", "new uPlotMisspelt("))
         # WHEN loaded THEN the check reports unrendered charts and the errors
-        status, console = page_status(broken, self.tmp)
+        status, console, _ = page_status(broken, self.tmp)
         found = problems(status, console, RUN_REPORT_CHARTS)
         self.assertTrue(any("charts rendered" in p for p in found), found)
         self.assertTrue(any("uPlotMisspelt" in p for p in found), found)

@@ -5,7 +5,6 @@ and a deliberately broken copy must fail the same check; the numbers `ats trend 
 must equal the plain-SQL views of schema v3 (sqlite3 module, no ATS code); every injected step
 is flagged at its run; unknown names and bad spec files exit 1 with one clear line."""
 import csv
-import html.parser
 import io
 import json
 import os
@@ -15,12 +14,10 @@ import subprocess
 import tempfile
 import unittest
 
+from chromium_page import page_status, problems
+
 BIN = os.environ.get("ATS_BIN_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "build", "bin"))
 ATS = os.path.join(BIN, "ats")
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-# Generous: Chromium start-up on a loaded 2-core machine takes a few seconds.
-BROWSER_TIMEOUT_S = 120
-VIRTUAL_TIME_BUDGET_MS = 10000
 # The store: small enough to generate in well under a second, 4 units with a step.
 DEVICES, RUNS, LOTS, STATIONS = 40, 40, 4, 3
 # JSON carries doubles with 17 significant digits; SQLite's avg/sum differ from
@@ -38,48 +35,6 @@ def close(a, b):
     if a is None or b is None:
         return a is None and b is None
     return abs(a - b) <= REL_TOL * max(abs(a), abs(b), 1e-300)
-
-
-class _StatusParser(html.parser.HTMLParser):
-    def __init__(self):
-        super().__init__()
-        self.status = None
-
-    def handle_starttag(self, tag, attrs):
-        if tag == "div" and dict(attrs).get("id") == "ats-status":
-            self.status = dict(attrs)
-
-
-def page_status(path, workdir):
-    profile = tempfile.mkdtemp(prefix="chromium-profile-", dir=workdir)
-    r = subprocess.run([CHROMIUM, "--headless=new", "--no-sandbox", "--disable-gpu", "--no-first-run",
-                        "--disable-extensions", "--user-data-dir=" + profile, "--enable-logging=stderr",
-                        "--v=0", "--virtual-time-budget=%d" % VIRTUAL_TIME_BUDGET_MS,
-                        "--window-size=1280,1600", "--dump-dom", "file://" + os.path.abspath(path)],
-                       capture_output=True, text=True, timeout=BROWSER_TIMEOUT_S)
-    if r.returncode != 0:
-        raise AssertionError("chromium failed (%d): %s" % (r.returncode, r.stderr[-2000:]))
-    p = _StatusParser()
-    p.feed(r.stdout)
-    if p.status is None:
-        raise AssertionError("no #ats-status element in the DOM Chromium dumped")
-    return p.status, r.stderr, r.stdout
-
-
-def problems(status, console, expected_charts):
-    out = []
-    expected = int(status.get("data-charts-expected", "-1"))
-    rendered = int(status.get("data-charts-rendered", "-1"))
-    if expected != expected_charts:
-        out.append("page declares %d charts, expected %d" % (expected, expected_charts))
-    if rendered != expected:
-        out.append("%d of %d charts rendered" % (rendered, expected))
-    if status.get("data-errors"):
-        out.append("JS errors: " + status["data-errors"])
-    uncaught = [l for l in console.splitlines() if "Uncaught" in l]
-    if uncaught:
-        out.append("console: " + " | ".join(uncaught[:5]))
-    return out
 
 
 class TrendStore(unittest.TestCase):
