@@ -5,10 +5,10 @@
 # is listed in ATS_TESTS_OUTSIDE_UNITY below.
 set(ATS_TESTS_OUTSIDE_UNITY
     fit/tests/fit_robust_linear_test.cpp fit/tests/fit_observability_test.cpp
-    reports/tests/coeff_from_fit_test.cpp station/tests/pty_test.cpp station/tests/scanner_test.cpp
-    station/tests/plan_check_test.cpp fit/tests/fit_recovery_test.cpp station/tests/serial_port_test.cpp
-    station/tests/sim_accelerometer_bank_test.cpp station/tests/training_test.cpp
-    station/tests/plan_rules_test.cpp tests/run_e2e_test.cpp)
+    reports/tests/coeff_from_fit_test.cpp station/rig/tests/pty_test.cpp station/instruments/tests/scanner_test.cpp
+    station/jobs/tests/plan_check_test.cpp fit/tests/fit_recovery_test.cpp station/instruments/tests/serial_port_test.cpp
+    station/rig/tests/sim_accelerometer_bank_test.cpp station/run/tests/training_test.cpp
+    station/plan/tests/plan_rules_test.cpp tests/run_e2e_test.cpp)
 function(ats_test_build_speed target)
   target_compile_options(${target} PRIVATE -O1)
   target_precompile_headers(${target} PRIVATE <gtest/gtest.h> <gmock/gmock.h> <string> <vector>)

@@ -1,11 +1,10 @@
-ats_library(station DEPS ats_db ats_thermal ats_fit ats_reports
-            tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads)
-
-# The one executable: `ats` with subcommands. Each subcommand lives in its own
-# station/app/cmd_*.cpp and registers itself (see station/app/command_registry.hpp).
-file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
-add_executable(ats ${app_srcs})
-target_link_libraries(ats PRIVATE ats_station CLI11::CLI11)
-target_compile_definitions(ats PRIVATE ATS_SOURCE_DIR="${ATS_SOURCE_DIR}")
-# Every subcommand file parses CLI11 and most nlohmann-json: parse them once.
-target_precompile_headers(ats PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <string> <vector>)
+# station/ — the parts of the station, one library each (docs/architecture.md).
+# Arrows point one way: plan, instruments and sim know nothing of the engine;
+# run knows nothing of the virtual rig; jobs and the CLI sit on top.
+add_subdirectory(plan)
+add_subdirectory(instruments)
+add_subdirectory(sim)
+add_subdirectory(rig)
+add_subdirectory(run)
+add_subdirectory(jobs)
+add_subdirectory(app)

@@ -5,8 +5,8 @@
 #include "ats/db/readers.hpp"
 #include "ats/db/repository.hpp"
 #include "ats/db/statement.hpp"
-#include "ats/station/plan.hpp"
-#include "ats/station/rig.hpp"
+#include "ats/station/plan/plan.hpp"
+#include "ats/station/rig/rig.hpp"
 
 #include <gtest/gtest.h>
 

@@ -20,8 +20,8 @@
 
 #include "ats/db/database.hpp"
 #include "ats/db/repository.hpp"
-#include "ats/station/plan.hpp"
-#include "ats/station/rig.hpp"
+#include "ats/station/plan/plan.hpp"
+#include "ats/station/rig/rig.hpp"
 #include "ats/thermal/timeline.hpp"
 
 #include <sys/wait.h>

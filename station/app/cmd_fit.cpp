@@ -11,7 +11,7 @@
 
 #include "ats/db/database.hpp"
 #include "ats/fit/fit_types.hpp"
-#include "ats/station/fit_job.hpp"
+#include "ats/station/jobs/fit_job.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -9,8 +9,8 @@
 #include "cmd_plan_group.hpp"
 #include "command_registry.hpp"
 
-#include "ats/station/plan.hpp"
-#include "ats/station/plan_json.hpp"
+#include "ats/station/plan/plan.hpp"
+#include "ats/station/plan/plan_json.hpp"
 
 #include <cstdio>
 #include <iostream>

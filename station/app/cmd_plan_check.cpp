@@ -10,9 +10,9 @@
 #include "cmd_plan_group.hpp"
 #include "command_registry.hpp"
 
-#include "ats/station/plan.hpp"
-#include "ats/station/plan_check.hpp"
-#include "ats/station/plan_check_format.hpp"
+#include "ats/station/plan/plan.hpp"
+#include "ats/station/jobs/plan_check.hpp"
+#include "ats/station/jobs/plan_check_format.hpp"
 
 #include <iostream>
 #include <memory>

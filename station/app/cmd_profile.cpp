@@ -8,7 +8,7 @@
 // Exit 0 on success, 1 when the plan or its profile is invalid.
 #include "command_registry.hpp"
 
-#include "ats/station/plan.hpp"
+#include "ats/station/plan/plan.hpp"
 #include "ats/thermal/timeline.hpp"
 
 #include <nlohmann/json.hpp>

@@ -1,6 +1,6 @@
 // cmd_rig.cpp — `ats rig [--params DIR] [--time-scale N | --stepped] [--plan PLAN] [--port N]`.
 //
-// Starts the virtual rig (station/include/ats/station/rig.hpp) in this
+// Starts the virtual rig (station/include/ats/station/rig/rig.hpp) in this
 // process: chamber simulator on Modbus TCP 127.0.0.1, simulated scanner and
 // positioner on pseudo-terminals, simulated accelerometers in the chamber.
 // When every server is up it prints ONE JSON line on stdout:
@@ -13,8 +13,8 @@
 // Exit 1 on a bad plan or parameter file, 3 when a server cannot start.
 #include "command_registry.hpp"
 
-#include "ats/station/plan.hpp"
-#include "ats/station/rig.hpp"
+#include "ats/station/plan/plan.hpp"
+#include "ats/station/rig/rig.hpp"
 
 #include <csignal>
 #include <iostream>

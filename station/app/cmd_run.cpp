@@ -4,7 +4,7 @@
 // Validates the plan (every error, then exit 1, before anything moves),
 // checks the sampling interval against one sample's duration, connects the
 // chamber, scanner and positioner, creates the run (GUID) and runs the engine
-// (station/include/ats/station/engine.hpp) to its end, then prints a verdict
+// (station/include/ats/station/run/engine.hpp) to its end, then prints a verdict
 // per device. --resume continues an interrupted run from where its data ends,
 // with the same GUID and the plan snapshot stored with it.
 //
@@ -23,12 +23,12 @@
 #include "ats/db/database.hpp"
 #include "ats/db/repository.hpp"
 #include "ats/db/sample_writer.hpp"
-#include "ats/station/engine.hpp"
-#include "ats/station/plan.hpp"
-#include "ats/station/progress.hpp"
-#include "ats/station/run_db.hpp"
-#include "ats/station/run_session.hpp"
-#include "ats/station/version.hpp"
+#include "ats/station/run/engine.hpp"
+#include "ats/station/plan/plan.hpp"
+#include "ats/station/run/progress.hpp"
+#include "ats/station/run/run_db.hpp"
+#include "ats/station/run/run_session.hpp"
+#include "ats/station/run/version.hpp"
 
 #include <nlohmann/json.hpp>
 #include <unistd.h>

@@ -1,7 +1,7 @@
 """Thermal training on the virtual rig, end to end: `ats demo --plan training-short.toml
 --run-only` runs up to 10 short thermal cycles of four simulated units through Modbus and
 SCPI. The rig's units settle with the cycles their own case temperature went through
-(station/include/ats/station/sim_thermal_cycles.hpp), so the station's training rule sees
+(station/include/ats/station/sim/sim_thermal_cycles.hpp), so the station's training rule sees
 the per-cycle bias scatter shrink and stops the run early, every unit ready, with the
 decisions and their numbers stored as 'training' events."""
 import json

@@ -1,0 +1,93 @@
+// positioner.hpp — rotary table / dividing head that sets a device's orientation.
+//
+// The table turns the fixture in the vertical plane; at angle θ (degrees) the
+// device axes see gravity as
+//     a_i = cos θ,  a_p = sin θ,  a_o = 0      (g)
+// so 0° / 180° give ±1 g on the input axis and 0/90/180/270° a 4-point tumble.
+//
+// Command set (SCPI style, '\n' framing; docs/instruments.md "Positioner protocol"):
+//     *IDN?            identity "maker,model,serial,firmware"
+//     POS:MOVE <deg>   start a move to an absolute angle (no reply)
+//     POS:ANGL?        current angle, deg, e.g. "+179.9990"
+//     POS:SETT?        "1" when at the target and settled, else "0"
+//     POS:STOP         stop where it is (no reply)
+//     SYST:ERR?        error queue, e.g. "-222,\"Data out of range\""
+#pragma once
+
+#include "ats/station/instruments/serial_port.hpp"
+#include "ats/thermal/clock.hpp"
+#include "ats/thermal/outcome.hpp"
+
+#include <string>
+
+namespace ats::station {
+
+/// Gravity components on the device axes at table angle θ, in g.
+struct AxisInputs {
+  double a_i_g = 0;
+  double a_p_g = 0;
+  double a_o_g = 0;
+};
+/// a_i = cos θ, a_p = sin θ, a_o = 0 (θ in degrees).
+AxisInputs gravity_at_angle(double angle_deg);
+
+class Positioner {
+ public:
+  Positioner() = default;
+  Positioner(const Positioner&) = delete;             // owns a hardware link
+  Positioner& operator=(const Positioner&) = delete;  // owns a hardware link
+  virtual ~Positioner() = default;
+
+  /// Start a move to `angle_deg` (absolute). Returns once the table has
+  /// accepted the command. Fails fatal when the table refuses it (error queue
+  /// not empty, e.g. beyond its travel), retryable on link timeouts.
+  virtual thermal::Status move_to_deg(double angle_deg) = 0;
+  /// Current angle, degrees. Fails retryable on timeout or an unparsable reply (raw text kept).
+  virtual thermal::Result<double> angle_deg() = 0;
+  /// True when the last move has ended and the table has settled.
+  virtual thermal::Result<bool> settled() = 0;
+  /// Stop the motion where it is.
+  virtual thermal::Status stop() = 0;
+  virtual std::string endpoint() const = 0;
+};
+
+/// Explicit waiting policy: poll settled() every `poll_interval_s` on `clock`
+/// until it is true, then check that the angle is within `tolerance_deg` of
+/// `target_deg`. Fails retryable when not settled within `timeout_s` (clock
+/// seconds), fatal when settled at the wrong angle; passes on the positioner's errors.
+thermal::Status wait_until_settled(Positioner& positioner, thermal::Clock& clock, double target_deg,
+                                   double tolerance_deg, double timeout_s, double poll_interval_s);
+
+struct SerialPositionerOptions {
+  std::string device;           ///< tty path, e.g. /tmp/ats-rig/positioner
+  SerialSettings serial;        ///< 9600 8N1 by default
+  int reply_timeout_ms = 1000;
+  double min_angle_deg = -360;  ///< refused before sending when outside (fatal)
+  double max_angle_deg = 360;
+};
+
+/// Positioner speaking the command set above over a serial line. Not thread-safe.
+class SerialPositioner final : public Positioner {
+ public:
+  explicit SerialPositioner(SerialPositionerOptions options);
+  /// Open the line and ask *IDN? (kept in identity()).
+  thermal::Status connect();
+  void disconnect() { port_.close(); }
+  const std::string& identity() const { return identity_; }
+
+  thermal::Status move_to_deg(double angle_deg) override;
+  thermal::Result<double> angle_deg() override;
+  thermal::Result<bool> settled() override;
+  thermal::Status stop() override;
+  std::string endpoint() const override;
+
+ private:
+  thermal::Result<std::string> query(const std::string& command);
+  thermal::Status send_checked(const std::string& command);
+
+  SerialPositionerOptions options_;
+  SerialPort port_;
+  std::string identity_;
+};
+
+}  // namespace ats::station

@@ -1,0 +1,210 @@
+// serial_port.cpp — termios setup and poll()-based line I/O.
+#include "ats/station/instruments/serial_port.hpp"
+#include "ats/station/instruments/scpi.hpp"
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <stdexcept>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <termios.h>
+#include <unistd.h>
+
+namespace ats::station {
+
+using thermal::Error;
+using thermal::OutcomeKind;
+using thermal::Result;
+using thermal::Status;
+
+namespace {
+
+bool baud_to_speed(int baud, speed_t& speed) {
+  switch (baud) {
+    case 1200: speed = B1200; return true;
+    case 2400: speed = B2400; return true;
+    case 4800: speed = B4800; return true;
+    case 9600: speed = B9600; return true;
+    case 19200: speed = B19200; return true;
+    case 38400: speed = B38400; return true;
+    case 57600: speed = B57600; return true;
+    case 115200: speed = B115200; return true;
+    case 230400: speed = B230400; return true;
+    default: return false;
+  }
+}
+
+int remaining_ms(std::chrono::steady_clock::time_point deadline) {
+  auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+  return left.count() < 0 ? 0 : static_cast<int>(left.count());
+}
+
+}  // namespace
+
+std::string describe(const SerialSettings& s) {
+  const char parity = s.parity == Parity::none ? 'N' : (s.parity == Parity::even ? 'E' : 'O');
+  return std::to_string(s.baud) + " " + std::to_string(s.data_bits) + parity + std::to_string(s.stop_bits);
+}
+
+SerialPort::~SerialPort() { close(); }
+
+SerialPort::SerialPort(SerialPort&& other) noexcept
+    : fd_(other.fd_), device_(std::move(other.device_)), settings_(other.settings_),
+      buffer_(std::move(other.buffer_)) {
+  other.fd_ = -1;
+}
+
+SerialPort& SerialPort::operator=(SerialPort&& other) noexcept {
+  if (this != &other) {
+    close();
+    fd_ = other.fd_;
+    device_ = std::move(other.device_);
+    settings_ = other.settings_;
+    buffer_ = std::move(other.buffer_);
+    other.fd_ = -1;
+  }
+  return *this;
+}
+
+Error SerialPort::sys_error(OutcomeKind kind, const std::string& what, int err) const {
+  return Error{kind, "serial " + device_ + ": " + what + ": " + std::strerror(err)};
+}
+
+Status SerialPort::open(const std::string& device, const SerialSettings& settings) {
+  close();
+  device_ = device;
+  settings_ = settings;
+  speed_t speed{};
+  if (!baud_to_speed(settings.baud, speed)) {
+    return Error{OutcomeKind::fatal, "serial " + device + ": unsupported baud rate " +
+                                         std::to_string(settings.baud) +
+                                         " (expected 1200, 2400, 4800, 9600, 19200, 38400, 57600, 115200 or 230400)"};
+  }
+  if (settings.data_bits < 5 || settings.data_bits > 8) {
+    return Error{OutcomeKind::fatal, "serial " + device + ": data bits " + std::to_string(settings.data_bits) +
+                                         " (expected 5 to 8)"};
+  }
+  if (settings.stop_bits != 1 && settings.stop_bits != 2) {
+    return Error{OutcomeKind::fatal, "serial " + device + ": stop bits " + std::to_string(settings.stop_bits) +
+                                         " (expected 1 or 2)"};
+  }
+  const int fd = ::open(device.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return sys_error(OutcomeKind::fatal, "cannot open", errno);
+  fd_ = fd;
+  termios tio{};
+  if (::tcgetattr(fd_, &tio) != 0) {
+    const int err = errno;
+    close();
+    return sys_error(OutcomeKind::fatal, "not a serial line (tcgetattr)", err);
+  }
+  ::cfmakeraw(&tio);
+  tio.c_cflag |= CLOCAL | CREAD;
+  tio.c_cflag &= ~static_cast<tcflag_t>(CSIZE | PARENB | PARODD | CSTOPB | CRTSCTS);
+  static constexpr tcflag_t kSize[] = {CS5, CS6, CS7, CS8};
+  tio.c_cflag |= kSize[settings.data_bits - 5];
+  if (settings.parity != Parity::none) {
+    tio.c_cflag |= PARENB;
+    if (settings.parity == Parity::odd) tio.c_cflag |= PARODD;
+    tio.c_iflag |= INPCK;
+  }
+  if (settings.stop_bits == 2) tio.c_cflag |= CSTOPB;
+  tio.c_iflag &= ~static_cast<tcflag_t>(IXON | IXOFF | IXANY);
+  tio.c_cc[VMIN] = 0;
+  tio.c_cc[VTIME] = 0;
+  if (::cfsetispeed(&tio, speed) != 0 || ::cfsetospeed(&tio, speed) != 0 || ::tcsetattr(fd_, TCSANOW, &tio) != 0) {
+    const int err = errno;
+    close();
+    return sys_error(OutcomeKind::fatal, "cannot apply " + describe(settings), err);
+  }
+  ::tcflush(fd_, TCIOFLUSH);
+  return Status::ok();
+}
+
+void SerialPort::close() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  buffer_.clear();
+}
+
+Status SerialPort::write_line(std::string_view line, int timeout_ms) {
+  if (line.find('\n') != std::string_view::npos) {
+    throw std::invalid_argument("SerialPort::write_line: line contains '\\n'");
+  }
+  if (fd_ < 0) return Error{OutcomeKind::fatal, "serial " + device_ + ": write on a closed port"};
+  std::string out(line);
+  out += '\n';
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  std::size_t sent = 0;
+  while (sent < out.size()) {
+    const ssize_t n = ::write(fd_, out.data() + sent, out.size() - sent);
+    if (n > 0) {
+      sent += static_cast<std::size_t>(n);
+      continue;
+    }
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && errno != EAGAIN) return sys_error(OutcomeKind::fatal, "write failed", errno);
+    pollfd p{fd_, POLLOUT, 0};
+    const int left = remaining_ms(deadline);
+    if (left == 0 || ::poll(&p, 1, left) == 0) {
+      return Error{OutcomeKind::retryable, "serial " + device_ + ": write of \"" + scpi::printable(line) + "\" timed out after " +
+                                               std::to_string(timeout_ms) + " ms"};
+    }
+  }
+  ::tcdrain(fd_);
+  return Status::ok();
+}
+
+Result<std::string> SerialPort::read_line(int timeout_ms) {
+  if (fd_ < 0) return Error{OutcomeKind::fatal, "serial " + device_ + ": read on a closed port"};
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  for (;;) {
+    const auto eol = buffer_.find('\n');
+    if (eol != std::string::npos) {
+      std::string line = buffer_.substr(0, eol);
+      buffer_.erase(0, eol + 1);
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      return line;
+    }
+    if (buffer_.size() > kMaxLineBytes) {
+      buffer_.clear();
+      return Error{OutcomeKind::retryable, "serial " + device_ + ": line longer than " +
+                                               std::to_string(kMaxLineBytes) + " bytes without '\\n'"};
+    }
+    pollfd p{fd_, POLLIN, 0};
+    const int left = remaining_ms(deadline);
+    const int ready = left == 0 ? 0 : ::poll(&p, 1, left);
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready < 0) return sys_error(OutcomeKind::fatal, "poll failed", errno);
+    if (ready == 0) {
+      std::string msg = "serial " + device_ + ": no reply line within " + std::to_string(timeout_ms) + " ms";
+      if (!buffer_.empty()) msg += " (partial text \"" + scpi::printable(buffer_) + "\")";
+      return Error{OutcomeKind::retryable, msg};
+    }
+    if (p.revents & (POLLERR | POLLNVAL)) {
+      return Error{OutcomeKind::fatal, "serial " + device_ + ": device error (poll revents " +
+                                           std::to_string(p.revents) + ")"};
+    }
+    char chunk[512];
+    const ssize_t n = ::read(fd_, chunk, sizeof chunk);
+    if (n > 0) {
+      buffer_.append(chunk, static_cast<std::size_t>(n));
+    } else if (n == 0 || (n < 0 && errno == EIO)) {
+      return Error{OutcomeKind::fatal, "serial " + device_ + ": device hung up"};
+    } else if (errno != EAGAIN && errno != EINTR) {
+      return sys_error(OutcomeKind::fatal, "read failed", errno);
+    }
+  }
+}
+
+void SerialPort::discard_input() {
+  buffer_.clear();
+  if (fd_ < 0) return;
+  ::tcflush(fd_, TCIFLUSH);
+  char chunk[512];
+  while (::read(fd_, chunk, sizeof chunk) > 0) {
+  }
+}
+
+}  // namespace ats::station

@@ -1,0 +1,173 @@
+// plan_load.cpp — load_plan(): parse the TOML, read every section, check across fields.
+#include "ats/station/plan/plan.hpp"
+#include "ats/station/plan/plan_sections.hpp"
+#include "ats/thermal/register_map.hpp"
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+namespace ats::station {
+
+std::filesystem::path default_register_map_dir() {
+  if (const char* env = std::getenv("ATS_REGISTER_MAP_DIR"); env && *env) return env;
+  return std::filesystem::path(ATS_SOURCE_DIR) / "thermal" / "register-maps";
+}
+
+namespace detail {
+
+namespace {
+
+/// True when the sink gained no error since `before`.
+bool clean_since(const PlanErrorSink& sink, std::size_t before) { return sink.count() == before; }
+
+/// A bare name ("watlow-f4t": no '/', no ".toml") is looked up in the
+/// register-map directory; anything else is a path relative to the plan.
+std::filesystem::path resolve_register_map(const std::string& name, const std::filesystem::path& plan_path,
+                                           const PlanLoadOptions& options) {
+  const bool bare = name.find('/') == std::string::npos &&
+                    !(name.size() > 5 && name.compare(name.size() - 5, 5, ".toml") == 0);
+  std::filesystem::path p;
+  if (bare) {
+    const auto dir = options.register_map_dir.empty() ? default_register_map_dir() : options.register_map_dir;
+    p = dir / (name + ".toml");
+  } else {
+    p = name;
+    if (p.is_relative()) p = plan_path.parent_path() / p;
+  }
+  std::error_code ec;
+  auto canon = std::filesystem::weakly_canonical(p, ec);
+  return ec ? p.lexically_normal() : canon;
+}
+
+}  // namespace
+
+bool read_station(TableReader& root, Plan& plan, PlanErrorSink& sink) {
+  const std::size_t before = sink.count();
+  const toml::table* t = root.sub_table("station", true);
+  if (!t) return false;
+  TableReader r(*t, "station", sink);
+  plan.station_id = r.required_string("id", "a station id string").value_or("");
+  plan.operator_name = r.required_string("operator", "the operator's name as a string").value_or("");
+  r.finish();
+  return clean_since(sink, before);
+}
+
+bool read_chamber(TableReader& root, Plan& plan, const PlanLoadOptions& options, PlanErrorSink& sink) {
+  const std::size_t before = sink.count();
+  const toml::table* t = root.sub_table("chamber", true);
+  if (!t) return false;
+  TableReader r(*t, "chamber", sink);
+  ChamberLink& c = plan.chamber;
+
+  static const std::vector<std::string> kTcpKeys = {"host", "port"};
+  static const std::vector<std::string> kRtuKeys = {"device", "baud", "parity", "data_bits", "stop_bits"};
+  int transport = -1;  // 0 tcp, 1 rtu, -1 missing or invalid (already reported)
+  if (!r.has("transport")) {
+    r.allow("transport");
+    r.missing("transport", "one of \"tcp\", \"rtu\"");
+  } else if (auto t = r.choice("transport", {"tcp", "rtu"})) {
+    transport = static_cast<int>(*t);
+  }
+  if (transport == 0) {
+    TcpEndpoint tcp;
+    tcp.host = r.required_string("host", "a host name or IPv4 address").value_or("");
+    tcp.port = r.integer_or("port", 502, int_in_range("a TCP port number", 1, 65535));
+    for (const auto& k : kRtuKeys) r.reject(k, "applies only to transport = \"rtu\"");
+    c.transport = tcp;
+  } else if (transport == 1) {
+    RtuEndpoint rtu;
+    rtu.device = r.required_string("device", "a serial device path").value_or("");
+    rtu.baud = r.integer_or("baud", 19200, int_in_range("a bit rate in baud", 1200, 115200));
+    if (auto p = r.choice("parity", {"N", "E", "O"})) rtu.parity = "NEO"[*p];
+    rtu.data_bits = r.integer_or("data_bits", 8, int_in_range("a number of data bits", 7, 8));
+    rtu.stop_bits = r.integer_or("stop_bits", 1, int_in_range("a number of stop bits", 1, 2));
+    for (const auto& k : kTcpKeys) r.reject(k, "applies only to transport = \"tcp\"");
+    c.transport = rtu;
+  } else {
+    for (const auto& k : kTcpKeys) r.allow(k);
+    for (const auto& k : kRtuKeys) r.allow(k);
+  }
+
+  c.unit_id = r.integer_or("unit_id", 1, int_in_range("a Modbus unit id", 1, 247));
+  if (auto name = r.required_string("register_map", "a register-map name (\"watlow-f4t\") or a path to a .toml file")) {
+    c.register_map_name = *name;
+    c.register_map = resolve_register_map(*name, plan.path, options);
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(c.register_map, ec)) {
+      sink.add_at("chamber.register_map",
+                  "register-map file not found: " + c.register_map.string() +
+                      " (a bare name is looked up as <name>.toml in the register-map directory; "
+                      "a path is relative to the plan's directory)");
+    } else {
+      // Same reader as the driver and the simulator: what passes here loads at connect.
+      auto map = thermal::load_register_map(c.register_map.string());
+      if (!map) sink.add_at("chamber.register_map", "register map is not valid: " + map.error().message);
+    }
+  }
+  c.response_timeout_ms = r.integer_or("response_timeout_ms", 500, int_in_range("a timeout in ms", 10, 60000));
+  c.byte_timeout_ms = r.integer_or("byte_timeout_ms", 100, int_in_range("a timeout in ms", 1, 10000));
+  c.retries = r.integer_or("retries", 2, int_in_range("a number of retries", 0, 20));
+  c.backoff_ms = r.integer_or("backoff_ms", 50, int_in_range("a wait in ms", 0, 60000));
+  c.outage_to_safe_s = r.number_or("outage_to_safe_s", 30.0, in_range("a duration in s", 1.0, 3600.0));
+  r.finish();
+  return clean_since(sink, before);
+}
+
+}  // namespace detail
+
+PlanLoadResult load_plan_text(const std::string& text, const std::filesystem::path& path,
+                              const PlanLoadOptions& options) {
+  PlanErrorSink sink(path.string());
+  PlanLoadResult result;
+
+  toml::table doc;
+  try {
+    doc = toml::parse(std::string_view(text), std::string_view(path.string()));
+  } catch (const toml::parse_error& e) {
+    sink.add(e.source(), "", "TOML syntax error: " + std::string(e.description()));
+    result.errors = sink.take();
+    return result;
+  }
+
+  Plan plan;
+  plan.path = path;
+  plan.source_text = text;
+
+  TableReader root(doc, "", sink);
+  detail::SectionsOk ok;
+  ok.station = detail::read_station(root, plan, sink);
+  ok.chamber = detail::read_chamber(root, plan, options, sink);
+  ok.scanner = detail::read_scanner(root, plan, sink);
+  ok.positioner = detail::read_positioner(root, plan, sink);
+  ok.devices = detail::read_devices(root, plan, sink);
+  ok.profile = detail::read_profile(root, plan, sink);
+  ok.sampling = detail::read_sampling(root, plan, sink);
+  ok.limits = detail::read_limits(root, plan, sink);
+  ok.control = detail::read_control(root, plan, sink);
+  ok.safe_state = detail::read_safe_state(root, plan, sink);
+  ok.fit = detail::read_analysis_sections(root, plan, sink);
+  root.finish();
+  detail::check_plan(plan, ok, sink);
+
+  if (sink.empty()) {
+    result.plan = std::move(plan);
+  } else {
+    result.errors = sink.take();
+  }
+  return result;
+}
+
+PlanLoadResult load_plan(const std::filesystem::path& path, const PlanLoadOptions& options) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    PlanLoadResult result;
+    result.errors.push_back({path.string(), 0, 0, "", "cannot open the plan file for reading"});
+    return result;
+  }
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  return load_plan_text(buf.str(), path, options);
+}
+
+}  // namespace ats::station

@@ -1,0 +1,101 @@
+// rig.hpp — the virtual rig: chamber simulator + simulated instruments in one
+// process, serving the same protocols as hardware (DESIGN.md).
+//
+//   chamber      ChamberModel (fixtures/rig/chamber.toml) behind a
+//                ChamberModbusServer on 127.0.0.1 (port from the plan, or free),
+//                using the plan's register map (default watlow-f4t).
+//   devices      one SimAccelerometer per device (fixtures/rig/devices.toml),
+//                mounted on the simulated fixture: case temperature of device i
+//                = ChamberModel::device_temp_c(i); input axis a_i = cos θ,
+//                a_p = sin θ of the positioner angle θ (or the device's fixed
+//                orientation without a positioner).
+//   scanner      SimScannerServer on a pty (symlink at the plan's scanner
+//                device, default /tmp/ats-rig/scanner): output channels read
+//                volts = output_ma · R_load / 1000, temperature channels read
+//                the device's internal sensor, the fixture channel the
+//                chamber's product probe.
+//   positioner   SimPositionerServer on a pty (plan's positioner device,
+//                default /tmp/ats-rig/positioner).
+//   time         one simulated clock, the chamber model's: stepped (moves only
+//                when the station writes the sim-control advance register) or
+//                scaled (time_scale × wall time). Every simulator reads it.
+//
+// With a plan, device i of the plan is wired to devices.toml entry
+// i mod N (its serial, channels and load from the plan; seed shifted per
+// reuse so reused parameters still give distinct noise).
+#pragma once
+
+#include "ats/station/plan/plan.hpp"
+#include "ats/station/instruments/positioner.hpp"
+#include "ats/station/sim/sim_accelerometer.hpp"
+#include "ats/station/rig/sim_positioner_server.hpp"
+#include "ats/station/rig/sim_scanner_server.hpp"
+#include "ats/thermal/chamber_model.hpp"
+#include "ats/thermal/modbus_chamber.hpp"
+#include "ats/thermal/modbus_server.hpp"
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace ats::station {
+
+struct RigOptions {
+  std::filesystem::path params_dir;    ///< holds chamber.toml and devices.toml
+  bool stepped = true;                 ///< false: scaled
+  double time_scale = 600.0;           ///< scaled mode: sim s per wall s (1..65535)
+  std::optional<Plan> plan;            ///< wiring and endpoints; none: devices.toml as is
+  std::optional<int> port;             ///< overrides the plan's TCP port (0 = free port)
+  std::string link_dir = "/tmp/ats-rig";  ///< where pty links go without a plan
+  double initial_temp_c = NAN;         ///< overrides chamber.toml's initial temperature when finite
+};
+
+struct RigEndpoints {
+  std::string chamber;        ///< "tcp://127.0.0.1:PORT unit 1"
+  int chamber_port = 0;
+  std::string scanner;        ///< path the station opens
+  std::string positioner;     ///< "" when none
+  bool stepped = true;
+  double time_scale = 1.0;
+  int devices = 0;
+};
+
+/// Default parameter directory: <repo>/fixtures/rig.
+std::filesystem::path default_rig_params_dir();
+
+class VirtualRig {
+ public:
+  /// Load parameters, build the models, start every server. Fatal with one
+  /// line naming the file/field or endpoint on failure (e.g. port in use).
+  static thermal::OwnedResult<VirtualRig> start(const RigOptions& options);
+  ~VirtualRig();
+  VirtualRig(const VirtualRig&) = delete;             // owns servers, ptys and threads
+  VirtualRig& operator=(const VirtualRig&) = delete;
+
+  const RigEndpoints& endpoints() const { return endpoints_; }
+  /// {"type":"rig_ready","chamber":…,"chamber_port":…,"scanner":…,"positioner":…,
+  ///  "time_mode":"stepped"|"scaled","time_scale":…,"devices":…,"pid":…}
+  std::string endpoints_json() const;
+
+  thermal::ChamberModbusServer& chamber_server() { return *server_; }
+  SimScannerServer& scanner_server() { return *scanner_; }
+  SimPositionerServer* positioner_server() { return positioner_.get(); }
+  /// Simulated time, s.
+  double sim_time_s() const { return server_->sim_time_s(); }
+  /// Stop every server (idempotent).
+  void stop();
+
+  struct Parts;  // models and the scan source (rig.cpp)
+
+  VirtualRig();  // use start()
+
+ private:
+  std::unique_ptr<Parts> parts_;
+  std::unique_ptr<thermal::ChamberModbusServer> server_;
+  std::unique_ptr<SimScannerServer> scanner_;
+  std::unique_ptr<SimPositionerServer> positioner_;
+  RigEndpoints endpoints_;
+};
+
+}  // namespace ats::station

@@ -1,0 +1,234 @@
+#include "ats/station/rig/rig.hpp"
+
+#include "ats/station/sim/sim_accelerometer_config.hpp"
+#include "ats/station/sim/sim_thermal_cycles.hpp"
+#include "ats/thermal/chamber_params.hpp"
+#include "ats/thermal/register_map.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <system_error>
+
+namespace ats::station {
+
+namespace {
+// Seed shift for a devices.toml entry reused by a plan with more devices.
+constexpr std::uint64_t kReuseSeedStride = 7919;
+// Simulated table: slews 180° in a quarter second so a two-position plan fits
+// its interval; settles in a quarter of the plan's settle_s (the plan's figure is the
+// station's allowance, the table is faster than that).
+constexpr double kTableRate_deg_per_s = 720.0;
+constexpr double kTableSettleFraction = 0.25;
+
+thermal::Error fatal(std::string m) { return thermal::Error{thermal::OutcomeKind::fatal, std::move(m)}; }
+
+/// The rig's one simulated clock, read by every simulator: the chamber model's time.
+class ServerClock final : public thermal::Clock {
+ public:
+  explicit ServerClock(const thermal::ChamberModbusServer*& server) : server_(server) {}
+  double now_s() const override { return server_ ? server_->sim_time_s() : 0.0; }
+  void wait_until_s(double) override {}  // simulators never wait on it
+
+ private:
+  const thermal::ChamberModbusServer*& server_;
+};
+
+struct Wiring {
+  int output_channel = 0;
+  int temp_channel = 0;  // 0: none
+  double fixed_angle_deg = 0.0;
+};
+}  // namespace
+
+struct VirtualRig::Parts : public ScanSource {
+  thermal::ChamberParams chamber_params;
+  std::unique_ptr<thermal::ChamberModel> model;
+  std::vector<SimAccelerometer> accels;
+  std::vector<Wiring> wiring;
+  std::map<int, int> device_of_volts, device_of_temp;  // channel -> device index
+  std::vector<int> fixture_channels;
+  std::vector<double> last_time_s;                     // per device: the model needs non-decreasing time
+  // Per device: thermal cycles it went through; cycle n reads run n's training
+  // scatter (SimAccelerometer::start_run). Empty when the plan has one cycle.
+  std::vector<std::optional<ThermalCycleCounter>> cycles;
+  const thermal::ChamberModbusServer* server = nullptr;
+  SimPositionerServer* positioner = nullptr;
+  ServerClock clock{server};
+  std::mutex mutex;  // the scanner thread is the only caller; kept for safety
+
+  double case_temp_c(int i) {
+    return const_cast<thermal::ChamberModbusServer*>(server)->with_model(
+        [&](thermal::SimulatedController& m) { return m.device_temp_c(i); });
+  }
+
+  double value(int channel, ChannelKind kind, double time_s) override {
+    std::lock_guard lock(mutex);
+    if (kind == ChannelKind::volts_dc) {
+      auto it = device_of_volts.find(channel);
+      if (it == device_of_volts.end()) return 0.0;  // unwired channel: open input reads ~0 V
+      const int i = it->second;
+      const double t = std::max(time_s, last_time_s[static_cast<std::size_t>(i)]);
+      last_time_s[static_cast<std::size_t>(i)] = t;
+      const double angle = positioner ? positioner->angle_deg_now() : wiring[static_cast<std::size_t>(i)].fixed_angle_deg;
+      const AxisInputs g = gravity_at_angle(angle);
+      const double case_c = case_temp_c(i);
+      auto& counter = cycles[static_cast<std::size_t>(i)];
+      if (counter && counter->update(case_c)) accels[static_cast<std::size_t>(i)].start_run(counter->cycles());
+      return accels[static_cast<std::size_t>(i)].output_volts(t, case_c, g.a_i_g, g.a_p_g, g.a_o_g);
+    }
+    if (auto it = device_of_temp.find(channel); it != device_of_temp.end()) {
+      const int i = it->second;
+      const double t = std::max(time_s, last_time_s[static_cast<std::size_t>(i)]);
+      last_time_s[static_cast<std::size_t>(i)] = t;
+      return accels[static_cast<std::size_t>(i)].internal_temp_c(t, case_temp_c(i));
+    }
+    // Fixture PT100 (or any other temperature channel): the fixture probe.
+    return const_cast<thermal::ChamberModbusServer*>(server)->with_model(
+        [](thermal::SimulatedController& m) { return m.product_temp_c(); });
+  }
+};
+
+std::filesystem::path default_rig_params_dir() { return std::filesystem::path(ATS_SOURCE_DIR) / "fixtures" / "rig"; }
+
+VirtualRig::VirtualRig() = default;
+VirtualRig::~VirtualRig() { stop(); }
+
+void VirtualRig::stop() {
+  if (scanner_) scanner_->stop();
+  if (positioner_) positioner_->stop();
+  if (server_) server_->stop();
+}
+
+thermal::OwnedResult<VirtualRig> VirtualRig::start(const RigOptions& o) {
+  auto rig = std::unique_ptr<VirtualRig>(new VirtualRig());
+  rig->parts_ = std::make_unique<Parts>();
+  Parts& p = *rig->parts_;
+
+  const auto chamber_file = (o.params_dir / "chamber.toml").string();
+  auto params = thermal::load_chamber_params(chamber_file);
+  if (!params) return params.error();
+  p.chamber_params = params.value();
+  if (std::isfinite(o.initial_temp_c)) p.chamber_params.initial_temp_c = o.initial_temp_c;
+
+  auto devs = load_devices_toml((o.params_dir / "devices.toml").string());
+  if (!devs) return devs.error();
+  const auto& pool = devs.value().devices;
+  if (pool.empty()) return fatal((o.params_dir / "devices.toml").string() + ": no [[device]]");
+
+  // ---- wiring ---------------------------------------------------------------
+  std::vector<SimAccelerometerParams> chosen;
+  if (o.plan) {
+    for (std::size_t i = 0; i < o.plan->devices.size(); ++i) {
+      const DeviceSpec& d = o.plan->devices[i];
+      SimAccelerometerParams a = pool[i % pool.size()];
+      a.seed += kReuseSeedStride * (i / pool.size());
+      a.serial = d.serial;
+      a.output_channel = d.output_channel;
+      a.temp_channel = d.temp_channel.value_or(0);
+      a.r_load_ohm = d.load_ohm;
+      chosen.push_back(a);
+      p.wiring.push_back({d.output_channel, d.temp_channel.value_or(0),
+                          d.positions_deg.empty() ? 0.0 : d.positions_deg.front()});
+    }
+    if (o.plan->fixture_channel) p.fixture_channels.push_back(*o.plan->fixture_channel);
+  } else {
+    chosen = pool;
+    for (const auto& a : pool) p.wiring.push_back({a.output_channel, a.temp_channel, 0.0});
+    p.fixture_channels = devs.value().fixture_temp_channels;
+  }
+  for (std::size_t i = 0; i < chosen.size(); ++i) {
+    p.accels.emplace_back(chosen[i]);
+    p.accels.back().start_run(0);
+    if (chosen[i].output_channel > 0) p.device_of_volts[chosen[i].output_channel] = static_cast<int>(i);
+    if (chosen[i].temp_channel > 0) p.device_of_temp[chosen[i].temp_channel] = static_cast<int>(i);
+  }
+  p.last_time_s.assign(chosen.size(), 0.0);
+  p.cycles.assign(chosen.size(), o.plan ? cycle_counter_for(o.plan->profile) : std::nullopt);
+  p.model = std::make_unique<thermal::ChamberModel>(p.chamber_params, static_cast<int>(chosen.size()));
+
+  // ---- chamber server ---------------------------------------------------------
+  std::string map_path;
+  int port = 0, unit = 1;
+  if (o.plan) {
+    map_path = o.plan->chamber.register_map.string();
+    unit = o.plan->chamber.unit_id;
+    if (const auto* tcp = std::get_if<TcpEndpoint>(&o.plan->chamber.transport)) port = tcp->port;
+    else return fatal("plan " + o.plan->path.string() + ": chamber.transport: the rig serves Modbus TCP only (use transport = \"tcp\")");
+  } else {
+    auto found = thermal::find_register_map("watlow-f4t", "");
+    if (!found) return found.error();
+    map_path = found.value();
+  }
+  if (o.port) port = *o.port;
+  auto map = thermal::load_register_map(map_path);
+  if (!map) return map.error();
+  thermal::ModbusServerConfig sc;
+  sc.endpoint = thermal::ModbusEndpoint::tcp("127.0.0.1", port, unit);
+  sc.time_mode = o.stepped ? thermal::SimTimeMode::stepped : thermal::SimTimeMode::scaled;
+  sc.time_scale = o.time_scale;
+  rig->server_ = std::make_unique<thermal::ChamberModbusServer>(*p.model, map.value(), sc);
+  if (auto st = rig->server_->start(); !st) return st.error();
+  p.server = rig->server_.get();
+
+  // ---- instruments ------------------------------------------------------------
+  const std::string scanner_link = o.plan ? o.plan->scanner.device : o.link_dir + "/scanner";
+  const bool with_positioner = o.plan ? o.plan->positioner.has_value() : true;
+  const std::string positioner_link =
+      with_positioner ? (o.plan ? o.plan->positioner->device : o.link_dir + "/positioner") : "";
+  for (const auto& link : {scanner_link, positioner_link}) {
+    if (link.empty()) continue;
+    std::error_code ec;
+    std::filesystem::create_directories(std::filesystem::path(link).parent_path(), ec);
+    if (ec) return fatal("cannot create the directory of " + link + ": " + ec.message());
+  }
+  if (with_positioner) {
+    SimPositionerOptions po;
+    po.link_path = positioner_link;
+    po.rate_deg_per_s = kTableRate_deg_per_s;
+    po.settle_s = (o.plan ? o.plan->positioner->settle_s : 2.0) * kTableSettleFraction;
+    rig->positioner_ = std::make_unique<SimPositionerServer>(p.clock, po);
+    if (auto st = rig->positioner_->start(); !st) return st.error();
+    p.positioner = rig->positioner_.get();
+  }
+  SimScannerOptions so;
+  so.link_path = scanner_link;
+  so.time_scale = o.stepped ? 0.0 : o.time_scale;
+  if (o.plan) {
+    so.mains_hz = o.plan->scanner.mains_hz;
+    so.settle_s = o.plan->scanner.settle_ms / 1000.0;
+  }
+  rig->scanner_ = std::make_unique<SimScannerServer>(p, p.clock, so);
+  if (auto st = rig->scanner_->start(); !st) return st.error();
+
+  RigEndpoints& e = rig->endpoints_;
+  e.chamber = rig->server_->endpoint().to_string();
+  e.chamber_port = rig->server_->endpoint().port;
+  e.scanner = rig->scanner_->client_path();
+  e.positioner = rig->positioner_ ? rig->positioner_->client_path() : "";
+  e.stepped = o.stepped;
+  e.time_scale = o.stepped ? 1.0 : o.time_scale;
+  e.devices = static_cast<int>(chosen.size());
+  return thermal::OwnedResult<VirtualRig>(std::move(rig));
+}
+
+std::string VirtualRig::endpoints_json() const {
+  const RigEndpoints& e = endpoints_;
+  nlohmann::json j{{"type", "rig_ready"},
+                   {"chamber", e.chamber},
+                   {"chamber_port", e.chamber_port},
+                   {"scanner", e.scanner},
+                   {"positioner", e.positioner},
+                   {"time_mode", e.stepped ? "stepped" : "scaled"},
+                   {"time_scale", e.time_scale},
+                   {"devices", e.devices},
+                   {"pid", static_cast<long>(::getpid())}};
+  return j.dump();
+}
+
+}  // namespace ats::station

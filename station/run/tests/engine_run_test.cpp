@@ -1,0 +1,305 @@
+// RunEngine against in-process simulations (no Modbus, no ptys): the chamber
+// model behind thermal::InProcessChamber (with outage windows), a scanner that
+// reads the model, a stepped clock that advances the model, an in-memory recorder.
+#include "ats/station/run/engine.hpp"
+#include "ats/thermal/chamber_model.hpp"
+#include "ats/thermal/chamber_model_adapter.hpp"
+#include "ats/thermal/chamber_params.hpp"
+#include "ats/thermal/clocks.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <memory>
+
+namespace ats::station {
+namespace {
+
+constexpr const char* kPlanText = R"(
+[station]
+id = "TS-UNIT"
+operator = "unit"
+[chamber]
+transport = "tcp"
+host = "127.0.0.1"
+register_map = "watlow-f4t"
+outage_to_safe_s = 6
+[scanner]
+device = "/tmp/unused"
+nplc = 1
+channels = [101, 102, 103]
+fixture_channel = 103
+[[devices]]
+serial = "U-1"
+model = "QA-3000"
+lot = "L-UNIT"
+output_channel = 101
+load_ohm = 1000.0
+[[devices]]
+serial = "U-2"
+model = "QA-3000"
+lot = "L-UNIT"
+output_channel = 102
+load_ohm = 1000.0
+[profile]
+start_temp_c = 20
+[[profile.segments]]
+kind = "ramp"
+target_c = 25
+rate_c_per_min = 2.0
+[[profile.segments]]
+kind = "hold"
+duration_s = 60
+[sampling]
+interval_s = 2
+[limits]
+min_air_temp_c = -45
+max_air_temp_c = 75
+min_dut_temp_c = -42
+max_dut_temp_c = 72
+max_rate_c_per_min = 3.0
+max_air_dut_diff_c = 15
+[control]
+mode = "cascade"
+[safe_state]
+action = "go_to_safe_temp"
+safe_temp_c = 20
+safe_hold_s = 600
+resume_when_clear = true
+)";
+
+/// Reads the chamber model: device outputs ~1.3 V, the fixture channel its true temperature.
+class ModelScanner final : public Scanner {
+ public:
+  explicit ModelScanner(thermal::ChamberModel& m) : model_(m) {}
+  thermal::Result<std::string> identify() override { return std::string("ATS,MODEL-SCANNER,0,1"); }
+  thermal::Status configure(const ScanConfig& c) override {
+    config_ = c;
+    return thermal::Status::ok();
+  }
+  thermal::Result<Scan> scan() override {
+    ++scans;
+    Scan s;
+    for (int ch : config_.volts_channels) s.readings.push_back({ch, ChannelKind::volts_dc, 1.3 + 1e-5 * ch});
+    for (int ch : config_.temp_channels) s.readings.push_back({ch, ChannelKind::temp_c, model_.true_fixture_temp_c()});
+    std::sort(s.readings.begin(), s.readings.end(), [](auto& a, auto& b) { return a.channel < b.channel; });
+    return s;
+  }
+  std::string endpoint() const override { return "model-scanner"; }
+  int scans = 0;
+
+ private:
+  thermal::ChamberModel& model_;
+  ScanConfig config_;
+};
+
+struct MemoryRecorder final : RunRecorder {
+  std::vector<RunSample> samples;
+  std::vector<std::pair<db::EventKind, std::string>> events;
+  std::vector<RunState> statuses;
+  void record_sample(const RunSample& s) override { samples.push_back(s); }
+  void record_event(double, db::EventKind k, std::string_view m, std::string_view) override {
+    events.emplace_back(k, std::string(m));
+  }
+  thermal::Status record_status(RunState s, std::string_view) override {
+    statuses.push_back(s);
+    return thermal::Status::ok();
+  }
+  thermal::Status flush() override { return thermal::Status::ok(); }
+  bool has(const std::string& prefix) const {
+    return std::any_of(events.begin(), events.end(), [&](auto& e) { return e.second.rfind(prefix, 0) == 0; });
+  }
+};
+
+/// One simulated station: model, in-process chamber, scanner, stepped clock.
+struct Bench {
+  Plan plan;
+  std::unique_ptr<thermal::ChamberModel> model;
+  std::unique_ptr<thermal::InProcessChamber> chamber;
+  std::unique_ptr<ModelScanner> scanner;
+  thermal::SteppedClock clock;
+  MemoryRecorder recorder;
+
+  explicit Bench(std::string text = kPlanText, thermal::ChamberFaults faults = {}) {
+    auto loaded = load_plan_text(text, "unit-plan.toml");
+    EXPECT_TRUE(loaded.ok()) << (loaded.errors.empty() ? "" : format_plan_error(loaded.errors[0]));
+    plan = *loaded.plan;
+    auto params = thermal::load_chamber_params(std::string(ATS_SOURCE_DIR) + "/fixtures/rig/chamber.toml");
+    EXPECT_TRUE(params.is_ok());
+    model = std::make_unique<thermal::ChamberModel>(params.value(), 2);
+    chamber = std::make_unique<thermal::InProcessChamber>(*model, faults);
+    scanner = std::make_unique<ModelScanner>(*model);
+    clock.set_on_advance([this](double dt_s) { model->advance_s(dt_s); });
+  }
+  RunSummary run(EngineOptions o, std::function<void(RunEngine&, std::uint64_t)> at_sample = {}) {
+    RunEngine* self = nullptr;
+    if (at_sample) o.after_sample = [&](double, std::uint64_t k) { at_sample(*self, k); };
+    RunEngine engine(plan, {chamber.get(), scanner.get(), nullptr}, clock, recorder, o);
+    self = &engine;
+    return engine.run();
+  }
+};
+
+// Nominal profile 150 s + 60 s; the cascade and preconditioning add some.
+constexpr double kNominalProfile_s = 210.0;
+constexpr double kProfileSlack_s = 240.0;
+
+TEST(RunEngine, RunsAPlanToCompletionWithOneSampleOnEveryDeadline) {
+  Bench b;
+  const RunSummary sum = b.run({});
+  ASSERT_EQ(sum.final_state, RunState::completed) << sum.reason;
+  EXPECT_GE(sum.run_time_s, kNominalProfile_s);
+  EXPECT_LE(sum.run_time_s, kNominalProfile_s + kProfileSlack_s);
+  ASSERT_FALSE(b.recorder.samples.empty());
+  for (std::size_t i = 0; i < b.recorder.samples.size(); ++i) {
+    ASSERT_EQ(b.recorder.samples[i].seq, i);
+    ASSERT_DOUBLE_EQ(b.recorder.samples[i].time_s, 2.0 * static_cast<double>(i));
+    ASSERT_EQ(b.recorder.samples[i].readings.size(), 2u);
+  }
+  EXPECT_EQ(sum.missed_deadlines, 0u);
+  EXPECT_EQ(b.recorder.statuses.back(), RunState::completed);
+  std::size_t at = 0;
+  for (const char* state : {"preparing:", "connecting:", "preconditioning:", "running:", "finishing:", "completed:"}) {
+    const auto it = std::find_if(b.recorder.events.begin() + static_cast<long>(at), b.recorder.events.end(),
+                                 [&](auto& e) { return e.first == db::EventKind::state && e.second.rfind(state, 0) == 0; });
+    ASSERT_NE(it, b.recorder.events.end()) << state << " missing or out of order";
+    at = static_cast<std::size_t>(it - b.recorder.events.begin());
+  }
+  ASSERT_EQ(sum.verdicts.size(), 2u);
+  for (const auto& v : sum.verdicts) EXPECT_EQ(v.overall, OverallVerdict::pass) << format_verdict_line(v);
+}
+
+TEST(RunEngine, RefusesAnInfeasibleIntervalBeforeTouchingTheChamber) {
+  std::string text = kPlanText;
+  text.replace(text.find("interval_s = 2"), 14, "interval_s = 0.01");
+  // load_plan itself refuses it too; the engine checks again for API users.
+  auto loaded = load_plan_text(text, "unit-plan.toml");
+  ASSERT_FALSE(loaded.ok());
+  Bench b;
+  b.plan.interval_s = 0.01;
+  const RunSummary sum = b.run({});
+  EXPECT_EQ(sum.final_state, RunState::aborted);
+  EXPECT_NE(sum.reason.find("shorter than one sample"), std::string::npos) << sum.reason;
+  EXPECT_EQ(b.chamber->calls(), 0u);
+  EXPECT_EQ(b.scanner->scans, 0);
+}
+
+TEST(RunEngine, PauseFreezesTheProfileAndWritesNoSetpointUntilResume) {
+  Bench plain;
+  const RunSummary reference = plain.run({});
+  Bench b;
+  std::size_t writes_at_pause = 0, writes_before_resume = 0;
+  constexpr std::uint64_t kPauseAt = 10, kResumeAt = 40;  // 30 samples = 60 s paused
+  const RunSummary sum = b.run({}, [&](RunEngine& e, std::uint64_t k) {
+    if (k == kPauseAt) e.request_pause();
+    if (k == kPauseAt + 1) writes_at_pause = b.chamber->written_setpoints_c().size();
+    if (k == kResumeAt) {
+      writes_before_resume = b.chamber->written_setpoints_c().size();
+      e.request_resume();
+    }
+  });
+  ASSERT_EQ(sum.final_state, RunState::completed) << sum.reason;
+  EXPECT_EQ(writes_before_resume, writes_at_pause);
+  EXPECT_EQ(b.recorder.samples[kPauseAt + 5].state, "paused");
+  // The profile is 60 s longer (had the pause counted towards it, the
+  // difference would be ~0). Tolerance: the reference governor may stretch
+  // the ramp differently after the devices drifted during the pause, plus one
+  // sample interval on either side.
+  constexpr double kPauseTolerance_s = 20.0;
+  EXPECT_NEAR(sum.run_time_s - reference.run_time_s, 60.0, kPauseTolerance_s);
+  EXPECT_TRUE(b.recorder.has("paused: operator pause"));
+  EXPECT_TRUE(b.recorder.has("running: operator resume"));
+}
+
+TEST(RunEngine, AbortSendsTheChamberToItsSafeTemperatureAndEndsAborted) {
+  Bench b;
+  const RunSummary sum = b.run({}, [](RunEngine& e, std::uint64_t k) {
+    if (k == 20) e.request_abort();
+  });
+  EXPECT_EQ(sum.final_state, RunState::aborted);
+  EXPECT_EQ(sum.reason, "operator abort");
+  ASSERT_FALSE(b.chamber->written_setpoints_c().empty());
+  EXPECT_DOUBLE_EQ(b.chamber->written_setpoints_c().back(), b.plan.safe_state.safe_temp_c);
+  EXPECT_EQ(b.recorder.statuses.back(), RunState::aborted);
+  EXPECT_TRUE(sum.verdicts.empty());
+}
+
+TEST(RunEngine, InterruptLeavesTheChamberAloneAndTheRunResumable) {
+  Bench b;
+  std::size_t writes = 0;
+  const RunSummary sum = b.run({}, [&](RunEngine& e, std::uint64_t k) {
+    if (k == 20) {
+      writes = b.chamber->written_setpoints_c().size();
+      e.request_interrupt();
+    }
+  });
+  EXPECT_EQ(sum.final_state, RunState::interrupted);
+  EXPECT_EQ(b.chamber->written_setpoints_c().size(), writes);
+}
+
+thermal::ChamberFaults outage(double from_s, double to_s) {
+  thermal::ChamberFaults f;
+  f.outages.push_back({from_s, to_s});
+  return f;
+}
+
+TEST(RunEngine, ALinkOutageSuspendsAndTheRunResumesByItselfWhenItClears) {
+  Bench b(kPlanText, outage(60.0, 90.0));
+  const RunSummary sum = b.run({});
+  ASSERT_EQ(sum.final_state, RunState::completed) << sum.reason;
+  EXPECT_EQ(sum.suspensions, 1u);
+  EXPECT_TRUE(b.recorder.has("suspended: chamber link lost"));
+  EXPECT_TRUE(b.recorder.has("running: condition cleared"));
+  // Sampling continued through the suspension: no deadline missed.
+  EXPECT_EQ(sum.missed_deadlines, 0u);
+}
+
+TEST(RunEngine, ALinkOutageAbortsWhenThePlanSaysNotToResume) {
+  std::string text = kPlanText;
+  text.replace(text.find("resume_when_clear = true"), 24, "resume_when_clear = false");
+  Bench b(text, outage(60.0, 1e9));
+  const RunSummary sum = b.run({});
+  EXPECT_EQ(sum.final_state, RunState::aborted);
+  EXPECT_NE(sum.reason.find("resume_when_clear = false"), std::string::npos) << sum.reason;
+}
+
+TEST(RunEngine, AResumedRunContinuesTheGridAndTheSegmentInProgress) {
+  Bench b;
+  EngineOptions o;
+  ResumePoint r;
+  r.next_sample = 50;          // data ended at sample 49 (t = 98 s)
+  r.segment_index = 0;         // in the ramp
+  r.segment_elapsed_s = 40.0;
+  r.samples_before = 50;
+  o.resume = r;
+  o.epoch_s = b.clock.now_s() - 50 * 2.0;
+  const RunSummary sum = b.run(o);
+  ASSERT_EQ(sum.final_state, RunState::completed) << sum.reason;
+  ASSERT_FALSE(b.recorder.samples.empty());
+  EXPECT_EQ(b.recorder.samples.front().seq, 50u);
+  EXPECT_DOUBLE_EQ(b.recorder.samples.front().time_s, 100.0);
+  for (std::size_t i = 1; i < b.recorder.samples.size(); ++i)
+    ASSERT_EQ(b.recorder.samples[i].seq, b.recorder.samples[i - 1].seq + 1);
+  EXPECT_LE(b.recorder.samples.front().segment, 1);  // still the ramp (0 while preconditioning)
+  EXPECT_EQ(b.recorder.samples.back().segment, 2);   // ended in the hold
+}
+
+TEST(RemainingTimeline, ShortensTheHoldInProgressAndKeepsEverythingAfterIt) {
+  Bench b;
+  std::vector<int> origin;
+  auto tl = remaining_timeline(b.plan, 1, 25.0, 24.0, origin);
+  ASSERT_TRUE(tl.is_ok()) << tl.error().message;
+  ASSERT_EQ(tl.value().segments.size(), 1u);
+  EXPECT_DOUBLE_EQ(tl.value().segments[0].spec.duration_s, 35.0);
+  EXPECT_EQ(origin, std::vector<int>{1});
+  EXPECT_DOUBLE_EQ(tl.value().start_temp_c, 25.0);  // a hold restarts at its own temperature
+  auto all = remaining_timeline(b.plan, 0, 10.0, 21.0, origin);
+  ASSERT_TRUE(all.is_ok());
+  EXPECT_EQ(origin, (std::vector<int>{0, 1}));
+  EXPECT_DOUBLE_EQ(all.value().start_temp_c, 21.0);  // a ramp restarts where the devices are
+  EXPECT_FALSE(remaining_timeline(b.plan, 7, 0.0, 20.0, origin).is_ok());
+}
+
+}  // namespace
+}  // namespace ats::station
