@@ -1,1 +1,1 @@
-ats_library(thermal DEPS PkgConfig::MODBUS tomlplusplus::tomlplusplus Threads::Threads spdlog::spdlog)
+ats_library(thermal DEPS PkgConfig::MODBUS tomlplusplus::tomlplusplus Threads::Threads)
