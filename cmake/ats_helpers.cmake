@@ -41,7 +41,7 @@ function(ats_library folder)
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
   if(tests)
     add_executable(${lib}_tests ${tests})
-    target_link_libraries(${lib}_tests PRIVATE ${lib} ${ARG_TEST_DEPS} GTest::gtest_main GTest::gmock)
+    target_link_libraries(${lib}_tests PRIVATE ${lib} ${ARG_TEST_DEPS} ats_test_support GTest::gtest_main GTest::gmock)
     ats_test_build_speed(${lib}_tests)
     target_compile_definitions(${lib}_tests PRIVATE
       ATS_SOURCE_DIR="${ATS_SOURCE_DIR}"
@@ -56,7 +56,7 @@ function(ats_library folder)
     # Benchmarks are built by the `bench` target (scripts/bench), not by `all`:
     # the test suite does not need them and they are a tenth of the build.
     add_executable(${name} EXCLUDE_FROM_ALL ${b})
-    target_link_libraries(${name} PRIVATE ${lib} ${ARG_TEST_DEPS} benchmark::benchmark)
+    target_link_libraries(${name} PRIVATE ${lib} ${ARG_TEST_DEPS} ats_test_support benchmark::benchmark)
     target_compile_definitions(${name} PRIVATE
       ATS_SOURCE_DIR="${ATS_SOURCE_DIR}"
       ATS_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
