@@ -5,7 +5,7 @@ project(ATS VERSION 0.1.0 LANGUAGES C CXX)
 # One library per folder (ats_db, ats_thermal, ats_fit, ats_reports, ats_station),
 # one executable `ats`; every executable lands in build/bin/.
 
-set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD 23)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_C_STANDARD 99)

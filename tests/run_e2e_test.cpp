@@ -129,7 +129,7 @@ struct Stored {
 Stored read_store(const fs::path& db_path) {
   Stored s;
   auto d = db::Database::open(db_path);
-  EXPECT_TRUE(d.is_ok());
+  EXPECT_TRUE(d.has_value());
   if (!d) return s;
   auto runs = db::Statement::prepare(d.value(), "SELECT id FROM runs");
   std::vector<db::RowId> ids;

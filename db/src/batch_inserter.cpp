@@ -153,20 +153,20 @@ Result<BatchInserter> BatchInserter::create(Database& db) {
   const int rc = sqlite3_create_module_v2(db.handle(), kModuleName, &kModule, feed,
                                           [](void* p) { delete static_cast<BatchFeed*>(p); });
   if (rc != SQLITE_OK) {  // the destructor above has already run
-    return sqlite_error(rc, db.path().string() + ": register " + kModuleName,
-                        sqlite3_errmsg(db.handle()));
+    return std::unexpected(sqlite_error(rc, db.path().string() + ": register " + kModuleName,
+                                        sqlite3_errmsg(db.handle())));
   }
   auto samples = Statement::prepare(db, std::string("INSERT INTO samples(") + kColumns + ") SELECT " +
                                             kColumns + " FROM " + kModuleName);
-  if (!samples) return samples.error();
+  if (!samples) return std::unexpected(samples.error());
   auto chamber = Statement::prepare(
       db, "INSERT OR REPLACE INTO chamber_log(run_id, time_s, setpoint_c, air_temp_c, product_temp_c) "
           "VALUES (?, ?, ?, ?, ?)");
-  if (!chamber) return chamber.error();
+  if (!chamber) return std::unexpected(chamber.error());
   // Foreign keys on run_devices make this fail with not_found for an unknown run or device.
   auto pair = Statement::prepare(
       db, "INSERT INTO run_devices(run_id, device_id) VALUES (?, ?) ON CONFLICT DO NOTHING");
-  if (!pair) return pair.error();
+  if (!pair) return std::unexpected(pair.error());
   return BatchInserter(db, feed, std::move(samples.value()), std::move(chamber.value()),
                        std::move(pair.value()));
 }
@@ -186,15 +186,15 @@ Status BatchInserter::register_pairs(const ChunkList& chunks) {
       pair_.bind(1, s.run_id);
       pair_.bind(2, s.device_id);
       if (auto st = pair_.run(); !st) {
-        return Error{st.error().code, db_->path().string() + ": sample seq " + std::to_string(s.seq) +
-                                          " of run " + std::to_string(s.run_id) + ", device " +
-                                          std::to_string(s.device_id) + ": " + st.error().message};
+        return std::unexpected(Error{st.error().code, db_->path().string() + ": sample seq " + std::to_string(s.seq) +
+                                                          " of run " + std::to_string(s.run_id) + ", device " +
+                                                          std::to_string(s.device_id) + ": " + st.error().message});
       }
       known_pairs_.insert(key);
       remember_recent(key);
     }
   }
-  return Status::ok();
+  return {};
 }
 
 Status BatchInserter::insert_samples(const ChunkList& chunks, const std::vector<std::string>& units) {
@@ -211,7 +211,7 @@ Status BatchInserter::insert_samples(const ChunkList& chunks, const std::vector<
       const QueuedSample& s = chunks[feed_->chunk]->rows[feed_->row];
       where += ": sample seq " + std::to_string(s.seq) + " of run " + std::to_string(s.run_id);
     }
-    out = sqlite_error(rc, db_->path().string() + ": " + where, sqlite3_errmsg(db_->handle()));
+    out = std::unexpected(sqlite_error(rc, db_->path().string() + ": " + where, sqlite3_errmsg(db_->handle())));
   }
   feed_->chunks = nullptr;  // the batch is the caller's again
   feed_->units = nullptr;
@@ -222,7 +222,7 @@ Status BatchInserter::write(const ChunkList& chunks, const std::vector<std::stri
                             std::span<const ChamberLogEntry> chamber) {
   bool any_sample = false;
   for (const auto& c : chunks) any_sample = any_sample || c->size > 0;
-  if (!any_sample && chamber.empty()) return Status::ok();
+  if (!any_sample && chamber.empty()) return {};
   if (auto s = db_->exec("BEGIN IMMEDIATE"); !s) return s;
   Status s = register_pairs(chunks);
   if (s && any_sample) s = insert_samples(chunks, units);
@@ -235,8 +235,8 @@ Status BatchInserter::write(const ChunkList& chunks, const std::vector<std::stri
     chamber_.bind(5, e.product_temp_c);
     s = chamber_.run();
     if (!s) {
-      s = Error{s.error().code, db_->path().string() + ": chamber_log of run " +
-                                    std::to_string(e.run_id) + ": " + s.error().message};
+      s = std::unexpected(Error{s.error().code, db_->path().string() + ": chamber_log of run " +
+                                                    std::to_string(e.run_id) + ": " + s.error().message});
     }
   }
   if (s) s = db_->exec("COMMIT");

@@ -85,20 +85,20 @@ struct BatchFeed {
 class BatchInserter {
  public:
   /// Registers the ats_sample_batch module on `db` and prepares the statements.
-  static Result<BatchInserter> create(Database& db);
+  [[nodiscard]] static Result<BatchInserter> create(Database& db);
 
   /// BEGIN IMMEDIATE; insert all samples of `chunks` (in order) and `chamber`;
   /// COMMIT. `units` resolves QueuedSample::unit. On failure the transaction is
   /// rolled back and the Error names the file and the sample that failed.
-  Status write(const ChunkList& chunks, const std::vector<std::string>& units,
-               std::span<const ChamberLogEntry> chamber);
+  [[nodiscard]] Status write(const ChunkList& chunks, const std::vector<std::string>& units,
+                             std::span<const ChamberLogEntry> chamber);
 
  private:
   BatchInserter(Database& db, BatchFeed* feed, Statement samples, Statement chamber, Statement pair)
       : db_(&db), feed_(feed), samples_(std::move(samples)), chamber_(std::move(chamber)),
         pair_(std::move(pair)) {}
-  Status register_pairs(const ChunkList& chunks);
-  Status insert_samples(const ChunkList& chunks, const std::vector<std::string>& units);
+  [[nodiscard]] Status register_pairs(const ChunkList& chunks);
+  [[nodiscard]] Status insert_samples(const ChunkList& chunks, const std::vector<std::string>& units);
 
   struct PairHash {
     std::size_t operator()(const std::pair<RowId, RowId>& p) const noexcept {

@@ -82,13 +82,13 @@ Status insert_samples(Database& db, std::string_view text, const CsvCheck& check
   const int limit = sqlite3_limit(h, SQLITE_LIMIT_VARIABLE_NUMBER, -1);
   const int per_stmt = std::max(1, std::min(kRowsPerStatement, limit / kColumns));
   auto many = Statement::prepare(db, insert_sql(per_stmt));
-  if (!many) return many.error();
+  if (!many) return std::unexpected(many.error());
   auto one = Statement::prepare(db, insert_sql(1));
-  if (!one) return one.error();
+  if (!one) return std::unexpected(one.error());
 
   CsvIssueSink issues(1);
   CsvReader reader(text);
-  if (!reader.read_preamble(issues)) return Error{ErrorCode::internal, "re-reading the checked header failed"};
+  if (!reader.read_preamble(issues)) return std::unexpected(Error{ErrorCode::internal, "re-reading the checked header failed"});
   detail::CsvDeviceIndex index;
   std::vector<CsvRow> batch(static_cast<std::size_t>(per_stmt));
   std::vector<RowId> batch_dev(static_cast<std::size_t>(per_stmt));
@@ -96,8 +96,8 @@ Status insert_samples(Database& db, std::string_view text, const CsvCheck& check
   int filled = 0;
   const std::string_view unit = check.output_unit;
   auto fail = [&](std::int64_t first_seq) {
-    return sqlite_error(sqlite3_errcode(h), "insert samples from seq " + std::to_string(first_seq),
-                        sqlite3_errmsg(h));
+    return std::unexpected(sqlite_error(sqlite3_errcode(h), "insert samples from seq " + std::to_string(first_seq),
+                                        sqlite3_errmsg(h)));
   };
   auto flush_many = [&]() -> Status {
     sqlite3_stmt* st = many.value().handle();
@@ -108,17 +108,17 @@ Status insert_samples(Database& db, std::string_view text, const CsvCheck& check
     const int rc = sqlite3_step(st);
     sqlite3_reset(st);
     if (rc != SQLITE_DONE) return fail(seq - per_stmt);
-    return Status::ok();
+    return {};
   };
   CsvRow row;
   while (true) {
     const auto next = reader.next_row(row, issues);
     if (next == CsvReader::Next::end) break;
     if (next == CsvReader::Next::bad_row) {
-      return Error{ErrorCode::internal, "line " + std::to_string(row.line) + " decoded differently on re-read"};
+      return std::unexpected(Error{ErrorCode::internal, "line " + std::to_string(row.line) + " decoded differently on re-read"});
     }
     const std::size_t d = index.find_or_add(row.device);
-    if (d >= device_ids.size()) return Error{ErrorCode::internal, "device set changed on re-read"};
+    if (d >= device_ids.size()) return std::unexpected(Error{ErrorCode::internal, "device set changed on re-read"});
     // The device text may live in the reader's scratch: only the id is kept.
     batch[static_cast<std::size_t>(filled)] = row;
     batch[static_cast<std::size_t>(filled)].device = {};
@@ -140,8 +140,8 @@ Status insert_samples(Database& db, std::string_view text, const CsvCheck& check
   }
   sqlite3_clear_bindings(many.value().handle());
   sqlite3_clear_bindings(st1);
-  if (seq != check.rows) return Error{ErrorCode::internal, "row count changed on re-read"};
-  return Status::ok();
+  if (seq != check.rows) return std::unexpected(Error{ErrorCode::internal, "row count changed on re-read"});
+  return {};
 }
 
 /// Steps 1–5 inside the caller's open transaction.
@@ -150,7 +150,7 @@ Status write_import(Database& db, std::string_view text, const std::string& file
   // 1. duplicate
   auto dup = Statement::prepare(
       db, "SELECT id, guid FROM runs WHERE source = 'import' AND instr(plan_toml, ?) > 0 ORDER BY id LIMIT 1");
-  if (!dup) return dup.error();
+  if (!dup) return std::unexpected(dup.error());
   dup.value().bind(1, detail::content_hash_line(check.content_hash));
   if (dup.value().step_row()) {
     out.existing = RunRef{dup.value().column_int(0), dup.value().column_text(1)};
@@ -159,7 +159,7 @@ Status write_import(Database& db, std::string_view text, const std::string& file
     out.check.issues = {{0, "", "already imported as run " + std::to_string(out.existing->id) + " (guid " +
                                     out.existing->guid + "): same content (FNV-1a 64 " + check.content_hash +
                                     "); nothing written"}};
-    return Status::ok();
+    return {};
   }
   if (!dup.value().status()) return dup.value().status();
 
@@ -167,7 +167,7 @@ Status write_import(Database& db, std::string_view text, const std::string& file
   std::vector<RowId> device_ids;
   for (const auto& d : check.devices) {
     auto id = upsert_device(db, DeviceInfo{d.serial, check.model, check.lot});
-    if (!id) return prefixed(db, "device " + d.serial, id.error());
+    if (!id) return std::unexpected(prefixed(db, "device " + d.serial, id.error()));
     device_ids.push_back(id.value());
   }
   const std::string now = utc_now_iso8601();
@@ -180,18 +180,18 @@ Status write_import(Database& db, std::string_view text, const std::string& file
   nr.started_at_utc = started;
   nr.notes = check.notes;
   auto run = create_run(db, nr);
-  if (!run) return prefixed(db, "create run", run.error());
+  if (!run) return std::unexpected(prefixed(db, "create run", run.error()));
   out.run = run.value();
 
   // 3. provenance and status
   const double start_epoch = *detail::parse_utc_iso8601(started);
   auto upd = Statement::prepare(
       db, "UPDATE runs SET source = 'import', source_file = ?, status = 'completed', ended_at = ? WHERE id = ?");
-  if (!upd) return upd.error();
+  if (!upd) return std::unexpected(upd.error());
   upd.value().bind(1, file);
   upd.value().bind(2, detail::format_utc_iso8601(start_epoch + check.last_time_s));
   upd.value().bind(3, out.run.id);
-  if (auto s = upd.value().run(); !s) return prefixed(db, "mark run imported", s.error());
+  if (auto s = upd.value().run(); !s) return std::unexpected(prefixed(db, "mark run imported", s.error()));
 
   // 4. run devices and the event
   for (std::size_t i = 0; i < device_ids.size(); ++i) {
@@ -199,7 +199,7 @@ Status write_import(Database& db, std::string_view text, const std::string& file
     rd.run_id = out.run.id;
     rd.device_id = device_ids[i];
     rd.load_ohm = check.devices[i].load_ohm;
-    if (auto s = add_run_device(db, rd); !s) return prefixed(db, "run_devices", s.error());
+    if (auto s = add_run_device(db, rd); !s) return std::unexpected(prefixed(db, "run_devices", s.error()));
   }
   NewEvent ev;
   ev.run_id = out.run.id;
@@ -211,11 +211,11 @@ Status write_import(Database& db, std::string_view text, const std::string& file
                                   {"rows", check.rows},
                                   {"output_unit", check.output_unit}}
                        .dump();
-  if (auto e = add_event(db, ev); !e) return prefixed(db, "event", e.error());
+  if (auto e = add_event(db, ev); !e) return std::unexpected(prefixed(db, "event", e.error()));
 
   // 5. samples
-  if (auto s = insert_samples(db, text, check, out.run.id, device_ids); !s) return prefixed(db, "samples", s.error());
-  return Status::ok();
+  if (auto s = insert_samples(db, text, check, out.run.id, device_ids); !s) return std::unexpected(prefixed(db, "samples", s.error()));
+  return {};
 }
 
 }  // namespace

@@ -28,7 +28,7 @@ Result<int> read_user_version(sqlite3* db, const std::filesystem::path& path) {
   if (rc != SQLITE_ROW) {
     Error e = open_error(db, rc, path, "cannot read schema version (is it an SQLite database?)");
     sqlite3_finalize(st);
-    return e;
+    return std::unexpected(std::move(e));
   }
   const int v = sqlite3_column_int(st, 0);
   sqlite3_finalize(st);
@@ -38,22 +38,22 @@ Result<int> read_user_version(sqlite3* db, const std::filesystem::path& path) {
 Status exec_raw(sqlite3* db, const std::filesystem::path& path, const std::string& sql) {
   char* err = nullptr;
   const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &err);
-  if (rc == SQLITE_OK) return Status::ok();
+  if (rc == SQLITE_OK) return {};
   std::string detail = err != nullptr ? err : sqlite3_errmsg(db);
   sqlite3_free(err);
-  return sqlite_error(rc, path.string() + ": " + sql, detail);
+  return std::unexpected(sqlite_error(rc, path.string() + ": " + sql, detail));
 }
 
 }  // namespace
 
 Result<Database> Database::open(const std::filesystem::path& path, const OpenOptions& options) {
-  if (path.empty()) return Error{ErrorCode::invalid_argument, "database path is empty"};
+  if (path.empty()) return std::unexpected(Error{ErrorCode::invalid_argument, "database path is empty"});
   if (!options.read_only && path.has_parent_path()) {
     std::error_code ec;
     std::filesystem::create_directories(path.parent_path(), ec);
     if (ec) {
-      return Error{ErrorCode::io, path.string() + ": cannot create directory " +
-                                      path.parent_path().string() + ": " + ec.message()};
+      return std::unexpected(Error{ErrorCode::io, path.string() + ": cannot create directory " +
+                                                      path.parent_path().string() + ": " + ec.message()});
     }
   }
   const int flags = (options.read_only ? SQLITE_OPEN_READONLY
@@ -64,20 +64,20 @@ Result<Database> Database::open(const std::filesystem::path& path, const OpenOpt
   if (rc != SQLITE_OK) {
     Error e = open_error(raw, rc, path, "cannot open database");
     sqlite3_close(raw);
-    return e;
+    return std::unexpected(std::move(e));
   }
   Database db(raw, path, 0);  // closes the handle on every early return below
   sqlite3_extended_result_codes(raw, 1);
   sqlite3_busy_timeout(raw, options.busy_timeout_ms);
 
   auto version = read_user_version(raw, path);
-  if (!version) return version.error();
+  if (!version) return std::unexpected(version.error());
   if (version.value() > kSchemaVersion) {
-    return Error{ErrorCode::schema_too_new,
-                 path.string() + ": schema version " + std::to_string(version.value()) +
-                     " is newer than the newest this build of ats supports (" +
-                     std::to_string(kSchemaVersion) +
-                     "); open it with a newer ats, this one will not modify it"};
+    return std::unexpected(Error{ErrorCode::schema_too_new,
+                                 path.string() + ": schema version " + std::to_string(version.value()) +
+                                     " is newer than the newest this build of ats supports (" +
+                                     std::to_string(kSchemaVersion) +
+                                     "); open it with a newer ats, this one will not modify it"});
   }
 
   if (!options.read_only) {
@@ -85,7 +85,7 @@ Result<Database> Database::open(const std::filesystem::path& path, const OpenOpt
     // its page size): measured 15-25 % less CPU per ingested sample than the
     // 4 KiB default (fewer pages, WAL frames and B-tree splits per row). Must
     // come before journal_mode=WAL, after which the page size is fixed.
-    if (auto s = exec_raw(raw, path, "PRAGMA page_size=16384"); !s) return s.error();
+    if (auto s = exec_raw(raw, path, "PRAGMA page_size=16384"); !s) return std::unexpected(s.error());
     // journal_mode returns the resulting mode; anything but "wal" means the
     // file system refused it and the crash guarantees would not hold.
     sqlite3_stmt* st = nullptr;
@@ -95,25 +95,25 @@ Result<Database> Database::open(const std::filesystem::path& path, const OpenOpt
                                         : std::string();
     sqlite3_finalize(st);
     if (mode != "wal") {
-      if (rc != SQLITE_ROW) return open_error(raw, rc, path, "cannot set journal_mode=WAL");
-      return Error{ErrorCode::io,
-                   path.string() + ": journal_mode=WAL refused (got '" + mode + "')"};
+      if (rc != SQLITE_ROW) return std::unexpected(open_error(raw, rc, path, "cannot set journal_mode=WAL"));
+      return std::unexpected(Error{ErrorCode::io,
+                                   path.string() + ": journal_mode=WAL refused (got '" + mode + "')"});
     }
   }
   const std::string pragmas = "PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON; "
                               "PRAGMA cache_size=-" + std::to_string(options.cache_kib) + ";";
-  if (auto s = exec_raw(raw, path, pragmas); !s) return s.error();
+  if (auto s = exec_raw(raw, path, pragmas); !s) return std::unexpected(s.error());
 
   int current = version.value();
   if (current < kSchemaVersion) {
     if (!options.migrate || options.read_only) {
-      return Error{ErrorCode::invalid_argument,
-                   path.string() + ": schema version " + std::to_string(current) +
-                       " is older than " + std::to_string(kSchemaVersion) +
-                       " and migration was not requested (run `ats db init`)"};
+      return std::unexpected(Error{ErrorCode::invalid_argument,
+                                   path.string() + ": schema version " + std::to_string(current) +
+                                       " is older than " + std::to_string(kSchemaVersion) +
+                                       " and migration was not requested (run `ats db init`)"});
     }
     auto migrated = apply_migrations(raw, path, schema_migrations());
-    if (!migrated) return migrated.error();
+    if (!migrated) return std::unexpected(migrated.error());
     current = migrated.value();
   }
   db.schema_version_ = current;
@@ -142,13 +142,13 @@ Status Database::exec(std::string_view sql) { return exec_raw(db_, path_, std::s
 
 Result<std::int64_t> Database::query_int(std::string_view sql) {
   auto st = Statement::prepare(*this, sql);
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   if (!st.value().step_row()) {
     if (!st.value().status()) {
-      return Error{st.value().status().error().code,
-                   path_.string() + ": " + st.value().status().error().message};
+      return std::unexpected(Error{st.value().status().error().code,
+                                   path_.string() + ": " + st.value().status().error().message});
     }
-    return Error{ErrorCode::not_found, path_.string() + ": no row from: " + std::string(sql)};
+    return std::unexpected(Error{ErrorCode::not_found, path_.string() + ": no row from: " + std::string(sql)});
   }
   return st.value().column_int(0);
 }
@@ -173,14 +173,14 @@ std::filesystem::path default_database_path() {
 Result<int> read_schema_version(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
-    return Error{ErrorCode::io, path.string() + ": no such file"};
+    return std::unexpected(Error{ErrorCode::io, path.string() + ": no such file"});
   }
   sqlite3* raw = nullptr;
   const int rc = sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READONLY, nullptr);
   if (rc != SQLITE_OK) {
     Error e = open_error(raw, rc, path, "cannot open database");
     sqlite3_close(raw);
-    return e;
+    return std::unexpected(std::move(e));
   }
   auto v = read_user_version(raw, path);
   sqlite3_close(raw);

@@ -9,14 +9,14 @@ using detail::in_file;
 
 Result<RowId> add_event(Database& db, const NewEvent& event) {
   if (!event.detail_json.empty() && !detail::json_valid(db, event.detail_json)) {
-    return Error{ErrorCode::invalid_argument,
-                 db.path().string() + ": events.detail_json is not valid JSON: " +
-                     event.detail_json.substr(0, 80)};
+    return std::unexpected(Error{ErrorCode::invalid_argument,
+                                 db.path().string() + ": events.detail_json is not valid JSON: " +
+                                     event.detail_json.substr(0, 80)});
   }
   auto st = Statement::prepare(
       db, "INSERT INTO events(run_id, time_s, kind, message, detail_json, created_at) "
           "VALUES (?, ?, ?, ?, ?, ?) RETURNING id");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, event.run_id);
   st.value().bind(2, event.time_s);
   st.value().bind(3, to_string(event.kind));
@@ -25,7 +25,7 @@ Result<RowId> add_event(Database& db, const NewEvent& event) {
   else st.value().bind(5, event.detail_json);
   st.value().bind(6, utc_now_iso8601());
   if (!st.value().step_row()) {
-    return in_file(db, "add event to run " + std::to_string(event.run_id), st.value().status().error());
+    return std::unexpected(in_file(db, "add event to run " + std::to_string(event.run_id), st.value().status().error()));
   }
   return st.value().column_int(0);
 }
@@ -34,7 +34,7 @@ Result<std::vector<EventRecord>> events_for_run(Database& db, RowId run_id) {
   auto st = Statement::prepare(
       db, "SELECT id, run_id, time_s, kind, message, coalesce(detail_json, ''), created_at "
           "FROM events WHERE run_id = ? ORDER BY time_s, id");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, run_id);
   std::vector<EventRecord> out;
   while (st.value().step_row()) {
@@ -43,7 +43,7 @@ Result<std::vector<EventRecord>> events_for_run(Database& db, RowId run_id) {
                               parse_event_kind(s.column_text(3)).value_or(EventKind::info),
                               s.column_text(4), s.column_text(5), s.column_text(6)});
   }
-  if (!st.value().status()) return in_file(db, "read events", st.value().status().error());
+  if (!st.value().status()) return std::unexpected(in_file(db, "read events", st.value().status().error()));
   return out;
 }
 

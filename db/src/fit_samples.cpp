@@ -42,18 +42,18 @@ struct DeviceRow {
 
 Result<std::vector<DeviceRow>> run_device_rows(Database& db, RowId run_id) {
   auto st = Statement::prepare(db, "SELECT device_id, load_ohm FROM run_devices WHERE run_id = ? ORDER BY device_id");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, run_id);
   std::vector<DeviceRow> out;
   while (st.value().step_row()) out.push_back({st.value().column_int(0), st.value().column_optional_double(1)});
-  if (!st.value().status()) return in_file(db, "read run_devices", st.value().status().error());
+  if (!st.value().status()) return std::unexpected(in_file(db, "read run_devices", st.value().status().error()));
   return out;
 }
 
 Status scan(Database& db, RowId run_id, std::optional<RowId> device_id, std::map<RowId, DeviceRunSamples>& out,
             const std::map<RowId, std::optional<double>>& load_ohm) {
   auto st = Statement::prepare(db, kSelect);
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   Statement& s = st.value();
   s.bind(1, run_id);
   s.bind(2, device_id);
@@ -72,15 +72,15 @@ Status scan(Database& db, RowId run_id, std::optional<RowId> device_id, std::map
     }
     const std::string at = where + ", device " + std::to_string(dev) + ", seq " + std::to_string(seq);
     if (!rule)
-      return Error{ErrorCode::invalid_argument,
-                   at + ": samples.raw_unit '" + unit + "', expected one of V, mV, mA, A, uA"};
+      return std::unexpected(Error{ErrorCode::invalid_argument,
+                                   at + ": samples.raw_unit '" + unit + "', expected one of V, mV, mA, A, uA"});
     double ma = s.column_double(8) * rule->to_ma;
     if (rule->needs_load) {
       const auto r = load_ohm.at(dev);
       if (!r || !(*r > 0.0))
-        return Error{ErrorCode::invalid_argument,
-                     at + ": raw_unit '" + unit + "' needs run_devices.load_ohm > 0 (it is " +
-                         (r ? std::to_string(*r) : std::string("NULL")) + ")"};
+        return std::unexpected(Error{ErrorCode::invalid_argument,
+                                     at + ": raw_unit '" + unit + "' needs run_devices.load_ohm > 0 (it is " +
+                                         (r ? std::to_string(*r) : std::string("NULL")) + ")"});
       ma /= *r;
     }
     FitSampleRow row;
@@ -102,39 +102,39 @@ Status scan(Database& db, RowId run_id, std::optional<RowId> device_id, std::map
     row.output_axis_g = s.column_optional_double(12).value_or(0.0);
     it->second.samples.push_back(row);
   }
-  if (!s.status()) return in_file(db, "read samples for the fit", s.status().error());
-  return Status::ok();
+  if (!s.status()) return std::unexpected(in_file(db, "read samples for the fit", s.status().error()));
+  return {};
 }
 
 }  // namespace
 
 Result<DeviceRunSamples> read_device_fit_samples(Database& db, RowId run_id, RowId device_id) {
   auto devs = run_device_rows(db, run_id);
-  if (!devs) return devs.error();
+  if (!devs) return std::unexpected(devs.error());
   std::map<RowId, std::optional<double>> load;
   for (const auto& d : devs.value())
     if (d.device_id == device_id) load[d.device_id] = d.load_ohm;
   if (load.empty())
-    return Error{ErrorCode::not_found, db.path().string() + ": device " + std::to_string(device_id) +
-                                           " did not take part in run " + std::to_string(run_id)};
+    return std::unexpected(Error{ErrorCode::not_found, db.path().string() + ": device " + std::to_string(device_id) +
+                                                           " did not take part in run " + std::to_string(run_id)});
   std::map<RowId, DeviceRunSamples> out;
   out[device_id] = DeviceRunSamples{run_id, device_id, "mA", {}, 0};
-  if (auto st = scan(db, run_id, device_id, out, load); !st) return st.error();
+  if (auto st = scan(db, run_id, device_id, out, load); !st) return std::unexpected(st.error());
   return std::move(out[device_id]);
 }
 
 Result<std::map<RowId, DeviceRunSamples>> read_run_fit_samples(Database& db, RowId run_id) {
   auto src = run_source(db, run_id);
-  if (!src) return src.error();
+  if (!src) return std::unexpected(src.error());
   auto devs = run_device_rows(db, run_id);
-  if (!devs) return devs.error();
+  if (!devs) return std::unexpected(devs.error());
   std::map<RowId, std::optional<double>> load;
   std::map<RowId, DeviceRunSamples> out;
   for (const auto& d : devs.value()) {
     load[d.device_id] = d.load_ohm;
     out[d.device_id] = DeviceRunSamples{run_id, d.device_id, "mA", {}, 0};
   }
-  if (auto st = scan(db, run_id, std::nullopt, out, load); !st) return st.error();
+  if (auto st = scan(db, run_id, std::nullopt, out, load); !st) return std::unexpected(st.error());
   return out;
 }
 
@@ -145,7 +145,7 @@ Result<std::vector<FitRunInfo>> fit_runs_of_device(Database& db, RowId device_id
           "(SELECT count(*) FROM samples s WHERE s.run_id = r.id AND s.device_id = rd.device_id) "
           "FROM run_devices rd JOIN runs r ON r.id = rd.run_id WHERE rd.device_id = ? "
           "ORDER BY r.started_at, r.id");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, device_id);
   std::vector<FitRunInfo> out;
   while (st.value().step_row()) {
@@ -159,7 +159,7 @@ Result<std::vector<FitRunInfo>> fit_runs_of_device(Database& db, RowId device_id
     info.sample_count = s.column_int(5);
     out.push_back(std::move(info));
   }
-  if (!st.value().status()) return in_file(db, "read runs of device", st.value().status().error());
+  if (!st.value().status()) return std::unexpected(in_file(db, "read runs of device", st.value().status().error()));
   return out;
 }
 
@@ -168,24 +168,24 @@ Result<std::vector<FitDeviceInfo>> fit_devices_of_run(Database& db, RowId run_id
       db, "SELECT d.id, d.serial, d.model, rd.load_ohm FROM run_devices rd "
           "JOIN devices d ON d.id = rd.device_id WHERE rd.run_id = ? "
           "ORDER BY rd.slot IS NULL, rd.slot, d.id");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, run_id);
   std::vector<FitDeviceInfo> out;
   while (st.value().step_row()) {
     const Statement& s = st.value();
     out.push_back({s.column_int(0), s.column_text(1), s.column_text(2), s.column_optional_double(3)});
   }
-  if (!st.value().status()) return in_file(db, "read devices of run", st.value().status().error());
+  if (!st.value().status()) return std::unexpected(in_file(db, "read devices of run", st.value().status().error()));
   return out;
 }
 
 Result<std::string> run_source(Database& db, RowId run_id) {
   auto st = Statement::prepare(db, "SELECT source FROM runs WHERE id = ?");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, run_id);
   if (!st.value().step_row()) {
-    if (!st.value().status()) return in_file(db, "read run", st.value().status().error());
-    return Error{ErrorCode::not_found, db.path().string() + ": no run with id " + std::to_string(run_id)};
+    if (!st.value().status()) return std::unexpected(in_file(db, "read run", st.value().status().error()));
+    return std::unexpected(Error{ErrorCode::not_found, db.path().string() + ": no run with id " + std::to_string(run_id)});
   }
   return st.value().column_text(0);
 }

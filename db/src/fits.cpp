@@ -11,36 +11,36 @@ using detail::Savepoint;
 
 Result<RowId> insert_fit(Database& db, const NewFit& fit, std::span<const RowId> run_ids) {
   const std::string file = db.path().string();
-  if (fit.model.empty()) return Error{ErrorCode::invalid_argument, file + ": fits.model is empty"};
-  if (run_ids.empty()) return Error{ErrorCode::invalid_argument, file + ": a fit needs at least one run"};
+  if (fit.model.empty()) return std::unexpected(Error{ErrorCode::invalid_argument, file + ": fits.model is empty"});
+  if (run_ids.empty()) return std::unexpected(Error{ErrorCode::invalid_argument, file + ": a fit needs at least one run"});
   if (!detail::json_valid(db, fit.result_json)) {
-    return Error{ErrorCode::invalid_argument, file + ": fits.result_json is not valid JSON"};
+    return std::unexpected(Error{ErrorCode::invalid_argument, file + ": fits.result_json is not valid JSON"});
   }
   Savepoint sp(db);
-  if (!sp.status()) return sp.status().error();
+  if (!sp.status()) return std::unexpected(sp.status().error());
   auto st = Statement::prepare(
       db, "INSERT INTO fits(model, software_version, created_at, result_json, device_id) "
           "VALUES (?, ?, ?, ?, ?) RETURNING id");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, fit.model);
   st.value().bind(2, fit.software_version.empty() ? std::string_view(ats_software_version())
                                                    : std::string_view(fit.software_version));
   st.value().bind(3, fit.created_at_utc.empty() ? utc_now_iso8601() : fit.created_at_utc);
   st.value().bind(4, fit.result_json);
   st.value().bind(5, fit.device_id);
-  if (!st.value().step_row()) return in_file(db, "insert fit", st.value().status().error());
+  if (!st.value().step_row()) return std::unexpected(in_file(db, "insert fit", st.value().status().error()));
   const RowId fit_id = st.value().column_int(0);
   st.value().reset();
   auto link = Statement::prepare(db, "INSERT OR IGNORE INTO fit_runs(fit_id, run_id) VALUES (?, ?)");
-  if (!link) return link.error();
+  if (!link) return std::unexpected(link.error());
   for (RowId run_id : run_ids) {
     link.value().bind(1, fit_id);
     link.value().bind(2, run_id);
     if (auto s = link.value().run(); !s) {
-      return in_file(db, "link fit to run " + std::to_string(run_id), s.error());
+      return std::unexpected(in_file(db, "link fit to run " + std::to_string(run_id), s.error()));
     }
   }
-  if (auto s = sp.release(); !s) return s.error();
+  if (auto s = sp.release(); !s) return std::unexpected(s.error());
   return fit_id;
 }
 
@@ -55,11 +55,11 @@ Result<FitRecord> find_fit(Database& db, RowId fit_id) {
   auto st = Statement::prepare(
       db, "SELECT id, model, result_json, software_version, created_at, device_id FROM fits "
           "WHERE id = ?");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, fit_id);
   if (!st.value().step_row()) {
-    if (!st.value().status()) return in_file(db, "read fit", st.value().status().error());
-    return Error{ErrorCode::not_found, db.path().string() + ": no fit with id " + std::to_string(fit_id)};
+    if (!st.value().status()) return std::unexpected(in_file(db, "read fit", st.value().status().error()));
+    return std::unexpected(Error{ErrorCode::not_found, db.path().string() + ": no fit with id " + std::to_string(fit_id)});
   }
   return fit_from_row(st.value());
 }
@@ -68,32 +68,32 @@ Result<std::vector<FitRecord>> fits_for_device(Database& db, RowId device_id) {
   auto st = Statement::prepare(
       db, "SELECT id, model, result_json, software_version, created_at, device_id FROM fits "
           "WHERE device_id = ? ORDER BY id");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, device_id);
   std::vector<FitRecord> out;
   while (st.value().step_row()) out.push_back(fit_from_row(st.value()));
-  if (!st.value().status()) return in_file(db, "read fits of device", st.value().status().error());
+  if (!st.value().status()) return std::unexpected(in_file(db, "read fits of device", st.value().status().error()));
   return out;
 }
 
 Result<std::vector<RowId>> fit_run_ids(Database& db, RowId fit_id) {
   auto st = Statement::prepare(db, "SELECT run_id FROM fit_runs WHERE fit_id = ? ORDER BY run_id");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, fit_id);
   std::vector<RowId> out;
   while (st.value().step_row()) out.push_back(st.value().column_int(0));
-  if (!st.value().status()) return in_file(db, "read fit runs", st.value().status().error());
+  if (!st.value().status()) return std::unexpected(in_file(db, "read fit runs", st.value().status().error()));
   return out;
 }
 
 Result<RowId> insert_coefficient_set(Database& db, const NewCoefficientSet& set) {
   if (set.format.empty()) {
-    return Error{ErrorCode::invalid_argument, db.path().string() + ": coefficient_sets.format is empty"};
+    return std::unexpected(Error{ErrorCode::invalid_argument, db.path().string() + ": coefficient_sets.format is empty"});
   }
   auto st = Statement::prepare(
       db, "INSERT INTO coefficient_sets(fit_id, device_id, format, blob, exported_by, exported_at, "
           "crc32, output_path) VALUES (?, ?, ?, ?, ?, ?, ?, ?) RETURNING id");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, set.fit_id);
   st.value().bind(2, set.device_id);
   st.value().bind(3, set.format);
@@ -104,7 +104,7 @@ Result<RowId> insert_coefficient_set(Database& db, const NewCoefficientSet& set)
   if (set.crc32) crc = static_cast<RowId>(*set.crc32);
   st.value().bind(7, crc);
   st.value().bind(8, set.output_path);
-  if (!st.value().step_row()) return in_file(db, "insert coefficient set", st.value().status().error());
+  if (!st.value().step_row()) return std::unexpected(in_file(db, "insert coefficient set", st.value().status().error()));
   return st.value().column_int(0);
 }
 
@@ -112,7 +112,7 @@ Result<std::vector<CoefficientSetRecord>> coefficient_sets_for_device(Database& 
   auto st = Statement::prepare(
       db, "SELECT id, fit_id, device_id, format, blob, exported_by, exported_at, crc32, output_path "
           "FROM coefficient_sets WHERE device_id = ? ORDER BY exported_at, id");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, device_id);
   std::vector<CoefficientSetRecord> out;
   while (st.value().step_row()) {
@@ -123,7 +123,7 @@ Result<std::vector<CoefficientSetRecord>> coefficient_sets_for_device(Database& 
                                        s.column_text(3), s.column_blob_string(4), s.column_text(5),
                                        s.column_text(6), crc, s.column_text(8)});
   }
-  if (!st.value().status()) return in_file(db, "read coefficient sets", st.value().status().error());
+  if (!st.value().status()) return std::unexpected(in_file(db, "read coefficient sets", st.value().status().error()));
   return out;
 }
 
@@ -133,10 +133,10 @@ Status put_run_parameters(Database& db, std::span<const RunParameter> parameters
   auto st = Statement::prepare(
       db, "INSERT OR REPLACE INTO run_parameters(run_id, device_id, name, value, sigma, unit, fit_id) "
           "VALUES (?, ?, ?, ?, ?, ?, ?)");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   for (const RunParameter& p : parameters) {
     if (p.name.empty()) {
-      return Error{ErrorCode::invalid_argument, db.path().string() + ": run_parameters.name is empty"};
+      return std::unexpected(Error{ErrorCode::invalid_argument, db.path().string() + ": run_parameters.name is empty"});
     }
     Statement& s = st.value();
     s.bind(1, p.run_id);
@@ -146,7 +146,7 @@ Status put_run_parameters(Database& db, std::span<const RunParameter> parameters
     s.bind(5, p.sigma);
     s.bind(6, p.unit);
     s.bind(7, p.fit_id);
-    if (auto r = s.run(); !r) return in_file(db, "put run parameter " + p.name, r.error());
+    if (auto r = s.run(); !r) return std::unexpected(in_file(db, "put run parameter " + p.name, r.error()));
   }
   return sp.release();
 }
@@ -155,7 +155,7 @@ namespace {
 template <class Bind>
 Result<std::vector<RunParameter>> query_parameters(Database& db, std::string_view sql, Bind bind) {
   auto st = Statement::prepare(db, sql);
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   bind(st.value());
   std::vector<RunParameter> out;
   while (st.value().step_row()) {
@@ -164,7 +164,7 @@ Result<std::vector<RunParameter>> query_parameters(Database& db, std::string_vie
                                s.column_optional_double(4), s.column_text(5),
                                s.column_optional_int(6)});
   }
-  if (!st.value().status()) return in_file(db, "read run parameters", st.value().status().error());
+  if (!st.value().status()) return std::unexpected(in_file(db, "read run parameters", st.value().status().error()));
   return out;
 }
 }  // namespace

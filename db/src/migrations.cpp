@@ -39,18 +39,18 @@ static_assert(kMigrations.size() == static_cast<std::size_t>(kSchemaVersion),
 Status exec(sqlite3* db, const std::string& sql, const std::string& what) {
   char* err = nullptr;
   const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &err);
-  if (rc == SQLITE_OK) return Status::ok();
+  if (rc == SQLITE_OK) return {};
   std::string detail = err != nullptr ? err : sqlite3_errmsg(db);
   sqlite3_free(err);
-  return sqlite_error(rc, what, detail);
+  return std::unexpected(sqlite_error(rc, what, detail));
 }
 
 Result<int> user_version(sqlite3* db, const std::filesystem::path& path) {
   auto st = Statement::prepare(db, "PRAGMA user_version");
-  if (!st) return Error{st.error().code, path.string() + ": " + st.error().message};
+  if (!st) return std::unexpected(Error{st.error().code, path.string() + ": " + st.error().message});
   if (!st.value().step_row()) {
-    return Error{ErrorCode::io, path.string() + ": cannot read user_version: " +
-                                    st.value().status().error().message};
+    return std::unexpected(Error{ErrorCode::io, path.string() + ": cannot read user_version: " +
+                                                    st.value().status().error().message});
   }
   return static_cast<int>(st.value().column_int(0));
 }
@@ -68,7 +68,7 @@ Result<int> apply_migrations(sqlite3* db, const std::filesystem::path& path,
     if (m.version <= version) continue;
     const std::string what =
         path.string() + ": migration to schema version " + std::to_string(m.version) + " failed";
-    if (auto s = exec(db, "BEGIN IMMEDIATE", what); !s) return s.error();
+    if (auto s = exec(db, "BEGIN IMMEDIATE", what); !s) return std::unexpected(s.error());
     // Re-read inside the write lock: another process may have migrated meanwhile.
     auto locked = user_version(db, path);
     if (!locked) {
@@ -87,20 +87,20 @@ Result<int> apply_migrations(sqlite3* db, const std::filesystem::path& path,
           db, "INSERT INTO schema_migrations(version, description, applied_at, software_version) "
               "VALUES (?, ?, ?, ?)");
       if (!ins) {
-        s = Error{ins.error().code, what + ": " + ins.error().message};
+        s = std::unexpected(Error{ins.error().code, what + ": " + ins.error().message});
       } else {
         ins.value().bind(1, m.version);
         ins.value().bind(2, m.description);
         ins.value().bind(3, utc_now_iso8601());
         ins.value().bind(4, ats_software_version());
         s = ins.value().run();
-        if (!s) s = Error{s.error().code, what + ": " + s.error().message};
+        if (!s) s = std::unexpected(Error{s.error().code, what + ": " + s.error().message});
       }
     }
     if (s) s = exec(db, "COMMIT", what);
     if (!s) {
       (void)exec(db, "ROLLBACK", what);
-      return s.error();
+      return std::unexpected(s.error());
     }
     version = m.version;
   }

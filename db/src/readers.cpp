@@ -38,14 +38,14 @@ Sample read_sample(const Statement& s) {
 Status for_each_sample(Database& db, RowId run_id, std::optional<RowId> device_id,
                        const std::function<bool(const Sample&)>& visit) {
   auto st = Statement::prepare(db, kSampleSelect);
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, run_id);
   st.value().bind(2, device_id);
   while (st.value().step_row()) {
-    if (!visit(read_sample(st.value()))) return Status::ok();
+    if (!visit(read_sample(st.value()))) return {};
   }
-  if (!st.value().status()) return in_file(db, "read samples", st.value().status().error());
-  return Status::ok();
+  if (!st.value().status()) return std::unexpected(in_file(db, "read samples", st.value().status().error()));
+  return {};
 }
 
 Result<std::vector<Sample>> read_samples(Database& db, RowId run_id, std::optional<RowId> device_id) {
@@ -54,25 +54,25 @@ Result<std::vector<Sample>> read_samples(Database& db, RowId run_id, std::option
     out.push_back(x);
     return true;
   });
-  if (!s) return s.error();
+  if (!s) return std::unexpected(s.error());
   return out;
 }
 
 Result<std::int64_t> count_samples(Database& db, RowId run_id) {
   auto st = Statement::prepare(db, "SELECT count(*) FROM samples WHERE run_id = ?");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, run_id);
-  if (!st.value().step_row()) return in_file(db, "count samples", st.value().status().error());
+  if (!st.value().step_row()) return std::unexpected(in_file(db, "count samples", st.value().status().error()));
   return st.value().column_int(0);
 }
 
 Result<std::optional<SamplePosition>> last_sample(Database& db, RowId run_id) {
   auto st = Statement::prepare(
       db, "SELECT seq, time_s FROM samples WHERE run_id = ? ORDER BY seq DESC LIMIT 1");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, run_id);
   if (!st.value().step_row()) {
-    if (!st.value().status()) return in_file(db, "last sample", st.value().status().error());
+    if (!st.value().status()) return std::unexpected(in_file(db, "last sample", st.value().status().error()));
     return std::optional<SamplePosition>{};
   }
   return std::optional<SamplePosition>{SamplePosition{st.value().column_int(0), st.value().column_double(1)}};
@@ -82,7 +82,7 @@ Result<std::vector<ChamberLogEntry>> read_chamber_log(Database& db, RowId run_id
   auto st = Statement::prepare(
       db, "SELECT run_id, time_s, setpoint_c, air_temp_c, product_temp_c FROM chamber_log "
           "WHERE run_id = ? ORDER BY time_s");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, run_id);
   std::vector<ChamberLogEntry> out;
   while (st.value().step_row()) {
@@ -90,7 +90,7 @@ Result<std::vector<ChamberLogEntry>> read_chamber_log(Database& db, RowId run_id
     out.push_back(ChamberLogEntry{s.column_int(0), s.column_double(1), s.column_optional_double(2),
                                   s.column_optional_double(3), s.column_optional_double(4)});
   }
-  if (!st.value().status()) return in_file(db, "read chamber log", st.value().status().error());
+  if (!st.value().status()) return std::unexpected(in_file(db, "read chamber log", st.value().status().error()));
   return out;
 }
 

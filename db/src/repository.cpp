@@ -39,41 +39,41 @@ std::string generate_guid_v4() {
 // ---- stations, lots, devices ------------------------------------------------
 
 Result<RowId> upsert_station(Database& db, std::string_view name, std::string_view location) {
-  if (name.empty()) return Error{ErrorCode::invalid_argument, db.path().string() + ": stations.name is empty"};
+  if (name.empty()) return std::unexpected(Error{ErrorCode::invalid_argument, db.path().string() + ": stations.name is empty"});
   auto st = Statement::prepare(
       db, "INSERT INTO stations(name, location, created_at) VALUES (?1, ?2, ?3) "
           "ON CONFLICT(name) DO UPDATE SET location = CASE WHEN ?2 <> '' THEN ?2 ELSE location END "
           "RETURNING id");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, name);
   st.value().bind(2, location);
   st.value().bind(3, utc_now_iso8601());
-  if (!st.value().step_row()) return in_file(db, "upsert station", st.value().status().error());
+  if (!st.value().step_row()) return std::unexpected(in_file(db, "upsert station", st.value().status().error()));
   return st.value().column_int(0);
 }
 
 Result<RowId> upsert_lot(Database& db, std::string_view name) {
-  if (name.empty()) return Error{ErrorCode::invalid_argument, db.path().string() + ": lots.name is empty"};
+  if (name.empty()) return std::unexpected(Error{ErrorCode::invalid_argument, db.path().string() + ": lots.name is empty"});
   auto st = Statement::prepare(
       db, "INSERT INTO lots(name, created_at) VALUES (?1, ?2) "
           "ON CONFLICT(name) DO UPDATE SET name = excluded.name RETURNING id");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, name);
   st.value().bind(2, utc_now_iso8601());
-  if (!st.value().step_row()) return in_file(db, "upsert lot", st.value().status().error());
+  if (!st.value().step_row()) return std::unexpected(in_file(db, "upsert lot", st.value().status().error()));
   return st.value().column_int(0);
 }
 
 Result<RowId> upsert_device(Database& db, const DeviceInfo& device) {
   if (device.serial.empty()) {
-    return Error{ErrorCode::invalid_argument, db.path().string() + ": devices.serial is empty"};
+    return std::unexpected(Error{ErrorCode::invalid_argument, db.path().string() + ": devices.serial is empty"});
   }
   Savepoint sp(db);
-  if (!sp.status()) return sp.status().error();
+  if (!sp.status()) return std::unexpected(sp.status().error());
   std::optional<RowId> lot_id;
   if (!device.lot.empty()) {
     auto lot = upsert_lot(db, device.lot);
-    if (!lot) return lot.error();
+    if (!lot) return std::unexpected(lot.error());
     lot_id = lot.value();
   }
   auto st = Statement::prepare(
@@ -82,15 +82,15 @@ Result<RowId> upsert_device(Database& db, const DeviceInfo& device) {
           "  model = CASE WHEN ?2 <> '' THEN ?2 ELSE model END, "
           "  lot_id = coalesce(?3, lot_id) "
           "RETURNING id");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, device.serial);
   st.value().bind(2, device.model);
   st.value().bind(3, lot_id);
   st.value().bind(4, utc_now_iso8601());
-  if (!st.value().step_row()) return in_file(db, "upsert device " + device.serial, st.value().status().error());
+  if (!st.value().step_row()) return std::unexpected(in_file(db, "upsert device " + device.serial, st.value().status().error()));
   const RowId id = st.value().column_int(0);
   st.value().reset();
-  if (auto s = sp.release(); !s) return s.error();
+  if (auto s = sp.release(); !s) return std::unexpected(s.error());
   return id;
 }
 
@@ -107,29 +107,29 @@ DeviceRecord read_device(const Statement& st) {
 template <class Bind>
 Result<std::vector<DeviceRecord>> query_devices(Database& db, std::string_view where, Bind bind) {
   auto st = Statement::prepare(db, std::string(kDeviceSelect) + std::string(where));
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   bind(st.value());
   std::vector<DeviceRecord> out;
   while (st.value().step_row()) out.push_back(read_device(st.value()));
-  if (!st.value().status()) return in_file(db, "read devices", st.value().status().error());
+  if (!st.value().status()) return std::unexpected(in_file(db, "read devices", st.value().status().error()));
   return out;
 }
 }  // namespace
 
 Result<DeviceRecord> find_device(Database& db, std::string_view serial) {
   auto r = query_devices(db, "WHERE d.serial = ?", [&](Statement& s) { s.bind(1, serial); });
-  if (!r) return r.error();
+  if (!r) return std::unexpected(r.error());
   if (r.value().empty()) {
-    return Error{ErrorCode::not_found, db.path().string() + ": no device with serial '" + std::string(serial) + "'"};
+    return std::unexpected(Error{ErrorCode::not_found, db.path().string() + ": no device with serial '" + std::string(serial) + "'"});
   }
   return r.value().front();
 }
 
 Result<DeviceRecord> find_device(Database& db, RowId device_id) {
   auto r = query_devices(db, "WHERE d.id = ?", [&](Statement& s) { s.bind(1, device_id); });
-  if (!r) return r.error();
+  if (!r) return std::unexpected(r.error());
   if (r.value().empty()) {
-    return Error{ErrorCode::not_found, db.path().string() + ": no device with id " + std::to_string(device_id)};
+    return std::unexpected(Error{ErrorCode::not_found, db.path().string() + ": no device with id " + std::to_string(device_id)});
   }
   return r.value().front();
 }

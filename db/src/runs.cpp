@@ -36,17 +36,17 @@ RunRecord read_run(const Statement& st) {
 template <class Bind>
 Result<std::vector<RunRecord>> query_runs(Database& db, std::string_view tail, Bind bind) {
   auto st = Statement::prepare(db, std::string(kRunSelect) + std::string(tail));
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   bind(st.value());
   std::vector<RunRecord> out;
   while (st.value().step_row()) out.push_back(read_run(st.value()));
-  if (!st.value().status()) return in_file(db, "read runs", st.value().status().error());
+  if (!st.value().status()) return std::unexpected(in_file(db, "read runs", st.value().status().error()));
   return out;
 }
 
 Result<RunRecord> single_run(Database& db, Result<std::vector<RunRecord>> r, const std::string& what) {
-  if (!r) return r.error();
-  if (r.value().empty()) return Error{ErrorCode::not_found, db.path().string() + ": no run with " + what};
+  if (!r) return std::unexpected(r.error());
+  if (r.value().empty()) return std::unexpected(Error{ErrorCode::not_found, db.path().string() + ": no run with " + what});
   return std::move(r.value().front());
 }
 
@@ -54,18 +54,18 @@ Result<RunRecord> single_run(Database& db, Result<std::vector<RunRecord>> r, con
 
 Result<RunRef> create_run(Database& db, const NewRun& run) {
   Savepoint sp(db);
-  if (!sp.status()) return sp.status().error();
+  if (!sp.status()) return std::unexpected(sp.status().error());
   std::optional<RowId> station_id;
   if (!run.station.empty()) {
     auto s = upsert_station(db, run.station);
-    if (!s) return s.error();
+    if (!s) return std::unexpected(s.error());
     station_id = s.value();
   }
   auto st = Statement::prepare(
       db, "INSERT INTO runs(guid, station_id, operator, plan_path, plan_toml, status, "
           "software_version, started_at, notes) VALUES (?, ?, ?, ?, ?, 'running', ?, ?, ?) "
           "RETURNING id");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   RunRef ref{0, generate_guid_v4()};
   st.value().bind(1, ref.guid);
   st.value().bind(2, station_id);
@@ -76,16 +76,16 @@ Result<RunRef> create_run(Database& db, const NewRun& run) {
                                                    : std::string_view(run.software_version));
   st.value().bind(7, run.started_at_utc.empty() ? utc_now_iso8601() : run.started_at_utc);
   st.value().bind(8, run.notes);
-  if (!st.value().step_row()) return in_file(db, "create run", st.value().status().error());
+  if (!st.value().step_row()) return std::unexpected(in_file(db, "create run", st.value().status().error()));
   ref.id = st.value().column_int(0);
   st.value().reset();
-  if (auto s = sp.release(); !s) return s.error();
+  if (auto s = sp.release(); !s) return std::unexpected(s.error());
   return ref;
 }
 
 Status set_run_status(Database& db, RowId run_id, RunStatus status, std::string_view ended_at_utc) {
   auto st = Statement::prepare(db, "UPDATE runs SET status = ?, ended_at = ? WHERE id = ?");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, to_string(status));
   if (status == RunStatus::running) {
     st.value().bind_null(2);
@@ -93,21 +93,21 @@ Status set_run_status(Database& db, RowId run_id, RunStatus status, std::string_
     st.value().bind(2, ended_at_utc.empty() ? utc_now_iso8601() : std::string(ended_at_utc));
   }
   st.value().bind(3, run_id);
-  if (auto s = st.value().run(); !s) return in_file(db, "set run status", s.error());
+  if (auto s = st.value().run(); !s) return std::unexpected(in_file(db, "set run status", s.error()));
   if (db.changes() == 0) {
-    return Error{ErrorCode::not_found, db.path().string() + ": no run with id " + std::to_string(run_id)};
+    return std::unexpected(Error{ErrorCode::not_found, db.path().string() + ": no run with id " + std::to_string(run_id)});
   }
-  return Status::ok();
+  return {};
 }
 
 Result<int> mark_interrupted_runs(Database& db, std::string_view station) {
   auto st = Statement::prepare(
       db, "UPDATE runs SET status = 'interrupted', ended_at = ?1 WHERE status = 'running' AND "
           "(?2 = '' OR station_id = (SELECT id FROM stations WHERE name = ?2))");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, utc_now_iso8601());
   st.value().bind(2, station);
-  if (auto s = st.value().run(); !s) return in_file(db, "mark interrupted runs", s.error());
+  if (auto s = st.value().run(); !s) return std::unexpected(in_file(db, "mark interrupted runs", s.error()));
   return db.changes();
 }
 
@@ -146,23 +146,23 @@ Status add_run_device(Database& db, const RunDevice& rd) {
       db, "INSERT INTO run_devices(run_id, device_id, slot, channel, load_ohm) VALUES (?, ?, ?, ?, ?) "
           "ON CONFLICT(run_id, device_id) DO UPDATE SET slot = coalesce(excluded.slot, slot), "
           "channel = coalesce(excluded.channel, channel), load_ohm = coalesce(excluded.load_ohm, load_ohm)");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, rd.run_id);
   st.value().bind(2, rd.device_id);
   st.value().bind(3, rd.slot);
   st.value().bind(4, rd.channel);
   st.value().bind(5, rd.load_ohm);
   if (auto s = st.value().run(); !s) {
-    return in_file(db, "add device " + std::to_string(rd.device_id) + " to run " + std::to_string(rd.run_id), s.error());
+    return std::unexpected(in_file(db, "add device " + std::to_string(rd.device_id) + " to run " + std::to_string(rd.run_id), s.error()));
   }
-  return Status::ok();
+  return {};
 }
 
 Result<std::vector<RunDevice>> list_run_devices(Database& db, RowId run_id) {
   auto st = Statement::prepare(
       db, "SELECT run_id, device_id, slot, channel, load_ohm FROM run_devices WHERE run_id = ? "
           "ORDER BY device_id");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, run_id);
   std::vector<RunDevice> out;
   while (st.value().step_row()) {
@@ -170,7 +170,7 @@ Result<std::vector<RunDevice>> list_run_devices(Database& db, RowId run_id) {
     out.push_back(RunDevice{s.column_int(0), s.column_int(1), s.column_optional_int(2),
                             s.column_optional_int(3), s.column_optional_double(4)});
   }
-  if (!st.value().status()) return in_file(db, "read run devices", st.value().status().error());
+  if (!st.value().status()) return std::unexpected(in_file(db, "read run devices", st.value().status().error()));
   return out;
 }
 

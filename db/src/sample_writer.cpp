@@ -108,20 +108,20 @@ struct SampleWriter::Impl {
       overflowed = true;
       stats.overflow_samples += 1;
       stats.dropped_samples += 1;
-      if (error.is_ok()) {
-        error = Error{ErrorCode::io, db.path().string() + ": sample writer fell behind: " +
-                                         std::to_string(options.max_pending_samples) +
-                                         " samples waiting (max_pending_samples), sample seq " +
-                                         std::to_string(s.seq) + " and later dropped"};
+      if (error.has_value()) {
+        error = std::unexpected(Error{ErrorCode::io, db.path().string() + ": sample writer fell behind: " +
+                                                         std::to_string(options.max_pending_samples) +
+                                                         " samples waiting (max_pending_samples), sample seq " +
+                                                         std::to_string(s.seq) + " and later dropped"});
       }
       return false;
     }
     const auto unit = unit_index_locked(s.raw_unit);
     if (!unit) {
       stats.dropped_samples += 1;
-      if (error.is_ok()) {
-        error = Error{ErrorCode::invalid_argument,
-                      db.path().string() + ": more than 65535 distinct raw_unit values"};
+      if (error.has_value()) {
+        error = std::unexpected(Error{ErrorCode::invalid_argument,
+                                      db.path().string() + ": more than 65535 distinct raw_unit values"});
       }
       return false;
     }
@@ -208,7 +208,7 @@ void SampleWriter::Impl::writer_loop() {
     const std::size_t batch_samples = take_batch_locked(batch);
     for (std::size_t i = batch_units.size(); i < units.size(); ++i) batch_units.push_back(units[i]);
     batch_chamber.swap(pending_chamber);
-    const bool failed = !error.is_ok();
+    const bool failed = !error.has_value();
     lk.unlock();
 
     Status s;
@@ -218,7 +218,7 @@ void SampleWriter::Impl::writer_loop() {
 
     lk.lock();
     if (failed || !s) {
-      if (error.is_ok()) error = s;
+      if (error.has_value()) error = s;
       stats.dropped_samples += batch_samples;
     } else if (batch_samples > 0 || !batch_chamber.empty()) {
       stats.committed_samples += batch_samples;
@@ -281,30 +281,30 @@ void SampleWriter::Impl::checkpoint_loop() {
 Result<std::unique_ptr<SampleWriter>> SampleWriter::open(const std::filesystem::path& path,
                                                          const WriterOptions& options) {
   if (!(options.commit_interval_s > 0.0)) {
-    return Error{ErrorCode::invalid_argument, "SampleWriter: commit_interval_s must be > 0"};
+    return std::unexpected(Error{ErrorCode::invalid_argument, "SampleWriter: commit_interval_s must be > 0"});
   }
   if (options.max_batch_samples == 0) {
-    return Error{ErrorCode::invalid_argument, "SampleWriter: max_batch_samples must be > 0"};
+    return std::unexpected(Error{ErrorCode::invalid_argument, "SampleWriter: max_batch_samples must be > 0"});
   }
   if (options.max_pending_samples < options.max_batch_samples) {
-    return Error{ErrorCode::invalid_argument,
-                 "SampleWriter: max_pending_samples must be >= max_batch_samples"};
+    return std::unexpected(Error{ErrorCode::invalid_argument,
+                                 "SampleWriter: max_pending_samples must be >= max_batch_samples"});
   }
   if (options.cache_kib <= 0) {
-    return Error{ErrorCode::invalid_argument, "SampleWriter: cache_kib must be > 0"};
+    return std::unexpected(Error{ErrorCode::invalid_argument, "SampleWriter: cache_kib must be > 0"});
   }
   OpenOptions open_options;
   open_options.busy_timeout_ms = options.busy_timeout_ms;
   open_options.cache_kib = options.cache_kib;
   auto db = Database::open(path, open_options);
-  if (!db) return db.error();
+  if (!db) return std::unexpected(db.error());
   std::optional<Database> ckpt;
   if (options.checkpoint_wal_pages > 0) {
     OpenOptions small;
     small.cache_kib = 2048;
     small.busy_timeout_ms = options.busy_timeout_ms;
     auto c = Database::open(path, small);
-    if (!c) return c.error();
+    if (!c) return std::unexpected(c.error());
     ckpt.emplace(std::move(c.value()));
   }
   auto impl = std::make_unique<Impl>(std::move(db.value()), std::move(ckpt), options);
@@ -317,7 +317,7 @@ Result<std::unique_ptr<SampleWriter>> SampleWriter::open(const std::filesystem::
   for (std::size_t i = 0; i < pool_chunks; ++i) impl->free_chunks.push_back(detail::new_touched_chunk());
   impl->stats.buffer_chunks = pool_chunks;
   auto inserter = detail::BatchInserter::create(impl->db);
-  if (!inserter) return inserter.error();
+  if (!inserter) return std::unexpected(inserter.error());
   impl->inserter.emplace(std::move(inserter.value()));
   if (impl->ckpt_db) {
     // Replaces SQLite's auto-checkpoint on the writer connection.
@@ -343,7 +343,7 @@ void SampleWriter::push(const Sample& sample) {
   bool notify = false;
   {
     std::lock_guard g(m.mu);
-    if (m.closed || !m.error.is_ok()) {
+    if (m.closed || !m.error.has_value()) {
       m.count_refused_locked(1);
       return;
     }
@@ -360,7 +360,7 @@ void SampleWriter::push(std::span<const Sample> samples) {
   bool notify = false;
   {
     std::lock_guard g(m.mu);
-    if (m.closed || !m.error.is_ok()) {
+    if (m.closed || !m.error.has_value()) {
       m.count_refused_locked(samples.size());
       return;
     }
@@ -385,7 +385,7 @@ void SampleWriter::push(const ChamberLogEntry& entry) {
   bool notify = false;
   {
     std::lock_guard g(m.mu);
-    if (m.closed || !m.error.is_ok()) return;
+    if (m.closed || !m.error.has_value()) return;
     notify = m.note_first_locked();
     m.pending_chamber.push_back(entry);
     m.stats.pushed_chamber += 1;

@@ -25,14 +25,14 @@ class Savepoint {
     if (active()) (void)db_.exec("ROLLBACK TO ats_op; RELEASE ats_op");
   }
   const Status& status() const { return status_; }
-  Status release() {
+  [[nodiscard]] Status release() {
     Status s = db_.exec("RELEASE ats_op");
     if (s) released_ = true;
     return s;
   }
 
  private:
-  bool active() const { return status_.is_ok() && !released_; }
+  bool active() const { return status_.has_value() && !released_; }
   Database& db_;
   Status status_;
   bool released_ = false;

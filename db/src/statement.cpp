@@ -35,7 +35,7 @@ Error sqlite_error(int rc, std::string_view what, std::string_view detail) {
 
 Result<Statement> Statement::prepare(const Database& db, std::string_view sql) {
   auto r = prepare(db.handle(), sql);
-  if (!r) return Error{r.error().code, r.error().message + " (" + db.path().string() + ")"};
+  if (!r) return std::unexpected(Error{r.error().code, r.error().message + " (" + db.path().string() + ")"});
   return r;
 }
 
@@ -46,7 +46,7 @@ Result<Statement> Statement::prepare(sqlite3* db, std::string_view sql) {
     std::string detail = sqlite3_errmsg(db);
     detail += " in SQL: ";
     detail += sql.substr(0, 200);
-    return sqlite_error(rc, "cannot prepare statement", detail);
+    return std::unexpected(sqlite_error(rc, "cannot prepare statement", detail));
   }
   return Statement(db, stmt);
 }
@@ -97,9 +97,9 @@ bool Statement::step_row() {
   const int rc = sqlite3_step(stmt_);
   if (rc == SQLITE_ROW) return true;
   if (rc == SQLITE_DONE) {
-    status_ = Status::ok();
+    status_ = Status{};
   } else {
-    status_ = sqlite_error(rc, "statement failed", sqlite3_errmsg(db_));
+    status_ = std::unexpected(sqlite_error(rc, "statement failed", sqlite3_errmsg(db_)));
   }
   return false;
 }
@@ -108,7 +108,7 @@ Status Statement::run() {
   const int rc = sqlite3_step(stmt_);
   Status result;
   if (rc != SQLITE_DONE && rc != SQLITE_ROW) {
-    result = sqlite_error(rc, "statement failed", sqlite3_errmsg(db_));
+    result = std::unexpected(sqlite_error(rc, "statement failed", sqlite3_errmsg(db_)));
   }
   sqlite3_reset(stmt_);
   status_ = result;
@@ -117,7 +117,7 @@ Status Statement::run() {
 
 void Statement::reset() {
   sqlite3_reset(stmt_);
-  status_ = Status::ok();
+  status_ = Status{};
 }
 
 int Statement::column_count() const { return sqlite3_column_count(stmt_); }

@@ -76,21 +76,21 @@ void bind_common(Statement& st, const TrendQuery& q) {
 
 // not_found when the device / lot / station of the query does not exist.
 Status check_key(Database& db, const TrendQuery& q) {
-  if (q.scope == TrendScope::all) return Status::ok();
+  if (q.scope == TrendScope::all) return {};
   if (q.key.empty()) {
-    return Error{ErrorCode::invalid_argument,
-                 std::string("trend query: empty ") + scope_word(q.scope) + " name"};
+    return std::unexpected(Error{ErrorCode::invalid_argument,
+                                 std::string("trend query: empty ") + scope_word(q.scope) + " name"});
   }
   const char* sql = q.scope == TrendScope::device ? "SELECT 1 FROM devices WHERE serial = ?"
                     : q.scope == TrendScope::lot  ? "SELECT 1 FROM lots WHERE name = ?"
                                                   : "SELECT 1 FROM stations WHERE name = ?";
   auto st = Statement::prepare(db, sql);
-  if (!st) return detail::in_file(db, "trend", st.error());
+  if (!st) return std::unexpected(detail::in_file(db, "trend", st.error()));
   st.value().bind(1, q.key);
-  if (st.value().step_row()) return Status::ok();
-  if (!st.value().status()) return detail::in_file(db, "trend", st.value().status().error());
-  return Error{ErrorCode::not_found, db.path().string() + ": no " + scope_word(q.scope) + " '" +
-                                         q.key + "'"};
+  if (st.value().step_row()) return {};
+  if (!st.value().status()) return std::unexpected(detail::in_file(db, "trend", st.value().status().error()));
+  return std::unexpected(Error{ErrorCode::not_found, db.path().string() + ": no " + scope_word(q.scope) + " '" +
+                                                         q.key + "'"});
 }
 
 std::string join_names(const std::vector<std::string>& names) {
@@ -102,29 +102,29 @@ std::string join_names(const std::vector<std::string>& names) {
 }  // namespace
 
 Result<std::vector<std::string>> available_parameters(Database& db, const TrendQuery& q) {
-  if (auto s = check_key(db, q); !s) return s.error();
+  if (auto s = check_key(db, q); !s) return std::unexpected(s.error());
   auto st = Statement::prepare(
       db, std::string("SELECT DISTINCT p.name") + from_clause(q.scope) + " WHERE " + where_clause(q, false) +
               " ORDER BY p.name");
-  if (!st) return detail::in_file(db, "trend parameters", st.error());
+  if (!st) return std::unexpected(detail::in_file(db, "trend parameters", st.error()));
   bind_common(st.value(), q);
   std::vector<std::string> names;
   while (st.value().step_row()) names.push_back(st.value().column_text(0));
-  if (!st.value().status()) return detail::in_file(db, "trend parameters", st.value().status().error());
+  if (!st.value().status()) return std::unexpected(detail::in_file(db, "trend parameters", st.value().status().error()));
   return names;
 }
 
 Result<std::vector<TrendPoint>> parameter_series(Database& db, const TrendQuery& q) {
   if (q.parameter.empty()) {
-    return Error{ErrorCode::invalid_argument, "trend query: empty parameter name"};
+    return std::unexpected(Error{ErrorCode::invalid_argument, "trend query: empty parameter name"});
   }
-  if (auto s = check_key(db, q); !s) return s.error();
+  if (auto s = check_key(db, q); !s) return std::unexpected(s.error());
   auto st = Statement::prepare(
       db, std::string("SELECT r.id, r.guid, d.id, d.serial, d.model, coalesce(l.name, ''),"
                       " coalesce(st.name, ''), r.started_at, p.value, p.sigma, p.unit") +
               from_clause(q.scope) + " WHERE " + where_clause(q, true) +
               " ORDER BY r.started_at, r.id, d.serial");
-  if (!st) return detail::in_file(db, "trend series", st.error());
+  if (!st) return std::unexpected(detail::in_file(db, "trend series", st.error()));
   bind_common(st.value(), q);
   std::vector<TrendPoint> points;
   std::unordered_map<RowId, int> index_of_device;
@@ -145,20 +145,20 @@ Result<std::vector<TrendPoint>> parameter_series(Database& db, const TrendQuery&
     p.device_run_index = ++index_of_device[p.device_id];
     points.push_back(std::move(p));
   }
-  if (!st.value().status()) return detail::in_file(db, "trend series", st.value().status().error());
+  if (!st.value().status()) return std::unexpected(detail::in_file(db, "trend series", st.value().status().error()));
   if (points.empty()) {
     // Distinguish "no such parameter here" (an error) from "nothing since DATE".
     TrendQuery any_time = q;
     any_time.since_utc.reset();
     auto names = available_parameters(db, any_time);
-    if (!names) return names.error();
+    if (!names) return std::unexpected(names.error());
     bool known = false;
     for (const auto& n : names.value()) known = known || n == q.parameter;
     if (!known) {
-      return Error{ErrorCode::not_found,
-                   db.path().string() + ": no parameter '" + q.parameter + "' for " +
-                       scope_word(q.scope) + (q.key.empty() ? "" : " '" + q.key + "'") +
-                       "; available: " + join_names(names.value())};
+      return std::unexpected(Error{ErrorCode::not_found,
+                                   db.path().string() + ": no parameter '" + q.parameter + "' for " +
+                                       scope_word(q.scope) + (q.key.empty() ? "" : " '" + q.key + "'") +
+                                       "; available: " + join_names(names.value())});
     }
   }
   return points;
@@ -166,11 +166,11 @@ Result<std::vector<TrendPoint>> parameter_series(Database& db, const TrendQuery&
 
 Result<std::string> device_model(Database& db, const std::string& serial) {
   auto st = Statement::prepare(db, "SELECT model FROM devices WHERE serial = ?");
-  if (!st) return detail::in_file(db, "device model", st.error());
+  if (!st) return std::unexpected(detail::in_file(db, "device model", st.error()));
   st.value().bind(1, serial);
   if (st.value().step_row()) return st.value().column_text(0);
-  if (!st.value().status()) return detail::in_file(db, "device model", st.value().status().error());
-  return Error{ErrorCode::not_found, db.path().string() + ": no device '" + serial + "'"};
+  if (!st.value().status()) return std::unexpected(detail::in_file(db, "device model", st.value().status().error()));
+  return std::unexpected(Error{ErrorCode::not_found, db.path().string() + ": no device '" + serial + "'"});
 }
 
 }  // namespace ats::db

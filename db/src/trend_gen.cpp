@@ -64,7 +64,9 @@ std::string trend_gen_serial(int device_index) {
 
 Result<TrendGenSummary> generate_trend_store(Database& db, const TrendGenOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  auto bad = [](const std::string& m) { return Error{ErrorCode::invalid_argument, "trend-gen: " + m}; };
+  auto bad = [](const std::string& m) {
+    return std::unexpected(Error{ErrorCode::invalid_argument, "trend-gen: " + m});
+  };
   if (o.devices < 1 || o.runs_per_device < 2 || o.lots < 1 || o.stations < 1) {
     return bad("devices >= 1, runs per device >= 2, lots >= 1 and stations >= 1 expected");
   }
@@ -76,7 +78,7 @@ Result<TrendGenSummary> generate_trend_store(Database& db, const TrendGenOptions
     return bad("start '" + o.start_utc + "' is not YYYY-MM-DDTHH:MM:SS.mmmZ");
   }
   auto existing = db.query_int("SELECT count(*) FROM runs");
-  if (!existing) return existing.error();
+  if (!existing) return std::unexpected(existing.error());
   if (existing.value() != 0) {
     return bad(db.path().string() + " already holds " + std::to_string(existing.value()) +
                " runs; trend-gen writes into an empty store");
@@ -86,10 +88,10 @@ Result<TrendGenSummary> generate_trend_store(Database& db, const TrendGenOptions
   auto normal = [&](double mean, double sd) { return std::normal_distribution<double>(mean, sd)(rng); };
   auto uniform = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
 
-  if (auto s = db.begin(); !s) return s.error();
-  auto fail = [&](const Error& e) -> Error {
+  if (auto s = db.begin(); !s) return std::unexpected(s.error());
+  auto fail = [&](const Error& e) {
     (void)db.rollback();
-    return detail::in_file(db, "trend-gen", e);
+    return std::unexpected(detail::in_file(db, "trend-gen", e));
   };
   const std::string now = utc_now_iso8601();
 

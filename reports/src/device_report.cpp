@@ -43,11 +43,11 @@ std::string status_text(fit::TermStatus s) {
 
 db::Result<std::vector<std::string>> parameter_names(db::Database& db, db::RowId device_id) {
   auto st = db::Statement::prepare(db, "SELECT DISTINCT name FROM run_parameters WHERE device_id = ? ORDER BY name");
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   st.value().bind(1, device_id);
   std::vector<std::string> names;
   while (st.value().step_row()) names.push_back(st.value().column_text(0));
-  if (!st.value().status()) return st.value().status().error();
+  if (!st.value().status()) return std::unexpected(st.value().status().error());
   // bias and scale factor at T_ref first: they are what repeatability is about.
   std::stable_sort(names.begin(), names.end(), [](const std::string& a, const std::string& b) {
     auto rank = [](const std::string& n) { return n == "bias_tref_g" ? 0 : n == "sf_tref" ? 1 : 2; };
@@ -96,19 +96,19 @@ db::Result<DeviceReport> build_device_report(db::Database& db, std::string_view 
   auto dev_r = db::find_device(db, serial);
   if (!dev_r) {
     if (dev_r.error().code == db::ErrorCode::not_found)
-      return db::Error{db::ErrorCode::not_found,
-                       "device " + std::string(serial) + " not found in " + db.path().string()};
-    return dev_r.error();
+      return std::unexpected(db::Error{db::ErrorCode::not_found,
+                                       "device " + std::string(serial) + " not found in " + db.path().string()});
+    return std::unexpected(dev_r.error());
   }
   const db::DeviceRecord& dev = dev_r.value();
   auto runs = db::list_runs_for_device(db, dev.id);
-  if (!runs) return runs.error();
+  if (!runs) return std::unexpected(runs.error());
   auto names = parameter_names(db, dev.id);
-  if (!names) return names.error();
+  if (!names) return std::unexpected(names.error());
   auto fits = db::fits_for_device(db, dev.id);
-  if (!fits) return fits.error();
+  if (!fits) return std::unexpected(fits.error());
   auto sets = db::coefficient_sets_for_device(db, dev.id);
-  if (!sets) return sets.error();
+  if (!sets) return std::unexpected(sets.error());
 
   DeviceReport out;
   out.runs = runs.value().size();
@@ -128,7 +128,7 @@ db::Result<DeviceReport> build_device_report(db::Database& db, std::string_view 
     const db::RunRecord& r = runs.value()[i];
     std::string verdict = "—";
     auto events = db::events_for_run(db, r.id);
-    if (!events) return events.error();
+    if (!events) return std::unexpected(events.error());
     for (const auto& e : events.value())
       if (auto v = parse_verdict_event(e.message); v && v->serial == dev.serial) verdict = v->overall;
     rt.rows.push_back({std::to_string(i + 1), std::to_string(r.id), r.guid, r.station.empty() ? "—" : r.station,
@@ -147,7 +147,7 @@ db::Result<DeviceReport> build_device_report(db::Database& db, std::string_view 
   std::size_t chart_k = 0;
   for (const auto& name : names.value()) {
     auto hist = db::parameter_history(db, dev.id, name);
-    if (!hist) return hist.error();
+    if (!hist) return std::unexpected(hist.error());
     const auto& h = hist.value();
     if (h.empty()) continue;
     const DisplayUnit du = display_unit(h.front().unit);

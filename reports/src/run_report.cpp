@@ -35,10 +35,10 @@ std::string coefficient_text(const fit::Coefficient& c) {
 /// The newest fit of the device that used `run_id`.
 db::Result<std::optional<db::FitRecord>> fit_for_run(db::Database& db, db::RowId device_id, db::RowId run_id) {
   auto fits = db::fits_for_device(db, device_id);
-  if (!fits) return fits.error();
+  if (!fits) return std::unexpected(fits.error());
   for (auto it = fits.value().rbegin(); it != fits.value().rend(); ++it) {
     auto runs = db::fit_run_ids(db, it->id);
-    if (!runs) return runs.error();
+    if (!runs) return std::unexpected(runs.error());
     if (std::find(runs.value().begin(), runs.value().end(), run_id) != runs.value().end())
       return std::optional<db::FitRecord>(*it);
   }
@@ -49,10 +49,10 @@ db::Result<RunDeviceView> load_device(db::Database& db, const db::RunDevice& rd,
   RunDeviceView v;
   v.placement = rd;
   auto dev = db::find_device(db, rd.device_id);
-  if (!dev) return dev.error();
+  if (!dev) return std::unexpected(dev.error());
   v.device = dev.value();
   auto samples = db::read_samples(db, run_id, rd.device_id);
-  if (!samples) return samples.error();
+  if (!samples) return std::unexpected(samples.error());
   v.samples = std::move(samples.value());
   v.output_unit = v.samples.empty() ? "mA" : detail::output_unit_of(v.samples.front(), rd);
   v.inputs.reserve(v.samples.size());
@@ -68,7 +68,7 @@ db::Result<RunDeviceView> load_device(db::Database& db, const db::RunDevice& rd,
     v.inputs.push_back(in);
   }
   auto fr = fit_for_run(db, rd.device_id, run_id);
-  if (!fr) return fr.error();
+  if (!fr) return std::unexpected(fr.error());
   v.fit_record = fr.value();
   if (v.fit_record) {
     auto parsed = fit_result_from_json_text(v.fit_record->result_json);
@@ -236,23 +236,23 @@ db::Result<RunReport> build_run_report(db::Database& db, db::RowId run_id, const
   auto run_r = db::find_run(db, run_id);
   if (!run_r) {
     if (run_r.error().code == db::ErrorCode::not_found)
-      return db::Error{db::ErrorCode::not_found,
-                       "run " + std::to_string(run_id) + " not found in " + db.path().string()};
-    return run_r.error();
+      return std::unexpected(db::Error{db::ErrorCode::not_found,
+                                       "run " + std::to_string(run_id) + " not found in " + db.path().string()});
+    return std::unexpected(run_r.error());
   }
   const db::RunRecord& run = run_r.value();
   auto rds = db::list_run_devices(db, run_id);
-  if (!rds) return rds.error();
+  if (!rds) return std::unexpected(rds.error());
   std::vector<RunDeviceView> devices;
   for (const auto& rd : rds.value()) {
     auto v = load_device(db, rd, run_id);
-    if (!v) return v.error();
+    if (!v) return std::unexpected(v.error());
     devices.push_back(std::move(v.value()));
   }
   auto log = db::read_chamber_log(db, run_id);
-  if (!log) return log.error();
+  if (!log) return std::unexpected(log.error());
   auto events = db::events_for_run(db, run_id);
-  if (!events) return events.error();
+  if (!events) return std::unexpected(events.error());
   const PlanLimits limits = plan_limits_from_toml(run.plan_toml);
 
   RunReport out;

@@ -51,18 +51,18 @@ double coefficient_or_zero(const fit::Coefficient& c) {
 }
 
 db::Result<fit::FitResult> fit_result_from_json(const nlohmann::json& doc) {
-  if (!doc.is_object()) return bad("document", "a JSON object (docs/fit-json.md)");
+  if (!doc.is_object()) return std::unexpected(bad("document", "a JSON object (docs/fit-json.md)"));
   fit::FitResult r;
   r.device_serial = doc.value("device_serial", std::string{});
   r.output_unit = doc.value("output_unit", std::string{"mA"});
-  if (!member(doc, "t_ref_c").is_number()) return bad("t_ref_c", "a number (°C)");
+  if (!member(doc, "t_ref_c").is_number()) return std::unexpected(bad("t_ref_c", "a number (°C)"));
   r.t_ref_c = doc["t_ref_c"].get<double>();
   const auto& range = member(doc, "temp_range_c");
   if (range.is_array() && range.size() == 2 && range[0].is_number() && range[1].is_number()) {
     r.temp_min_c = range[0].get<double>();
     r.temp_max_c = range[1].get<double>();
   } else {
-    return bad("temp_range_c", "[min, max] in °C");
+    return std::unexpected(bad("temp_range_c", "[min, max] in °C"));
   }
   r.temperature_source = doc.value("temperature_source", std::string{"device_sensor"});
   r.n_samples = doc.value("n_samples", 0);
@@ -70,32 +70,32 @@ db::Result<fit::FitResult> fit_result_from_json(const nlohmann::json& doc) {
   r.n_free_params = doc.value("n_free_params", 0);
 
   const auto& bias = member(doc, "bias");
-  if (!bias.is_array() || bias.empty()) return bad("bias", "a non-empty array of coefficient objects b0..bn");
+  if (!bias.is_array() || bias.empty()) return std::unexpected(bad("bias", "a non-empty array of coefficient objects b0..bn"));
   for (std::size_t k = 0; k < bias.size(); ++k) {
     fit::Coefficient c;
-    if (auto e = read_coefficient(bias[k], "bias[" + std::to_string(k) + "]", c)) return *e;
+    if (auto e = read_coefficient(bias[k], "bias[" + std::to_string(k) + "]", c)) return std::unexpected(*e);
     r.bias.push_back(c);
   }
   const auto& sf = member(doc, "scale_factor");
-  if (!sf.is_object()) return bad("scale_factor", "an object with k1_ref and s");
+  if (!sf.is_object()) return std::unexpected(bad("scale_factor", "an object with k1_ref and s"));
   r.scale_factor_determined = sf.value("determined", false);
-  if (auto e = read_coefficient(member(sf, "k1_ref"), "scale_factor.k1_ref", r.k1_ref)) return *e;
+  if (auto e = read_coefficient(member(sf, "k1_ref"), "scale_factor.k1_ref", r.k1_ref)) return std::unexpected(*e);
   if (member(sf, "nominal_k1_used").is_number()) r.nominal_k1_used = sf["nominal_k1_used"].get<double>();
   const auto& s = member(sf, "s");
   if (s.is_array()) {
     for (std::size_t k = 0; k < s.size(); ++k) {
       fit::Coefficient c;
-      if (auto e = read_coefficient(s[k], "scale_factor.s[" + std::to_string(k) + "]", c)) return *e;
+      if (auto e = read_coefficient(s[k], "scale_factor.s[" + std::to_string(k) + "]", c)) return std::unexpected(*e);
       r.sf.push_back(c);
     }
   }
   if (coefficient_or_zero(r.k1_ref) == 0.0 && !r.nominal_k1_used)
-    return bad("scale_factor.k1_ref", "an estimated value, or scale_factor.nominal_k1_used");
-  if (auto e = read_coefficient(member(doc, "k2"), "k2", r.k2)) return *e;
-  if (auto e = read_coefficient(member(doc, "delta_o"), "delta_o", r.delta_o)) return *e;
-  if (auto e = read_coefficient(member(doc, "delta_p"), "delta_p", r.delta_p)) return *e;
-  if (auto e = read_coefficient(member(doc, "tau_s"), "tau_s", r.tau_s)) return *e;
-  if (auto e = read_coefficient(member(member(doc, "hysteresis"), "h"), "hysteresis.h", r.hysteresis_g)) return *e;
+    return std::unexpected(bad("scale_factor.k1_ref", "an estimated value, or scale_factor.nominal_k1_used"));
+  if (auto e = read_coefficient(member(doc, "k2"), "k2", r.k2)) return std::unexpected(*e);
+  if (auto e = read_coefficient(member(doc, "delta_o"), "delta_o", r.delta_o)) return std::unexpected(*e);
+  if (auto e = read_coefficient(member(doc, "delta_p"), "delta_p", r.delta_p)) return std::unexpected(*e);
+  if (auto e = read_coefficient(member(doc, "tau_s"), "tau_s", r.tau_s)) return std::unexpected(*e);
+  if (auto e = read_coefficient(member(member(doc, "hysteresis"), "h"), "hysteresis.h", r.hysteresis_g)) return std::unexpected(*e);
   const auto& order = member(doc, "order");
   r.order_method = order.is_object() ? order.value("method", std::string{}) : "";
   r.bias_order = order.is_object() ? order.value("bias_order", 0) : 0;
@@ -119,10 +119,10 @@ db::Result<fit::FitResult> fit_result_from_json_text(std::string_view text) {
   try {
     return fit_result_from_json(nlohmann::json::parse(text));
   } catch (const nlohmann::json::parse_error& e) {
-    return db::Error{db::ErrorCode::invalid_argument,
-                     "fit result_json: not JSON at byte " + std::to_string(e.byte) + ": " + e.what()};
+    return std::unexpected(db::Error{db::ErrorCode::invalid_argument,
+                                     "fit result_json: not JSON at byte " + std::to_string(e.byte) + ": " + e.what()});
   } catch (const nlohmann::json::exception& e) {  // type errors inside value()
-    return db::Error{db::ErrorCode::invalid_argument, std::string("fit result_json: ") + e.what()};
+    return std::unexpected(db::Error{db::ErrorCode::invalid_argument, std::string("fit result_json: ") + e.what()});
   }
 }
 

@@ -136,8 +136,8 @@ int run_demo(const DemoArgs& args) {
 
   // The run just stored is the newest one (this demo's station process wrote it).
   std::int64_t run_id = 0;
-  if (auto db = ats::db::Database::open(db_path); db.is_ok()) {
-    if (auto id = db.value().query_int("SELECT coalesce(max(id), 0) FROM runs"); id.is_ok()) run_id = id.value();
+  if (auto db = ats::db::Database::open(db_path); db.has_value()) {
+    if (auto id = db.value().query_int("SELECT coalesce(max(id), 0) FROM runs"); id.has_value()) run_id = id.value();
   }
   int analysis_code = 0;
   // A device that failed its verdict (exit 1) is still analysed: that is when the

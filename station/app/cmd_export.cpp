@@ -86,8 +86,8 @@ std::string file_safe(std::string s) {
 /// Opens an existing store; a missing file is bad input (nothing to export from).
 db::Result<db::Database> open_existing(const fs::path& path, bool read_only) {
   if (!fs::exists(path))
-    return db::Error{db::ErrorCode::not_found,
-                     path.string() + ": no such database (give --db FILE, or create it with `ats run` / `ats db init`)"};
+    return std::unexpected(db::Error{db::ErrorCode::not_found,
+                                     path.string() + ": no such database (give --db FILE, or create it with `ats run` / `ats db init`)"});
   db::OpenOptions o;
   o.read_only = read_only;
   return db::Database::open(path, o);

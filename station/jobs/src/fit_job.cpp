@@ -221,7 +221,7 @@ db::Status store(db::Database& db, DeviceFit& d, FitModel model, const std::stri
   if (auto s = db.begin(); !s) return s;
   auto undo = [&](const db::Error& e) {
     (void)db.rollback();
-    return db::Status(e);
+    return std::unexpected(e);
   };
   // Parameters of an earlier fit of the same (run, device) would survive a term that is now
   // undetermined: the fit's own names are replaced as a set.
@@ -247,7 +247,7 @@ db::Status store(db::Database& db, DeviceFit& d, FitModel model, const std::stri
   if (auto s = db.commit(); !s) return undo(s.error());
   d.fit_id = id.value();
   d.json["fit_id"] = id.value();
-  return db::Status::ok();
+  return {};
 }
 
 }  // namespace

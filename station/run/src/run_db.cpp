@@ -85,14 +85,14 @@ db::Result<std::vector<db::RowId>> register_run_devices(db::Database& db, db::Ro
   for (std::size_t i = 0; i < plan.devices.size(); ++i) {
     const DeviceSpec& d = plan.devices[i];
     auto id = db::upsert_device(db, db::DeviceInfo{d.serial, d.model, d.lot});
-    if (!id) return id.error();
+    if (!id) return std::unexpected(id.error());
     db::RunDevice rd;
     rd.run_id = run_id;
     rd.device_id = id.value();
     rd.slot = static_cast<std::int64_t>(i + 1);
     rd.channel = d.output_channel;
     rd.load_ohm = d.load_ohm;
-    if (auto st = db::add_run_device(db, rd); !st) return st.error();
+    if (auto st = db::add_run_device(db, rd); !st) return std::unexpected(st.error());
     ids.push_back(id.value());
   }
   return ids;
@@ -131,7 +131,7 @@ db::Result<ResumePoint> load_resume_point(db::Database& db, db::RowId run_id, co
     last = s;
     return true;
   });
-  if (!st) return st.error();
+  if (!st) return std::unexpected(st.error());
   if (!last) return p;
   p.next_sample = static_cast<std::uint64_t>(last->seq / static_cast<std::int64_t>(per_sample)) + 1;
   p.segment_index = last->cycle * per_cycle + last->segment;

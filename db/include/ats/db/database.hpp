@@ -49,7 +49,7 @@ class Database {
   /// schema_too_new (user_version > kSchemaVersion; the message names the file,
   /// its version and the supported one), internal (a migration failed; the
   /// file is left at the last complete version).
-  static Result<Database> open(const std::filesystem::path& path, const OpenOptions& options = {});
+  [[nodiscard]] static Result<Database> open(const std::filesystem::path& path, const OpenOptions& options = {});
 
   Database(const Database&) = delete;             // owns a connection handle
   Database& operator=(const Database&) = delete;
@@ -64,17 +64,17 @@ class Database {
 
   /// Run one or more SQL statements without results. Fails with the SQLite
   /// message and the file name.
-  Status exec(std::string_view sql);
+  [[nodiscard]] Status exec(std::string_view sql);
   /// Run `sql` returning a single integer (first column of the first row).
-  Result<std::int64_t> query_int(std::string_view sql);
+  [[nodiscard]] Result<std::int64_t> query_int(std::string_view sql);
 
   /// Rows changed by the last INSERT/UPDATE/DELETE on this connection.
   int changes() const;
 
   /// BEGIN IMMEDIATE / COMMIT / ROLLBACK helpers for callers that group writes.
-  Status begin();
-  Status commit();
-  Status rollback();
+  [[nodiscard]] Status begin();
+  [[nodiscard]] Status commit();
+  [[nodiscard]] Status rollback();
 
   /// The raw connection, for Statement and for code that runs its own SQL
   /// (reports). Do not close it; do not hand it to another thread.
@@ -98,7 +98,7 @@ std::filesystem::path default_database_path();
 
 /// Read a file's PRAGMA user_version without migrating it (0 for a new/empty file).
 /// Fails with io when the file cannot be opened or is not a database.
-Result<int> read_schema_version(const std::filesystem::path& path);
+[[nodiscard]] Result<int> read_schema_version(const std::filesystem::path& path);
 
 /// Current UTC time as ISO-8601 with milliseconds, e.g. "2026-12-13T18:20:00.123Z".
 std::string utc_now_iso8601();

@@ -1,15 +1,14 @@
 // error.hpp — expected failures of the store as values.
 //
-// Every fallible function in ats::db returns Status (no value) or Result<T>.
-// Exceptions are reserved for programmer errors (calling value() on an error).
-// ats::db deliberately does not depend on ats::thermal, so it has its own small
-// type with the same shape as ats/thermal/outcome.hpp.
+// Every fallible function in ats::db returns Status (std::expected<void, Error>: ok, or
+// why not) or Result<T> (std::expected<T, Error>: a value, or why not). Exceptions remain
+// for programmer errors (value() on an error throws std::bad_expected_access).
+// ats::db deliberately does not depend on ats::thermal, so it has its own Error with the
+// same shape as ats/thermal/error.hpp.
 #pragma once
 
-#include <optional>
-#include <stdexcept>
+#include <expected>
 #include <string>
-#include <utility>
 
 namespace ats::db {
 
@@ -29,52 +28,11 @@ struct Error {
   std::string message;  ///< one line naming the file and the table / field involved
 };
 
-/// Status: ok, or an Error saying why not.
-class [[nodiscard]] Status {
- public:
-  Status() = default;
-  Status(Error e) : error_(std::move(e)) {}  // NOLINT: implicit from Error is the point
-  static Status ok() { return {}; }
-  bool is_ok() const { return !error_.has_value(); }
-  explicit operator bool() const { return is_ok(); }
-  const Error& error() const {
-    if (!error_) throw std::logic_error("Status::error() on ok");
-    return *error_;
-  }
-
- private:
-  std::optional<Error> error_;
-};
-
-/// Result<T>: a value, or an Error. value() on an error is a programmer error (throws).
+/// A value, or an Error saying why not.
 template <class T>
-class [[nodiscard]] Result {
- public:
-  Result(T v) : value_(std::move(v)) {}      // NOLINT
-  Result(Error e) : error_(std::move(e)) {}  // NOLINT
-  bool is_ok() const { return value_.has_value(); }
-  explicit operator bool() const { return is_ok(); }
-  const T& value() const& {
-    if (!value_) throw std::logic_error("Result::value() on error: " + error_->message);
-    return *value_;
-  }
-  T& value() & {
-    if (!value_) throw std::logic_error("Result::value() on error: " + error_->message);
-    return *value_;
-  }
-  T&& value() && {
-    if (!value_) throw std::logic_error("Result::value() on error: " + error_->message);
-    return std::move(*value_);
-  }
-  const Error& error() const {
-    if (!error_) throw std::logic_error("Result::error() on a value");
-    return *error_;
-  }
-  Status status() const { return value_ ? Status::ok() : Status(*error_); }
+using Result = std::expected<T, Error>;
 
- private:
-  std::optional<T> value_;
-  std::optional<Error> error_;
-};
+/// Ok, or an Error saying why not.
+using Status = std::expected<void, Error>;
 
 }  // namespace ats::db

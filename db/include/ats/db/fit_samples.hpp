@@ -54,12 +54,12 @@ struct DeviceRunSamples {
 /// seq and field when a V/mV reading has no (or a non-positive) load_ohm, or
 /// the raw_unit is not one of V, mV, A, mA, uA. A registered device without
 /// samples gives an empty vector.
-Result<DeviceRunSamples> read_device_fit_samples(Database& db, RowId run_id, RowId device_id);
+[[nodiscard]] Result<DeviceRunSamples> read_device_fit_samples(Database& db, RowId run_id, RowId device_id);
 
 /// Samples of every device of `run_id`, in one scan of the run, keyed by device id.
 /// Every device registered in the run has an entry (possibly empty). Fails like
 /// read_device_fit_samples; not_found when the run does not exist.
-Result<std::map<RowId, DeviceRunSamples>> read_run_fit_samples(Database& db, RowId run_id);
+[[nodiscard]] Result<std::map<RowId, DeviceRunSamples>> read_run_fit_samples(Database& db, RowId run_id);
 
 /// A run a device took part in, as the fit needs to know it.
 struct FitRunInfo {
@@ -73,7 +73,7 @@ struct FitRunInfo {
 
 /// Runs of a device (through run_devices), oldest first (started_at, id), with
 /// the device's sample count in each. Empty when the device took part in none.
-Result<std::vector<FitRunInfo>> fit_runs_of_device(Database& db, RowId device_id);
+[[nodiscard]] Result<std::vector<FitRunInfo>> fit_runs_of_device(Database& db, RowId device_id);
 
 /// A device of a run, as the fit needs to know it.
 struct FitDeviceInfo {
@@ -85,9 +85,9 @@ struct FitDeviceInfo {
 
 /// Devices of a run (run_devices joined with devices), by slot then device id.
 /// Empty when the run has no devices or does not exist.
-Result<std::vector<FitDeviceInfo>> fit_devices_of_run(Database& db, RowId run_id);
+[[nodiscard]] Result<std::vector<FitDeviceInfo>> fit_devices_of_run(Database& db, RowId run_id);
 
 /// Source of a run ("station" / "import"); not_found if the run does not exist.
-Result<std::string> run_source(Database& db, RowId run_id);
+[[nodiscard]] Result<std::string> run_source(Database& db, RowId run_id);
 
 }  // namespace ats::db

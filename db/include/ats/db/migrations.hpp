@@ -31,7 +31,7 @@ std::span<const Migration> schema_migrations();
 /// current user_version, in order, each atomically. `path` is only used in
 /// messages. Returns the resulting user_version. Fails with internal naming
 /// the file and the migration version; the file stays at the last good version.
-Result<int> apply_migrations(sqlite3* db, const std::filesystem::path& path,
-                             std::span<const Migration> migrations);
+[[nodiscard]] Result<int> apply_migrations(sqlite3* db, const std::filesystem::path& path,
+                                           std::span<const Migration> migrations);
 
 }  // namespace ats::db

@@ -16,22 +16,22 @@ namespace ats::db {
 
 /// Samples of a run ordered by seq; only those of `device_id` when given.
 /// An unknown run gives an empty vector (not an error).
-Result<std::vector<Sample>> read_samples(Database& db, RowId run_id,
-                                         std::optional<RowId> device_id = std::nullopt);
+[[nodiscard]] Result<std::vector<Sample>> read_samples(Database& db, RowId run_id,
+                                                       std::optional<RowId> device_id = std::nullopt);
 
 /// Stream samples of a run ordered by seq without holding them all in memory.
 /// `visit` returns false to stop early. Fails only on SQLite errors.
-Status for_each_sample(Database& db, RowId run_id, std::optional<RowId> device_id,
-                       const std::function<bool(const Sample&)>& visit);
+[[nodiscard]] Status for_each_sample(Database& db, RowId run_id, std::optional<RowId> device_id,
+                                     const std::function<bool(const Sample&)>& visit);
 
 /// Number of committed samples of a run (all devices).
-Result<std::int64_t> count_samples(Database& db, RowId run_id);
+[[nodiscard]] Result<std::int64_t> count_samples(Database& db, RowId run_id);
 
 /// The last committed sample position of a run (largest seq and its time_s),
 /// nullopt when the run has no samples. A resumed run continues at seq + 1.
-Result<std::optional<SamplePosition>> last_sample(Database& db, RowId run_id);
+[[nodiscard]] Result<std::optional<SamplePosition>> last_sample(Database& db, RowId run_id);
 
 /// Chamber log of a run ordered by time_s.
-Result<std::vector<ChamberLogEntry>> read_chamber_log(Database& db, RowId run_id);
+[[nodiscard]] Result<std::vector<ChamberLogEntry>> read_chamber_log(Database& db, RowId run_id);
 
 }  // namespace ats::db

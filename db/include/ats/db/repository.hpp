@@ -25,60 +25,60 @@ std::string generate_guid_v4();
 
 /// Insert the station `name` or, if it exists, update its location when a
 /// non-empty one is given. Returns stations.id. invalid_argument on empty name.
-Result<RowId> upsert_station(Database& db, std::string_view name, std::string_view location = "");
+[[nodiscard]] Result<RowId> upsert_station(Database& db, std::string_view name, std::string_view location = "");
 
 /// Insert the lot `name` if missing. Returns lots.id. invalid_argument on empty name.
-Result<RowId> upsert_lot(Database& db, std::string_view name);
+[[nodiscard]] Result<RowId> upsert_lot(Database& db, std::string_view name);
 
 /// Insert the device by serial or update its model and lot (a non-empty lot is
 /// upserted; an empty model/lot leaves the stored one unchanged). Returns devices.id.
-Result<RowId> upsert_device(Database& db, const DeviceInfo& device);
+[[nodiscard]] Result<RowId> upsert_device(Database& db, const DeviceInfo& device);
 
 /// The device with this serial; not_found if none.
-Result<DeviceRecord> find_device(Database& db, std::string_view serial);
+[[nodiscard]] Result<DeviceRecord> find_device(Database& db, std::string_view serial);
 /// The device with this id; not_found if none.
-Result<DeviceRecord> find_device(Database& db, RowId device_id);
+[[nodiscard]] Result<DeviceRecord> find_device(Database& db, RowId device_id);
 /// Devices of a lot, by serial; empty if the lot has none or does not exist.
-Result<std::vector<DeviceRecord>> list_devices_in_lot(Database& db, std::string_view lot);
+[[nodiscard]] Result<std::vector<DeviceRecord>> list_devices_in_lot(Database& db, std::string_view lot);
 
 // ---- runs -------------------------------------------------------------------
 
 /// Create a run in status `running` with a new GUID; upserts the station.
-Result<RunRef> create_run(Database& db, const NewRun& run);
+[[nodiscard]] Result<RunRef> create_run(Database& db, const NewRun& run);
 
 /// Set a run's status. For completed/aborted/interrupted ended_at is set to
 /// `ended_at_utc` (empty = now); for running it is cleared. not_found if no such run.
-Status set_run_status(Database& db, RowId run_id, RunStatus status,
-                      std::string_view ended_at_utc = "");
+[[nodiscard]] Status set_run_status(Database& db, RowId run_id, RunStatus status,
+                                    std::string_view ended_at_utc = "");
 
 /// Mark every run still `running` (optionally only of `station`) as
 /// `interrupted` with ended_at = now (the crash time is not known). Call at
 /// station start-up, before starting a new run. Returns how many runs changed.
-Result<int> mark_interrupted_runs(Database& db, std::string_view station = "");
+[[nodiscard]] Result<int> mark_interrupted_runs(Database& db, std::string_view station = "");
 
-Result<RunRecord> find_run(Database& db, RowId run_id);            ///< not_found if none
-Result<RunRecord> find_run_by_guid(Database& db, std::string_view guid);  ///< not_found if none
+[[nodiscard]] Result<RunRecord> find_run(Database& db, RowId run_id);            ///< not_found if none
+[[nodiscard]] Result<RunRecord> find_run_by_guid(Database& db, std::string_view guid);  ///< not_found if none
 
 /// Runs a device took part in (through run_devices), oldest first.
-Result<std::vector<RunRecord>> list_runs_for_device(Database& db, RowId device_id);
+[[nodiscard]] Result<std::vector<RunRecord>> list_runs_for_device(Database& db, RowId device_id);
 /// Runs with at least one device of lot `lot`, oldest first.
-Result<std::vector<RunRecord>> list_runs_for_lot(Database& db, std::string_view lot);
+[[nodiscard]] Result<std::vector<RunRecord>> list_runs_for_lot(Database& db, std::string_view lot);
 /// Runs of station `station`, oldest first.
-Result<std::vector<RunRecord>> list_runs_for_station(Database& db, std::string_view station);
+[[nodiscard]] Result<std::vector<RunRecord>> list_runs_for_station(Database& db, std::string_view station);
 
 /// Register (or update slot/channel/load of) a device in a run. SampleWriter
 /// also registers every (run, device) pair it sees, without slot/channel.
 /// not_found if the run or device does not exist.
-Status add_run_device(Database& db, const RunDevice& rd);
+[[nodiscard]] Status add_run_device(Database& db, const RunDevice& rd);
 /// Devices of a run, by device id.
-Result<std::vector<RunDevice>> list_run_devices(Database& db, RowId run_id);
+[[nodiscard]] Result<std::vector<RunDevice>> list_run_devices(Database& db, RowId run_id);
 
 // ---- events -----------------------------------------------------------------
 
 /// Append an event; created_at is now (UTC). invalid_argument if detail_json is
 /// not valid JSON; not_found if the run does not exist. Returns events.id.
-Result<RowId> add_event(Database& db, const NewEvent& event);
+[[nodiscard]] Result<RowId> add_event(Database& db, const NewEvent& event);
 /// Events of a run ordered by time_s, then id.
-Result<std::vector<EventRecord>> events_for_run(Database& db, RowId run_id);
+[[nodiscard]] Result<std::vector<EventRecord>> events_for_run(Database& db, RowId run_id);
 
 }  // namespace ats::db

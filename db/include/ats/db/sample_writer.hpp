@@ -95,8 +95,8 @@ class SampleWriter {
   /// Open the store at `path` (creating/migrating it like Database::open) on a
   /// new connection owned by the writer thread, and start the threads.
   /// Fails like Database::open, or invalid_argument for bad options.
-  static Result<std::unique_ptr<SampleWriter>> open(const std::filesystem::path& path,
-                                                    const WriterOptions& options = {});
+  [[nodiscard]] static Result<std::unique_ptr<SampleWriter>> open(const std::filesystem::path& path,
+                                                                  const WriterOptions& options = {});
 
   SampleWriter(const SampleWriter&) = delete;  // owns threads and connections
   SampleWriter& operator=(const SampleWriter&) = delete;
@@ -113,12 +113,12 @@ class SampleWriter {
 
   /// Wait until everything pushed before this call is committed (or dropped
   /// after an error). Returns the writer's first error, if any.
-  Status flush();
+  [[nodiscard]] Status flush();
   /// flush(), stop the threads, close the connections. Idempotent; later pushes
   /// are dropped. Returns the writer's first error, if any.
-  Status close();
+  [[nodiscard]] Status close();
   /// The writer's first error so far, without waiting.
-  Status status() const;
+  [[nodiscard]] Status status() const;
   WriterStats stats() const;
   const std::filesystem::path& path() const;
 

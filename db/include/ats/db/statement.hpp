@@ -4,10 +4,10 @@
 // libraries that run their own SELECTs on the views (e.g. reports):
 //
 //   auto st = Statement::prepare(db, "SELECT name, value FROM run_parameters WHERE run_id = ?");
-//   if (!st) return st.error();
+//   if (!st) return std::unexpected(st.error());
 //   st.value().bind(1, run_id);
 //   while (st.value().step_row()) { ... st.value().column_text(0) ... }
-//   if (!st.value().status()) return st.value().status().error();
+//   if (!st.value().status()) return std::unexpected(st.value().status().error());
 //
 // Parameter indexes start at 1 (SQLite convention), column indexes at 0.
 // A Statement belongs to the connection (and thread) it was prepared on.
@@ -28,9 +28,9 @@ namespace ats::db {
 class Statement {
  public:
   /// Prepare `sql` on `db`. Fails with internal and SQLite's message plus the SQL.
-  static Result<Statement> prepare(const Database& db, std::string_view sql);
+  [[nodiscard]] static Result<Statement> prepare(const Database& db, std::string_view sql);
   /// Same on a raw connection (used by SampleWriter's own connection).
-  static Result<Statement> prepare(sqlite3* db, std::string_view sql);
+  [[nodiscard]] static Result<Statement> prepare(sqlite3* db, std::string_view sql);
 
   Statement(const Statement&) = delete;
   Statement& operator=(const Statement&) = delete;
@@ -54,7 +54,7 @@ class Statement {
   /// Step once. true: a row is available; false: done or failed (see status()).
   bool step_row();
   /// Step a statement that returns no rows. Fails with constraint / busy / internal.
-  Status run();
+  [[nodiscard]] Status run();
   /// The outcome of the last step (ok while rows remain or after SQLITE_DONE).
   const Status& status() const { return status_; }
   /// Reset to run again; bindings are kept.

@@ -64,13 +64,13 @@ struct TrendPoint {
 ///   invalid_argument — empty parameter, or empty key for a device/lot/station scope;
 ///   internal         — SQLite failure.
 /// An existing selection with no runs after since_utc returns an empty vector.
-Result<std::vector<TrendPoint>> parameter_series(Database& db, const TrendQuery& q);
+[[nodiscard]] Result<std::vector<TrendPoint>> parameter_series(Database& db, const TrendQuery& q);
 
 /// Distinct parameter names stored for the selection (q.parameter ignored),
 /// sorted. Same not_found rules for the key as parameter_series.
-Result<std::vector<std::string>> available_parameters(Database& db, const TrendQuery& q);
+[[nodiscard]] Result<std::vector<std::string>> available_parameters(Database& db, const TrendQuery& q);
 
 /// The model of a device (devices.model), not_found if the serial is unknown.
-Result<std::string> device_model(Database& db, const std::string& serial);
+[[nodiscard]] Result<std::string> device_model(Database& db, const std::string& serial);
 
 }  // namespace ats::db

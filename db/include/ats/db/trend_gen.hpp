@@ -65,6 +65,6 @@ std::string trend_gen_serial(int device_index);
 /// Fill `db` (which must hold no runs yet) in ONE transaction. Fails with
 /// invalid_argument (options out of range, or the store already has runs —
 /// the message says how many) or the SQLite error; on failure nothing is written.
-Result<TrendGenSummary> generate_trend_store(Database& db, const TrendGenOptions& options);
+[[nodiscard]] Result<TrendGenSummary> generate_trend_store(Database& db, const TrendGenOptions& options);
 
 }  // namespace ats::db

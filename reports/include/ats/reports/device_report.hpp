@@ -39,7 +39,7 @@ struct DeviceReport {
 
 /// Build the history report of the device `serial`. Fails with not_found ("device SN-1
 /// not found in <file>") for an unknown serial, or with the store's error.
-db::Result<DeviceReport> build_device_report(db::Database& db, std::string_view serial,
-                                             const DeviceReportOptions& options = {});
+[[nodiscard]] db::Result<DeviceReport> build_device_report(db::Database& db, std::string_view serial,
+                                                           const DeviceReportOptions& options = {});
 
 }  // namespace ats::reports

@@ -51,6 +51,6 @@ struct RunReport {
 /// Build the run report of `run_id`. Fails with not_found ("run 12 not found in
 /// <file>") for an unknown run, or with the store's error when a read fails. A fit whose
 /// result_json cannot be read is reported in the page (the device is shown without model).
-db::Result<RunReport> build_run_report(db::Database& db, db::RowId run_id, const RunReportOptions& options = {});
+[[nodiscard]] db::Result<RunReport> build_run_report(db::Database& db, db::RowId run_id, const RunReportOptions& options = {});
 
 }  // namespace ats::reports

@@ -36,9 +36,9 @@ namespace ats::reports {
 /// Parse a fit document. Fails (invalid_argument, message naming the field and what was
 /// expected) when a field the model needs is missing or of the wrong type: t_ref_c,
 /// bias (array), scale_factor.k1_ref (or nominal_k1_used when not determined).
-db::Result<fit::FitResult> fit_result_from_json(const nlohmann::json& doc);
+[[nodiscard]] db::Result<fit::FitResult> fit_result_from_json(const nlohmann::json& doc);
 /// Same from text; a JSON syntax error names the byte position.
-db::Result<fit::FitResult> fit_result_from_json_text(std::string_view text);
+[[nodiscard]] db::Result<fit::FitResult> fit_result_from_json_text(std::string_view text);
 
 /// Value of an estimated coefficient, 0 otherwise (how evaluate_model treats them).
 double coefficient_or_zero(const fit::Coefficient& c);

@@ -61,14 +61,14 @@ class DbRunRecorder final : public RunRecorder {
 
 /// Register the plan's devices (upsert by serial, add to the run with channel
 /// and load). Returns their ids in plan order.
-db::Result<std::vector<db::RowId>> register_run_devices(db::Database& db, db::RowId run_id, const Plan& plan);
+[[nodiscard]] db::Result<std::vector<db::RowId>> register_run_devices(db::Database& db, db::RowId run_id, const Plan& plan);
 
 /// Where the stored data of `run_id` ends, for RunEngine's ResumePoint:
 /// next_sample = (last seq / R) + 1; the segment in progress is the last
 /// row's (cycle, segment); its elapsed time is the last row's time_s minus
 /// the first row of that segment; prior readings per device for the verdict.
 /// A run without samples resumes at sample 0, segment 0. Fails when the store does.
-db::Result<ResumePoint> load_resume_point(db::Database& db, db::RowId run_id, const Plan& plan,
-                                          const std::vector<db::RowId>& device_ids);
+[[nodiscard]] db::Result<ResumePoint> load_resume_point(db::Database& db, db::RowId run_id, const Plan& plan,
+                                                        const std::vector<db::RowId>& device_ids);
 
 }  // namespace ats::station
