@@ -80,8 +80,8 @@ std::unique_ptr<station::VirtualRig> start_rig(const fs::path& plan_path) {
   o.plan = *loaded.plan;
   o.port = 0;
   auto rig = station::VirtualRig::start(o);
-  EXPECT_TRUE(rig.is_ok()) << (rig.is_ok() ? "" : rig.error().message);
-  return rig.is_ok() ? rig.take() : nullptr;
+  EXPECT_TRUE(rig.has_value()) << (rig.has_value() ? "" : rig.error().message);
+  return rig.has_value() ? std::move(rig).value() : nullptr;
 }
 
 pid_t spawn_ats(const std::vector<std::string>& args, const fs::path& out) {

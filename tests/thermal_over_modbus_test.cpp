@@ -121,7 +121,7 @@ struct ModbusRig {
     if (!st) throw std::runtime_error(st.error().message);
     ModbusEndpoint client = server->endpoint();
     if (wire == Wire::rtu) client.device = pty.b_path();
-    chamber = make_modbus_chamber(client, map, link).take();
+    chamber = make_modbus_chamber(client, map, link).value();
     control = std::make_unique<ModbusLink>(client, link_config(kControlTimeoutMs, 0));
     const Status cst = control->connect();
     if (!cst) throw std::runtime_error(cst.error().message);

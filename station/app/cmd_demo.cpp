@@ -120,11 +120,11 @@ int run_demo(const DemoArgs& args) {
   rig_options.plan = plan;
   rig_options.port = 0;  // a free port: the run is told the endpoint below
   auto rig = ats::station::VirtualRig::start(rig_options);
-  if (!rig.is_ok()) {
+  if (!rig.has_value()) {
     std::cerr << "ats demo: virtual rig: " << rig.error().message << "\n";
     return ats::app::kExitRuntime;
   }
-  auto rig_owner = rig.take();
+  auto rig_owner = std::move(rig).value();
   std::cout << rig_owner->endpoints_json() << "\n";
 
   std::cout << "== 3/4 run (station process: ats run)\n" << std::flush;

@@ -57,7 +57,7 @@ int run_rig(const RigArgs& a) {
     std::cerr << "ats rig: " << rig.error().message << "\n";
     return rig.error().message.find(".toml") != std::string::npos ? ats::app::kExitBadInput : ats::app::kExitRuntime;
   }
-  auto owned = rig.take();
+  auto owned = std::move(rig).value();
   std::cout << owned->endpoints_json() << std::endl;
   int sig = 0;
   sigwait(&stop_signals, &sig);

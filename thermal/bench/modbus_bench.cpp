@@ -90,7 +90,7 @@ void BM_DriverTcpRead(benchmark::State& state) {
     state.SkipWithError(made.error().message.c_str());
     return;
   }
-  auto chamber = made.take();
+  auto chamber = std::move(made).value();
   auto* driver = static_cast<ModbusChamber*>(chamber.get());
   const long tx0 = driver->link_stats().transactions;
   const auto t0 = Clock::now();

@@ -24,7 +24,7 @@ std::optional<Error> InProcessChamber::fault(const char* what) {
 }
 
 Result<ChamberReading> InProcessChamber::read() {
-  if (auto e = fault("read")) return *e;
+  if (auto e = fault("read")) return std::unexpected(*e);
   ChamberReading r;
   r.air_temp_c = sim_.air_temp_c();
   r.setpoint_c = sim_.setpoint_c();
@@ -36,29 +36,29 @@ Result<ChamberReading> InProcessChamber::read() {
 }
 
 Status InProcessChamber::write_setpoint_c(double setpoint_c) {
-  if (!std::isfinite(setpoint_c)) return Error{OutcomeKind::fatal, "write_setpoint_c: value not representable"};
-  if (auto e = fault("write_setpoint_c")) return *e;
+  if (!std::isfinite(setpoint_c)) return fatal("write_setpoint_c: value not representable");
+  if (auto e = fault("write_setpoint_c")) return std::unexpected(*e);
   sim_.set_setpoint_c(setpoint_c);
   written_.push_back(setpoint_c);
-  return Status::ok();
+  return {};
 }
 
 Status InProcessChamber::write_ramp_rate_c_per_min(double rate_c_per_min) {
-  if (auto e = fault("write_ramp_rate")) return *e;
+  if (auto e = fault("write_ramp_rate")) return std::unexpected(*e);
   sim_.set_ramp_rate_c_per_min(rate_c_per_min);
-  return Status::ok();
+  return {};
 }
 
 Status InProcessChamber::start() {
-  if (auto e = fault("start")) return *e;
+  if (auto e = fault("start")) return std::unexpected(*e);
   sim_.set_running(true);
-  return Status::ok();
+  return {};
 }
 
 Status InProcessChamber::stop() {
-  if (auto e = fault("stop")) return *e;
+  if (auto e = fault("stop")) return std::unexpected(*e);
   sim_.set_running(false);
-  return Status::ok();
+  return {};
 }
 
 }  // namespace ats::thermal

@@ -12,7 +12,7 @@ namespace ats::thermal {
 
 namespace {
 
-Error bad(const std::string& msg) { return Error{OutcomeKind::fatal, msg}; }
+std::unexpected<Error> bad(const std::string& msg) { return fatal(msg); }
 
 struct Field {
   std::function<bool(const toml::node&)> assign;  ///< false on wrong type
@@ -50,7 +50,7 @@ Status validate_chamber_params(const ChamberParams& p) {
     return bad("[devices] fixture_conductance_w_per_k: expected > 0");
   if (!(nonneg(p.device_coupling_spread) && p.device_coupling_spread < 0.5))
     return bad("[devices] coupling_spread: expected 0 <= spread < 0.5");
-  return Status::ok();
+  return {};
 }
 
 Result<ChamberParams> load_chamber_params(const std::string& path) {
@@ -124,7 +124,7 @@ Result<ChamberParams> load_chamber_params(const std::string& path) {
         return bad(path + ":" + pos(v) + ": [" + table_name + "] " + name + ": expected " + f->second.expected);
     }
   }
-  if (auto st = validate_chamber_params(p); !st) return Error{OutcomeKind::fatal, path + ": " + st.error().message};
+  if (auto st = validate_chamber_params(p); !st) return fatal(path + ": " + st.error().message);
   return p;
 }
 

@@ -46,7 +46,7 @@ Result<ChamberReading> ModbusChamber::read() {
   std::uint16_t words[kMaxReadCount];
   for (const ReadBlock& b : blocks_) {
     if (auto st = link_.read_registers(b.type, b.address, b.count, words, b.names); !st)
-      return st.error();
+      return std::unexpected(st.error());
     for (const RegisterSpec* v : b.vars) {
       const std::uint16_t* w = words + (v->address - b.address);
       if (v == &map_.pv) {
@@ -69,7 +69,7 @@ Result<ChamberReading> ModbusChamber::read() {
 
 Status ModbusChamber::write_value(const RegisterSpec& spec, double canonical_value) {
   auto words = encode_value(spec, canonical_value);
-  if (!words) return Error{OutcomeKind::fatal, words.error().message + " at " + endpoint()};
+  if (!words) return fatal(words.error().message + " at " + endpoint());
   const auto& w = words.value();
   return link_.write_registers(spec.address, static_cast<int>(w.size()), w.data(), spec.name);
 }
@@ -80,14 +80,14 @@ bool ModbusChamber::has_ramp_rate() const { return map_.ramp_rate.has_value(); }
 
 Status ModbusChamber::write_ramp_rate_c_per_min(double rate_c_per_min) {
   if (!map_.ramp_rate)
-    return Error{OutcomeKind::fatal, "register map " + map_.name + " (" + map_.model +
-                                         ") has no ramp_rate register at " + endpoint()};
+    return fatal("register map " + map_.name + " (" + map_.model +
+                     ") has no ramp_rate register at " + endpoint());
   return write_value(*map_.ramp_rate, rate_c_per_min);
 }
 
 Status ModbusChamber::write_run(std::int64_t raw) {
   auto words = encode_raw(map_.run.reg, raw);
-  if (!words) return Error{OutcomeKind::fatal, words.error().message + " at " + endpoint()};
+  if (!words) return fatal(words.error().message + " at " + endpoint());
   const auto& w = words.value();
   return link_.write_registers(map_.run.reg.address, static_cast<int>(w.size()), w.data(), "run");
 }
@@ -95,13 +95,13 @@ Status ModbusChamber::write_run(std::int64_t raw) {
 Status ModbusChamber::start() { return write_run(map_.run.run_value); }
 Status ModbusChamber::stop() { return write_run(map_.run.stop_value); }
 
-OwnedResult<Chamber> make_modbus_chamber(const ModbusEndpoint& endpoint, const RegisterMap& map,
-                                         const LinkConfig& link) {
+Result<std::unique_ptr<Chamber>> make_modbus_chamber(const ModbusEndpoint& endpoint, const RegisterMap& map,
+                                                     const LinkConfig& link) {
   if (auto st = validate(link); !st)
-    return Error{OutcomeKind::fatal, endpoint.to_string() + ": " + st.error().message};
+    return fatal(endpoint.to_string() + ": " + st.error().message);
   auto chamber = std::make_unique<ModbusChamber>(endpoint, map, link);
-  if (auto st = chamber->connect(); !st) return st.error();
-  return OwnedResult<Chamber>(std::unique_ptr<Chamber>(std::move(chamber)));
+  if (auto st = chamber->connect(); !st) return std::unexpected(st.error());
+  return std::unique_ptr<Chamber>(std::move(chamber));
 }
 
 }  // namespace ats::thermal

@@ -37,8 +37,8 @@ std::string ModbusEndpoint::to_string() const {
 
 namespace {
 
-Error bad(std::string_view text, const std::string& what) {
-  return Error{OutcomeKind::fatal, "endpoint \"" + std::string(text) + "\": " + what};
+std::unexpected<Error> bad(std::string_view text, const std::string& what) {
+  return fatal("endpoint \"" + std::string(text) + "\": " + what);
 }
 
 bool to_int(std::string_view s, int& out) {
@@ -95,12 +95,12 @@ Result<ModbusEndpoint> parse_modbus_endpoint(std::string_view text) {
 }
 
 Status validate(const LinkConfig& c) {
-  auto fail = [](const std::string& what) { return Status(Error{OutcomeKind::fatal, "link config: " + what}); };
+  auto fail = [](const std::string& what) { return fatal("link config: " + what); };
   if (c.response_timeout_ms <= 0) return fail("response_timeout_ms: expected > 0");
   if (c.byte_timeout_ms <= 0) return fail("byte_timeout_ms: expected > 0");
   if (c.retries < 0) return fail("retries: expected >= 0");
   if (c.backoff_ms < 0) return fail("backoff_ms: expected >= 0");
-  return Status::ok();
+  return {};
 }
 
 }  // namespace ats::thermal

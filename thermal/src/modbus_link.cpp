@@ -68,11 +68,11 @@ void set_timeout_ms(modbus_t* ctx, int ms, bool response) {
 }  // namespace
 
 Status ModbusLink::connect() {
-  if (ctx_) return Status::ok();
+  if (ctx_) return {};
   const std::string where = endpoint_.to_string();
-  if (auto st = validate(config_); !st) return Error{OutcomeKind::fatal, where + ": " + st.error().message};
+  if (auto st = validate(config_); !st) return fatal(where + ": " + st.error().message);
   if (endpoint_.unit_id < 1 || endpoint_.unit_id > 247)
-    return Error{OutcomeKind::fatal, where + ": unit id: expected 1..247"};
+    return fatal(where + ": unit id: expected 1..247");
   modbus_t* ctx = nullptr;
   if (endpoint_.transport == ModbusEndpoint::Transport::tcp) {
     ctx = modbus_new_tcp(endpoint_.host.c_str(), endpoint_.port);
@@ -81,8 +81,7 @@ Status ModbusLink::connect() {
                          endpoint_.data_bits, endpoint_.stop_bits);
   }
   if (!ctx)
-    return Error{OutcomeKind::fatal,
-                 "connect " + where + ": " + modbus_strerror(errno) + " (invalid endpoint settings)"};
+    return fatal("connect " + where + ": " + modbus_strerror(errno) + " (invalid endpoint settings)");
   modbus_set_slave(ctx, endpoint_.unit_id);
   modbus_set_error_recovery(ctx, MODBUS_ERROR_RECOVERY_NONE);  // retries are ours, explicit
   set_timeout_ms(ctx, config_.response_timeout_ms, true);
@@ -94,10 +93,10 @@ Status ModbusLink::connect() {
     const OutcomeKind kind = endpoint_.transport == ModbusEndpoint::Transport::tcp
                                  ? OutcomeKind::retryable
                                  : classify_modbus_errno(e);
-    return Error{kind, "connect " + where + ": " + modbus_strerror(e)};
+    return std::unexpected(Error{kind, "connect " + where + ": " + modbus_strerror(e)});
   }
   ctx_ = ctx;
-  return Status::ok();
+  return {};
 }
 
 template <class Op>
@@ -120,7 +119,7 @@ Status ModbusLink::transact(std::string_view op, RegisterType type, int address,
     }
     if (!ctx_) {
       if (auto st = connect(); !st) {
-        if (st.kind() == OutcomeKind::fatal) {
+        if (kind_of(st) == OutcomeKind::fatal) {
           ++stats_.failures;
           return st;
         }
@@ -130,7 +129,7 @@ Status ModbusLink::transact(std::string_view op, RegisterType type, int address,
       }
     }
     ++stats_.attempts;
-    if (attempt(ctx_) != -1) return Status::ok();
+    if (attempt(ctx_) != -1) return {};
     last_errno = errno;
     last_text = modbus_strerror(last_errno);
     if (classify_modbus_errno(last_errno) == OutcomeKind::fatal) {
@@ -145,7 +144,7 @@ Status ModbusLink::transact(std::string_view op, RegisterType type, int address,
   s << " (" << what << ") at " << endpoint_.to_string() << ": " << last_text << " ["
     << attempt_no << (attempt_no == 1 ? " attempt" : " attempts") << ']';
   const OutcomeKind kind = last_errno == 0 ? OutcomeKind::fatal : classify_modbus_errno(last_errno);
-  return Error{kind, s.str()};
+  return std::unexpected(Error{kind, s.str()});
 }
 
 Status ModbusLink::read_registers(RegisterType type, int address, int count, std::uint16_t* dest,

@@ -34,7 +34,7 @@ Status PtyPair::open(const std::string& dir, int timeout_ms) {
   const std::string a_arg = "pty,raw,echo=0,link=" + a_path_;
   const std::string b_arg = "pty,raw,echo=0,link=" + b_path_;
   const pid_t pid = ::fork();
-  if (pid < 0) return Error{OutcomeKind::fatal, std::string("pty pair: fork: ") + std::strerror(errno)};
+  if (pid < 0) return fatal(std::string("pty pair: fork: ") + std::strerror(errno));
   if (pid == 0) {
     const int devnull = ::open("/dev/null", O_WRONLY);
     if (devnull >= 0) ::dup2(devnull, STDERR_FILENO);  // socat's notices are not ours to print
@@ -44,18 +44,18 @@ Status PtyPair::open(const std::string& dir, int timeout_ms) {
   pid_ = pid;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
   while (std::chrono::steady_clock::now() < deadline) {
-    if (exists(a_path_) && exists(b_path_)) return Status::ok();
+    if (exists(a_path_) && exists(b_path_)) return {};
     int status = 0;
     if (::waitpid(pid_, &status, WNOHANG) == pid_) {
       pid_ = -1;
-      return Error{OutcomeKind::fatal, "pty pair: socat exited (status " + std::to_string(status) +
-                                           "); is socat installed? (scripts/setup)"};
+      return fatal("pty pair: socat exited (status " + std::to_string(status) +
+                       "); is socat installed? (scripts/setup)");
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(kPollLinks_ms));
   }
   close();
-  return Error{OutcomeKind::fatal, "pty pair: links " + a_path_ + ", " + b_path_ + " did not appear within " +
-                                       std::to_string(timeout_ms) + " ms"};
+  return fatal("pty pair: links " + a_path_ + ", " + b_path_ + " did not appear within " +
+                   std::to_string(timeout_ms) + " ms");
 }
 
 void PtyPair::close() {

@@ -31,11 +31,11 @@ ModbusEndpoint ChamberModbusServer::endpoint() const {
 }
 
 Status ChamberModbusServer::start() {
-  if (running()) return Status::ok();
+  if (running()) return {};
   Impl& s = *impl_;
   const auto& ep = s.config.endpoint;
   const std::string where = "simulator server " + ep.to_string();
-  auto fatal = [&](const std::string& what) { return Status(Error{OutcomeKind::fatal, where + ": " + what}); };
+  auto fatal = [&](const std::string& what) { return thermal::fatal(where + ": " + what); };
   if (!(s.config.time_scale > 0.0)) return fatal("time_scale: expected > 0");
   if (!(s.config.max_step_s > 0.0)) return fatal("max_step_s: expected > 0");
   if (ep.unit_id < 1 || ep.unit_id > 247) return fatal("unit id: expected 1..247");
@@ -70,7 +70,7 @@ Status ChamberModbusServer::start() {
   s.last_tick = Impl::WallClock::now();
   stop_requested_ = false;
   thread_ = std::thread([this, tcp] { tcp ? run_tcp() : run_rtu(); });
-  return Status::ok();
+  return {};
 }
 
 void ChamberModbusServer::stop() {

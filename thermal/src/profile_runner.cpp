@@ -84,10 +84,10 @@ void ProfileRunner::note_link_error(double t_s, const Error& e) {
 ProfileRunner::Sample ProfileRunner::sample(double t_s) {
   Sample s;
   auto r = with_retries([&] { return chamber_.read(); });
-  if (r.is_ok()) {
+  if (r.has_value()) {
     s.link_ok = true;
     s.reading = r.value();
-  } else if (r.kind() == OutcomeKind::fatal) {
+  } else if (kind_of(r) == OutcomeKind::fatal) {
     s.fatal = r.error().message;
   } else {
     note_link_error(t_s, r.error());
@@ -166,15 +166,15 @@ void ProfileRunner::normal_period(double t_s, const Sample& s) {
   if (!started_) {
     if (chamber_.has_ramp_rate()) {  // the station ramps; the controller's own ramp would add lag
       auto st = with_retries([&] { return chamber_.write_ramp_rate_c_per_min(0.0); });
-      if (!st.is_ok()) {
-        if (st.kind() == OutcomeKind::fatal) enter_safe(t_s, "fatal chamber error: " + st.error().message, true);
+      if (!st.has_value()) {
+        if (kind_of(st) == OutcomeKind::fatal) enter_safe(t_s, "fatal chamber error: " + st.error().message, true);
         else note_link_error(t_s, st.error());
         return;
       }
     }
     auto st = with_retries([&] { return chamber_.start(); });
-    if (!st.is_ok()) {
-      if (st.kind() == OutcomeKind::fatal) enter_safe(t_s, "fatal chamber error: " + st.error().message, true);
+    if (!st.has_value()) {
+      if (kind_of(st) == OutcomeKind::fatal) enter_safe(t_s, "fatal chamber error: " + st.error().message, true);
       else note_link_error(t_s, st.error());
       return;
     }
@@ -304,14 +304,14 @@ bool ProfileRunner::write_setpoint(double t_s, double requested_c, std::optional
   }
   state_.last_clipped = g.clipped();
   auto st = with_retries([&] { return chamber_.write_setpoint_c(g.setpoint_c); });
-  if (st.is_ok()) {
+  if (st.has_value()) {
     guard_.commit(t_s, g.setpoint_c);
     state_.air_setpoint_c = g.setpoint_c;
     if (g.clipped()) ++state_.clipped_writes;
     ++state_.writes;
     return true;
   }
-  if (st.kind() == OutcomeKind::fatal) {
+  if (kind_of(st) == OutcomeKind::fatal) {
     if (state_.phase != RunPhase::safe_state) enter_safe(t_s, "fatal chamber error: " + st.error().message, true);
     else safe_resumable_ = false;
   } else {

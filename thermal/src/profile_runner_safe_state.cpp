@@ -45,11 +45,11 @@ void ProfileRunner::safe_period(double t_s, const Sample& s) {
   if (!s.link_ok) return;  // nothing can be written; the link error is already noted
   if (t_s - safe_since_s_ >= config_.safe.safe_hold_s) {
     auto st = with_retries([&] { return chamber_.stop(); });
-    if (st.is_ok()) {
+    if (st.has_value()) {
       state_.phase = RunPhase::stopped;
       emit(t_s, "stopped", "chamber stopped after " + format_duration_s(t_s - safe_since_s_) +
                                " in safe state (" + state_.safe_reason + ")");
-    } else if (st.kind() == OutcomeKind::retryable) {
+    } else if (kind_of(st) == OutcomeKind::retryable) {
       note_link_error(t_s, st.error());
     }
     return;

@@ -277,13 +277,13 @@ Result<RegisterMap> parse_register_map(std::string_view toml_text, const std::st
   try {
     return Parser(source_name).parse(toml_text);
   } catch (const MapError& e) {
-    return Error{OutcomeKind::fatal, e.message};
+    return fatal(e.message);
   }
 }
 
 Result<RegisterMap> load_register_map(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{OutcomeKind::fatal, path + ": cannot read register map file"};
+  if (!in) return fatal(path + ": cannot read register map file");
   std::ostringstream text;
   text << in.rdbuf();
   auto r = parse_register_map(text.str(), path);
@@ -308,7 +308,7 @@ std::vector<std::string> builtin_register_map_names() {
 Result<std::string> find_register_map(std::string_view name_or_path, const std::string& plan_dir) {
   namespace fs = std::filesystem;
   std::string ref(name_or_path);
-  if (ref.empty()) return Error{OutcomeKind::fatal, "register map: empty name (expected a name like \"watlow-f4\" or a path)"};
+  if (ref.empty()) return fatal("register map: empty name (expected a name like \"watlow-f4\" or a path)");
   const bool bare = ref.find('/') == std::string::npos &&
                     !(ref.size() > 5 && ref.compare(ref.size() - 5, 5, ".toml") == 0);
   fs::path p = bare ? fs::path(builtin_register_map_dir()) / (ref + ".toml")
@@ -321,7 +321,7 @@ Result<std::string> find_register_map(std::string_view name_or_path, const std::
       for (const auto& n : builtin_register_map_names()) names += (names.empty() ? "" : ", ") + n;
       msg += " (shipped maps: " + names + ")";
     }
-    return Error{OutcomeKind::fatal, msg};
+    return fatal(msg);
   }
   return p.lexically_normal().string();
 }

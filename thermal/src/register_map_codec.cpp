@@ -42,10 +42,10 @@ std::uint32_t join_u32(const std::uint16_t* w, WordOrder order) {
 
 namespace {
 
-Error range_error(const RegisterSpec& spec, double value, const char* what) {
+std::unexpected<Error> range_error(const RegisterSpec& spec, double value, const char* what) {
   std::ostringstream s;
   s << "register " << spec.name << " (" << spec.address << "): value " << value << ' ' << what;
-  return Error{OutcomeKind::fatal, s.str()};
+  return fatal(s.str());
 }
 
 bool fits(Encoding e, std::int64_t raw) {

@@ -8,7 +8,7 @@
 namespace ats::thermal {
 
 namespace {
-Error bad(const std::string& msg) { return Error{OutcomeKind::fatal, "limits: " + msg}; }
+std::unexpected<Error> bad(const std::string& msg) { return fatal("limits: " + msg); }
 }  // namespace
 
 Status validate_limits(const ThermalLimits& l) {
@@ -26,7 +26,7 @@ Status validate_limits(const ThermalLimits& l) {
     return bad("DUT range [min_dut_temp_c, max_dut_temp_c] must lie inside the air range");
   if (!(l.max_rate_c_per_min > 0.0)) return bad("max_rate_c_per_min must be > 0");
   if (!(l.max_air_dut_diff_c > 0.0)) return bad("max_air_dut_diff_c must be > 0");
-  return Status::ok();
+  return {};
 }
 
 SetpointGuard::SetpointGuard(const ThermalLimits& limits) : limits_(limits) {

@@ -74,14 +74,14 @@ const char* segment_kind_name(SegmentKind kind) {
 }
 
 Result<Timeline> build_timeline(const ProfileSpec& spec, const ThermalLimits& limits, const TimelineOptions& options) {
-  if (auto st = validate_limits(limits); !st) return st.error();
-  if (spec.repeat_count < 1) return bad("repeat_count " + std::to_string(spec.repeat_count) + " must be >= 1");
-  if (spec.segments.empty()) return bad("profile has no segments (expected at least one)");
+  if (auto st = validate_limits(limits); !st) return std::unexpected(st.error());
+  if (spec.repeat_count < 1) return std::unexpected(bad("repeat_count " + std::to_string(spec.repeat_count) + " must be >= 1"));
+  if (spec.segments.empty()) return std::unexpected(bad("profile has no segments (expected at least one)"));
   if (!std::isfinite(options.soak_lag_allowance_s) || options.soak_lag_allowance_s < 0.0)
-    return bad("soak_lag_allowance_s must be finite and >= 0");
-  if (auto e = check_temp("profile", "start_temp_c", spec.start_temp_c, limits)) return *e;
+    return std::unexpected(bad("soak_lag_allowance_s must be finite and >= 0"));
+  if (auto e = check_temp("profile", "start_temp_c", spec.start_temp_c, limits)) return std::unexpected(*e);
   for (std::size_t i = 0; i < spec.segments.size(); ++i)
-    if (auto e = check_segment(i, spec.segments[i], limits)) return *e;
+    if (auto e = check_segment(i, spec.segments[i], limits)) return std::unexpected(*e);
 
   Timeline tl;
   tl.start_temp_c = spec.start_temp_c;

@@ -23,7 +23,7 @@ TEST(ChamberModelOverModbus, SetpointWrittenOverTcpHeatsTheAirAndTheProductLagsB
   cfg.endpoint = ModbusEndpoint::tcp("127.0.0.1", 0);
   ChamberModbusServer server(model, map, cfg);
   ASSERT_TRUE(server.start());
-  auto chamber = make_modbus_chamber(server.endpoint(), map, testing::test_link()).take();
+  auto chamber = make_modbus_chamber(server.endpoint(), map, testing::test_link()).value();
   ModbusLink control(server.endpoint(), testing::test_link());
 
   // WHEN the station writes 40 °C, starts the loop and advances 30 simulated minutes

@@ -32,7 +32,7 @@ TEST(ModbusExceptions, ReadingAnAddressOutsideTheMapIsFatalAndNamesRegisterUnitA
   const auto t0 = Clock::now();
   auto st = link.read_registers(RegisterType::holding, 101, 1, w, "probe");
   ASSERT_FALSE(st);
-  EXPECT_EQ(st.kind(), OutcomeKind::fatal);
+  EXPECT_EQ(kind_of(st), OutcomeKind::fatal);
   const auto& m = st.error().message;
   EXPECT_TRUE(contains(m, "holding 101")) << m;
   EXPECT_TRUE(contains(m, served.client_endpoint.to_string())) << m;
@@ -54,7 +54,7 @@ TEST(ModbusExceptions, NeighboursAndOverlongReadsAreRefusedWhileTheMappedRegiste
   EXPECT_FALSE(link.read_registers(RegisterType::holding, 65535, 1, w, "top address"));
   auto st = link.read_registers(RegisterType::holding, 0, 126, w, "too many");
   ASSERT_FALSE(st);
-  EXPECT_EQ(st.kind(), OutcomeKind::fatal) << st.error().message;
+  EXPECT_EQ(kind_of(st), OutcomeKind::fatal) << st.error().message;
 }
 
 TEST(ModbusExceptions, UnsupportedFunctionCodeGetsIllegalFunction) {
@@ -101,13 +101,13 @@ TEST_P(SilentServer, TimesOutRetryablyWithinTimeoutTimesAttemptsPlusBackoff) {
   cfg.backoff_ms = 20;
   auto made = make_modbus_chamber(served.client_endpoint, testing::builtin_map("watlow-f4"), cfg);
   ASSERT_TRUE(made) << made.error().message;
-  auto chamber = made.take();
+  auto chamber = std::move(made).value();
   served.server->go_silent_for_s(30.0);
   const auto t0 = Clock::now();
   auto r = chamber->read();
   const double took_ms = elapsed_ms(t0);
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.kind(), OutcomeKind::retryable);
+  EXPECT_EQ(kind_of(r), OutcomeKind::retryable);
   const auto& m = r.error().message;
   EXPECT_TRUE(contains(m, "holding 100")) << m;
   EXPECT_TRUE(contains(m, served.client_endpoint.to_string())) << m;
@@ -131,7 +131,7 @@ TEST(ModbusExceptions, AnRtuRequestForAnotherUnitIsIgnoredSoTheClientTimesOut) {
   std::uint16_t w[1];
   auto st = link.read_registers(RegisterType::holding, 100, 1, w, "pv");
   ASSERT_FALSE(st);
-  EXPECT_EQ(st.kind(), OutcomeKind::retryable);
+  EXPECT_EQ(kind_of(st), OutcomeKind::retryable);
   EXPECT_TRUE(contains(st.error().message, "unit 2")) << st.error().message;
   EXPECT_EQ(served.server->stats().requests, 0);
 }
@@ -143,7 +143,7 @@ TEST(ModbusFaults, EveryReplyDroppedIsRetryableAndCounted) {
   std::uint16_t w[2];
   auto st = link.read_registers(RegisterType::input, 0, 2, w, "pv");
   ASSERT_FALSE(st);
-  EXPECT_EQ(st.kind(), OutcomeKind::retryable);
+  EXPECT_EQ(kind_of(st), OutcomeKind::retryable);
   EXPECT_EQ(served.server->stats().dropped, 2);  // retries + 1 attempts, each dropped
 }
 
@@ -154,7 +154,7 @@ TEST(ModbusFaults, SomeRepliesDroppedAreRecoveredByTheConfiguredRetries) {
   served.server->set_drop_reply_percent(20.0);
   LinkConfig link_cfg = testing::test_link(6);
   link_cfg.response_timeout_ms = 50;  // a dropped reply costs one timeout: keep the test fast
-  auto chamber = make_modbus_chamber(served.client_endpoint, testing::builtin_map("generic"), link_cfg).take();
+  auto chamber = make_modbus_chamber(served.client_endpoint, testing::builtin_map("generic"), link_cfg).value();
   constexpr int kReads = 30;  // generic: 2 transactions per read → 60 requests, ~12 dropped
   for (int i = 0; i < kReads; ++i) ASSERT_TRUE(chamber->read()) << "read " << i;
   const auto s = served.server->stats();
@@ -171,7 +171,7 @@ TEST_P(CorruptReplies, AreDetectedAsRetryableErrorsWithTheLibmodbusReason) {
   std::uint16_t w[1];
   auto st = link.read_registers(RegisterType::holding, 100, 1, w, "pv");
   ASSERT_FALSE(st);
-  EXPECT_EQ(st.kind(), OutcomeKind::retryable) << st.error().message;
+  EXPECT_EQ(kind_of(st), OutcomeKind::retryable) << st.error().message;
   const int expected = GetParam() == Wire::rtu ? EMBBADCRC : EMBBADDATA;
   EXPECT_TRUE(contains(st.error().message, modbus_strerror(expected))) << st.error().message;
   EXPECT_EQ(served.server->stats().corrupted, 2);
@@ -190,7 +190,7 @@ TEST(SimControlBlock, FaultsSetOverModbusApplyToTheMapButNotToTheBlock) {
   std::uint16_t w[sim_control::kCount];
   auto pv = link.read_registers(RegisterType::holding, 100, 1, w, "pv");
   ASSERT_FALSE(pv);
-  EXPECT_EQ(pv.kind(), OutcomeKind::retryable);
+  EXPECT_EQ(kind_of(pv), OutcomeKind::retryable);
   ASSERT_TRUE(link.read_registers(RegisterType::holding, sim_control::kBase, sim_control::kCount, w, "block"));
   EXPECT_EQ(w[sim_control::kDropPercent - sim_control::kBase], 100);
   EXPECT_EQ(w[sim_control::kBlockVersion - sim_control::kBase], sim_control::kVersion);
@@ -198,7 +198,7 @@ TEST(SimControlBlock, FaultsSetOverModbusApplyToTheMapButNotToTheBlock) {
 
 TEST(SimControlBlock, AlarmBitsWrittenThereAreReadByTheDriver) {
   ServedChamber served(Wire::tcp, testing::builtin_map("eurotherm-3200"));
-  auto chamber = make_modbus_chamber(served.client_endpoint, testing::builtin_map("eurotherm-3200"), testing::test_link()).take();
+  auto chamber = make_modbus_chamber(served.client_endpoint, testing::builtin_map("eurotherm-3200"), testing::test_link()).value();
   ModbusLink link(served.client_endpoint, testing::test_link(0));
   const std::uint16_t bits = 0x0102;
   ASSERT_TRUE(link.write_registers(sim_control::kAlarmBits, 1, &bits, "alarm"));

@@ -81,7 +81,7 @@ TEST(ModbusConnection, NobodyListeningIsARetryableErrorNamingTheEndpoint) {
   auto made = make_modbus_chamber(ModbusEndpoint::tcp("127.0.0.1", free_port), testing::builtin_map("generic"),
                                   testing::test_link());
   ASSERT_FALSE(made);
-  EXPECT_EQ(made.kind(), OutcomeKind::retryable);
+  EXPECT_EQ(kind_of(made), OutcomeKind::retryable);
   EXPECT_NE(made.error().message.find("127.0.0.1:" + std::to_string(free_port)), std::string::npos)
       << made.error().message;
 }
@@ -90,7 +90,7 @@ TEST(ModbusConnection, MissingSerialDeviceIsFatal) {
   auto made = make_modbus_chamber(ModbusEndpoint::rtu("/dev/ats-no-such-tty"), testing::builtin_map("generic"),
                                   testing::test_link());
   ASSERT_FALSE(made);
-  EXPECT_EQ(made.kind(), OutcomeKind::fatal) << made.error().message;
+  EXPECT_EQ(kind_of(made), OutcomeKind::fatal) << made.error().message;
   EXPECT_NE(made.error().message.find("/dev/ats-no-such-tty"), std::string::npos) << made.error().message;
 }
 
@@ -99,7 +99,7 @@ TEST(ModbusConnection, InvalidLinkConfigIsFatalBeforeAnyIo) {
   bad.backoff_ms = -5;
   auto made = make_modbus_chamber(ModbusEndpoint::tcp("127.0.0.1", 1), testing::builtin_map("generic"), bad);
   ASSERT_FALSE(made);
-  EXPECT_EQ(made.kind(), OutcomeKind::fatal);
+  EXPECT_EQ(kind_of(made), OutcomeKind::fatal);
   EXPECT_NE(made.error().message.find("backoff_ms"), std::string::npos) << made.error().message;
 }
 
@@ -114,7 +114,7 @@ TEST(ModbusConnection, ARetryReconnectsAfterTheServerRestarted) {
   cfg.endpoint.port = first->endpoint().port;
   auto made = make_modbus_chamber(first->endpoint(), map, testing::test_link(2));
   ASSERT_TRUE(made) << made.error().message;
-  auto chamber = made.take();
+  auto chamber = std::move(made).value();
   auto* driver = static_cast<ModbusChamber*>(chamber.get());
   ASSERT_TRUE(chamber->read());
   // WHEN the server goes away (connection closed) and comes back on the same port

@@ -34,7 +34,7 @@ class ChamberOverModbus : public ::testing::TestWithParam<Case> {
     served = std::make_unique<ServedChamber>(GetParam().wire, map);
     auto made = make_modbus_chamber(served->client_endpoint, map, testing::test_link());
     ASSERT_TRUE(made) << made.error().message;
-    chamber = made.take();
+    chamber = std::move(made).value();
   }
   RegisterMap map;
   std::unique_ptr<ServedChamber> served;
@@ -83,7 +83,7 @@ TEST_P(ChamberOverModbus, RampRateIsWrittenWhenTheMapHasOneAndRefusedOtherwise) 
                 quantum_c(*map.ramp_rate));
   } else {
     ASSERT_FALSE(st);
-    EXPECT_EQ(st.kind(), OutcomeKind::fatal);
+    EXPECT_EQ(kind_of(st), OutcomeKind::fatal);
   }
 }
 
@@ -129,7 +129,7 @@ TEST_P(FloatWordOrder, RepresentableSetpointsAndReadingsRoundTripExactly) {
   const auto map = testing::builtin_map(GetParam());
   ASSERT_EQ(map.setpoint.encoding, Encoding::float32);
   ServedChamber served(Wire::tcp, map);
-  auto chamber = make_modbus_chamber(served.client_endpoint, map, testing::test_link()).take();
+  auto chamber = make_modbus_chamber(served.client_endpoint, map, testing::test_link()).value();
   for (double v : {-40.25, 0.0, 37.375, 71.5, 1.0 / 1024.0}) {
     ASSERT_TRUE(chamber->write_setpoint_c(v));
     EXPECT_EQ(served.fake([](FakeController& m) { return m.sp_c; }), v);

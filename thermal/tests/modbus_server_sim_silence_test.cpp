@@ -40,7 +40,7 @@ TEST(SimTimeSilence, TheMapIsSilentUntilTheSimulatedInstantWhileTheControlBlockA
   // GIVEN a stepped-time server with the generic map at simulated time 0
   const auto map = testing::builtin_map("generic");
   ServedChamber served(Wire::tcp, map);
-  auto chamber = make_modbus_chamber(served.client_endpoint, map, fast_link()).take();
+  auto chamber = make_modbus_chamber(served.client_endpoint, map, fast_link()).value();
   ModbusLink control(served.client_endpoint, fast_link());
   ASSERT_TRUE(chamber->read());
 
@@ -50,7 +50,7 @@ TEST(SimTimeSilence, TheMapIsSilentUntilTheSimulatedInstantWhileTheControlBlockA
   // THEN the map times out (retryable), the control block still answers and reads the instant back
   auto r = chamber->read();
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.kind(), OutcomeKind::retryable) << r.error().message;
+  EXPECT_EQ(kind_of(r), OutcomeKind::retryable) << r.error().message;
   EXPECT_EQ(read_u32(control, sim_control::kSilentUntilSimMs), 30000u);
   EXPECT_DOUBLE_EQ(served.server->silent_until_sim_s(), 30.0);
 
@@ -72,7 +72,7 @@ TEST(SimTimeSilence, TheCxxCallSilencesTheMapAndAPastInstantEndsTheSilence) {
   const auto map = testing::builtin_map("generic");
   ServedChamber served(Wire::tcp, map);
   served.server->advance_sim_time_s(10.0);
-  auto chamber = make_modbus_chamber(served.client_endpoint, map, fast_link()).take();
+  auto chamber = make_modbus_chamber(served.client_endpoint, map, fast_link()).value();
 
   // WHEN silenced until 20 s through the C++ API
   served.server->silence_until_sim_s(20.0);
@@ -92,7 +92,7 @@ TEST(SimTimeSilence, WritingHalfOfTheSilenceInstantIsRefusedAsAnIllegalAddress) 
   const Status st = control.write_registers(sim_control::kSilentUntilSimMs, 1, &high, "half");
   // THEN the server refuses it (exception reply → fatal) and nothing is silenced
   ASSERT_FALSE(st);
-  EXPECT_EQ(st.kind(), OutcomeKind::fatal);
+  EXPECT_EQ(kind_of(st), OutcomeKind::fatal);
   EXPECT_NE(st.error().message.find("Illegal data address"), std::string::npos) << st.error().message;
   EXPECT_EQ(served.server->silent_until_sim_s(), 0.0);
 }

@@ -291,7 +291,7 @@ class FailingWrites final : public Chamber {
       : inner_(inner), clock_(clock), from_s_(from_s) {}
   Result<ChamberReading> read() override { return inner_.read(); }
   Status write_setpoint_c(double sp) override {
-    if (clock_.now_s() >= from_s_) return Error{OutcomeKind::fatal, "illegal data address 300"};
+    if (clock_.now_s() >= from_s_) return fatal("illegal data address 300");
     return inner_.write_setpoint_c(sp);
   }
   bool has_ramp_rate() const override { return inner_.has_ramp_rate(); }

@@ -82,7 +82,7 @@ TEST(RegisterMapFiles, WatlowF4tUsesTwoRegisterFloats) {
 TEST(RegisterMapParsing, UnknownKeyIsAnErrorNamingFileLineAndKey) {
   auto r = parse_with("decimals = 1\naccess = \"read_only\"", "decimals = 1\ncolour = \"red\"\naccess = \"read_only\"");
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.kind(), OutcomeKind::fatal);
+  EXPECT_EQ(kind_of(r), OutcomeKind::fatal);
   EXPECT_NE(r.error().message.find("test.toml:11: pv.colour: unknown key"), std::string::npos) << r.error().message;
 }
 
@@ -183,7 +183,7 @@ TEST(RegisterCodec, Int16OutOfRangeIsFatal) {
   const auto s = spec_of(Encoding::int16, WordOrder::big, 0.1);
   auto w = encode_value(s, 4000.0);  // 40000 tenths > 32767
   ASSERT_FALSE(w);
-  EXPECT_EQ(w.kind(), OutcomeKind::fatal);
+  EXPECT_EQ(kind_of(w), OutcomeKind::fatal);
 }
 
 TEST(RegisterCodec, FloatBigWordOrderPutsHighWordFirst) {

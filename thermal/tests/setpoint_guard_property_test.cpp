@@ -30,7 +30,7 @@ class RandomChamber final : public Chamber {
     air_c_ = l.min_dut_temp_c + (l.max_dut_temp_c - l.min_dut_temp_c) * u();
   }
   Result<ChamberReading> read() override {
-    if (auto e = fail()) return *e;
+    if (auto e = fail()) return std::unexpected(*e);
     air_c_ += (u() - 0.5) * 4.0;
     air_c_ = std::clamp(air_c_, l_.min_air_temp_c - 5.0, l_.max_air_temp_c + 5.0);
     ChamberReading r;
@@ -40,9 +40,9 @@ class RandomChamber final : public Chamber {
     return r;
   }
   Status write_setpoint_c(double sp) override {
-    if (auto e = fail()) return *e;
+    if (auto e = fail()) return std::unexpected(*e);
     writes.push_back({clock_.now_s(), sp, current_device_c});
-    return Status::ok();
+    return {};
   }
   bool has_ramp_rate() const override { return true; }
   Status write_ramp_rate_c_per_min(double) override { return status(); }
@@ -72,8 +72,8 @@ class RandomChamber final : public Chamber {
     return std::nullopt;
   }
   Status status() {
-    if (auto e = fail()) return *e;
-    return Status::ok();
+    if (auto e = fail()) return std::unexpected(*e);
+    return {};
   }
   std::mt19937_64& rng_;
   const Clock& clock_;

@@ -107,7 +107,7 @@ TEST(BuildTimeline, RejectsBadPlansNamingTheField) {
   for (const auto& c : cases) {
     const auto tl = build_timeline(c.spec, lim);
     ASSERT_FALSE(tl) << c.name;
-    EXPECT_EQ(tl.kind(), OutcomeKind::fatal);
+    EXPECT_EQ(kind_of(tl), OutcomeKind::fatal);
     EXPECT_NE(tl.error().message.find(c.expected_fragment), std::string::npos)
         << c.name << ": got '" << tl.error().message << "'";
   }

@@ -11,9 +11,10 @@
 namespace ats::station {
 
 using thermal::Error;
-using thermal::OutcomeKind;
 using thermal::Result;
 using thermal::Status;
+using thermal::fatal;
+using thermal::retryable;
 
 AxisInputs gravity_at_angle(double angle_deg) {
   const double theta = angle_deg * std::numbers::pi / 180.0;
@@ -25,23 +26,23 @@ Status wait_until_settled(Positioner& positioner, thermal::Clock& clock, double 
   const double start_s = clock.now_s();
   for (long k = 0;; ++k) {
     auto s = positioner.settled();
-    if (!s) return s.status();
+    if (!s) return std::unexpected(s.error());
     if (s.value()) break;
     const double next_s = start_s + static_cast<double>(k + 1) * poll_interval_s;
     if (next_s - start_s > timeout_s) {
-      return Error{OutcomeKind::retryable, "positioner " + positioner.endpoint() + ": not settled at " +
-                                               std::to_string(target_deg) + " deg within " + std::to_string(timeout_s) + " s"};
+      return retryable("positioner " + positioner.endpoint() + ": not settled at " +
+                           std::to_string(target_deg) + " deg within " + std::to_string(timeout_s) + " s");
     }
     clock.wait_until_s(next_s);
   }
   auto angle = positioner.angle_deg();
-  if (!angle) return angle.status();
+  if (!angle) return std::unexpected(angle.error());
   if (std::abs(angle.value() - target_deg) > tolerance_deg) {
-    return Error{OutcomeKind::fatal, "positioner " + positioner.endpoint() + ": settled at " +
-                                         std::to_string(angle.value()) + " deg, target " + std::to_string(target_deg) +
-                                         " deg (tolerance " + std::to_string(tolerance_deg) + " deg)"};
+    return fatal("positioner " + positioner.endpoint() + ": settled at " +
+                     std::to_string(angle.value()) + " deg, target " + std::to_string(target_deg) +
+                     " deg (tolerance " + std::to_string(tolerance_deg) + " deg)");
   }
-  return Status::ok();
+  return {};
 }
 
 SerialPositioner::SerialPositioner(SerialPositionerOptions options) : options_(std::move(options)) {}
@@ -51,48 +52,48 @@ std::string SerialPositioner::endpoint() const { return "scpi:" + options_.devic
 Status SerialPositioner::connect() {
   if (auto s = port_.open(options_.device, options_.serial); !s) return s;
   auto id = query("*IDN?");
-  if (!id) return id.status();
+  if (!id) return std::unexpected(id.error());
   const auto& r = id.value();
   if (std::count(r.begin(), r.end(), ',') != 3) {
-    return Error{OutcomeKind::fatal, "positioner " + endpoint() + ": *IDN? reply \"" + scpi::printable(r) +
-                                         "\" is not \"maker,model,serial,firmware\""};
+    return fatal("positioner " + endpoint() + ": *IDN? reply \"" + scpi::printable(r) +
+                     "\" is not \"maker,model,serial,firmware\"");
   }
   identity_ = r;
-  return Status::ok();
+  return {};
 }
 
 Result<std::string> SerialPositioner::query(const std::string& command) {
   port_.discard_input();
   if (auto s = port_.write_line(command, options_.reply_timeout_ms); !s) {
-    return Error{s.kind(), "positioner " + endpoint() + ": " + command + ": " + s.error().message};
+    return std::unexpected(Error{s.error().kind, "positioner " + endpoint() + ": " + command + ": " + s.error().message});
   }
   auto line = port_.read_line(options_.reply_timeout_ms);
-  if (!line) return Error{line.kind(), "positioner " + endpoint() + ": " + command + ": " + line.error().message};
+  if (!line) return std::unexpected(Error{line.error().kind, "positioner " + endpoint() + ": " + command + ": " + line.error().message});
   return line;
 }
 
 Status SerialPositioner::send_checked(const std::string& command) {
   if (auto s = port_.write_line(command, options_.reply_timeout_ms); !s) {
-    return Error{s.kind(), "positioner " + endpoint() + ": " + command + ": " + s.error().message};
+    return std::unexpected(Error{s.error().kind, "positioner " + endpoint() + ": " + command + ": " + s.error().message});
   }
   auto reply = query("SYST:ERR?");
-  if (!reply) return reply.status();
+  if (!reply) return std::unexpected(reply.error());
   const auto e = scpi::parse_queue_error(reply.value());
   if (!e) {
-    return Error{OutcomeKind::retryable, "positioner " + endpoint() + ": SYST:ERR? reply \"" +
-                                             scpi::printable(reply.value()) + "\" is not code,\"text\""};
+    return retryable("positioner " + endpoint() + ": SYST:ERR? reply \"" +
+                         scpi::printable(reply.value()) + "\" is not code,\"text\"");
   }
   if (e->code != 0) {
-    return Error{OutcomeKind::fatal, "positioner " + endpoint() + ": " + command + " refused: " + scpi::format_queue_error(*e)};
+    return fatal("positioner " + endpoint() + ": " + command + " refused: " + scpi::format_queue_error(*e));
   }
-  return Status::ok();
+  return {};
 }
 
 Status SerialPositioner::move_to_deg(double angle_deg) {
   if (!(angle_deg >= options_.min_angle_deg && angle_deg <= options_.max_angle_deg)) {
-    return Error{OutcomeKind::fatal, "positioner " + endpoint() + ": angle " + std::to_string(angle_deg) +
-                                         " deg outside travel " + std::to_string(options_.min_angle_deg) + " to " +
-                                         std::to_string(options_.max_angle_deg) + " deg"};
+    return fatal("positioner " + endpoint() + ": angle " + std::to_string(angle_deg) +
+                     " deg outside travel " + std::to_string(options_.min_angle_deg) + " to " +
+                     std::to_string(options_.max_angle_deg) + " deg");
   }
   char cmd[64];
   std::snprintf(cmd, sizeof cmd, "POS:MOVE %.4f", angle_deg);
@@ -101,22 +102,22 @@ Status SerialPositioner::move_to_deg(double angle_deg) {
 
 Result<double> SerialPositioner::angle_deg() {
   auto reply = query("POS:ANGL?");
-  if (!reply) return reply.error();
+  if (!reply) return std::unexpected(reply.error());
   const auto v = scpi::parse_number(reply.value());
   if (!v) {
-    return Error{OutcomeKind::retryable, "positioner " + endpoint() + ": POS:ANGL? reply \"" +
-                                             scpi::printable(reply.value()) + "\" is not a number"};
+    return retryable("positioner " + endpoint() + ": POS:ANGL? reply \"" +
+                         scpi::printable(reply.value()) + "\" is not a number");
   }
   return *v;
 }
 
 Result<bool> SerialPositioner::settled() {
   auto reply = query("POS:SETT?");
-  if (!reply) return reply.error();
+  if (!reply) return std::unexpected(reply.error());
   if (reply.value() == "1") return true;
   if (reply.value() == "0") return false;
-  return Error{OutcomeKind::retryable, "positioner " + endpoint() + ": POS:SETT? reply \"" +
-                                           scpi::printable(reply.value()) + "\" is not 0 or 1"};
+  return retryable("positioner " + endpoint() + ": POS:SETT? reply \"" +
+                       scpi::printable(reply.value()) + "\" is not 0 or 1");
 }
 
 Status SerialPositioner::stop() { return send_checked("POS:STOP"); }

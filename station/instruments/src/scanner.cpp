@@ -10,9 +10,10 @@
 namespace ats::station {
 
 using thermal::Error;
-using thermal::OutcomeKind;
 using thermal::Result;
 using thermal::Status;
+using thermal::fatal;
+using thermal::retryable;
 
 namespace {
 constexpr double kAllowedNplc[] = {0.02, 0.2, 1, 2, 10, 20, 100, 200};
@@ -43,7 +44,7 @@ double scan_duration_s(std::size_t channels, double nplc, double mains_hz, doubl
 }
 
 Status validate(const ScanConfig& c) {
-  auto bad = [](const std::string& m) { return Error{OutcomeKind::fatal, "scan config: " + m}; };
+  auto bad = [](const std::string& m) { return fatal("scan config: " + m); };
   if (c.volts_channels.empty() && c.temp_channels.empty()) return bad("volts_channels and temp_channels are both empty");
   std::set<int> seen;
   for (const auto* list : {&c.volts_channels, &c.temp_channels}) {
@@ -65,7 +66,7 @@ Status validate(const ScanConfig& c) {
     return bad("over_range_fraction " + fmt(c.over_range_fraction) + " (expected 1.0 to 1.2)");
   }
   if (!(c.temp_min_c < c.temp_max_c)) return bad("temp_min_c must be below temp_max_c");
-  return Status::ok();
+  return {};
 }
 
 ScpiScanner::ScpiScanner(ScpiScannerOptions options) : options_(std::move(options)) {}
@@ -75,22 +76,22 @@ std::string ScpiScanner::endpoint() const { return "scpi:" + options_.device + "
 Status ScpiScanner::connect() {
   if (auto s = port_.open(options_.device, options_.serial); !s) return s;
   auto id = identify();
-  if (!id) return id.status();
+  if (!id) return std::unexpected(id.error());
   identity_ = id.value();
-  return Status::ok();
+  return {};
 }
 
 Status ScpiScanner::send(const std::string& command) {
   auto s = port_.write_line(command, options_.reply_timeout_ms);
-  if (!s) return Error{s.kind(), "scanner " + endpoint() + ": " + command + ": " + s.error().message};
+  if (!s) return std::unexpected(Error{s.error().kind, "scanner " + endpoint() + ": " + command + ": " + s.error().message});
   return s;
 }
 
 Result<std::string> ScpiScanner::query(const std::string& command, int timeout_ms) {
   port_.discard_input();  // a late reply to an earlier query must not be taken for this one
-  if (auto s = send(command); !s) return s.error();
+  if (auto s = send(command); !s) return std::unexpected(s.error());
   auto line = port_.read_line(timeout_ms);
-  if (!line) return Error{line.kind(), "scanner " + endpoint() + ": " + command + ": " + line.error().message};
+  if (!line) return std::unexpected(Error{line.error().kind, "scanner " + endpoint() + ": " + command + ": " + line.error().message});
   last_raw_ = line.value();
   return line;
 }
@@ -100,8 +101,8 @@ Result<std::string> ScpiScanner::identify() {
   if (!reply) return reply;
   const auto& r = reply.value();
   if (std::count(r.begin(), r.end(), ',') != 3) {
-    return Error{OutcomeKind::fatal, "scanner " + endpoint() + ": *IDN? reply \"" + scpi::printable(r) +
-                                         "\" is not \"maker,model,serial,firmware\""};
+    return fatal("scanner " + endpoint() + ": *IDN? reply \"" + scpi::printable(r) +
+                     "\" is not \"maker,model,serial,firmware\"");
   }
   return reply;
 }
@@ -110,21 +111,21 @@ Status ScpiScanner::check_error_queue(const std::string& context) {
   std::string errors;
   for (int i = 0; i < options_.max_queue_errors; ++i) {
     auto reply = query("SYST:ERR?", options_.reply_timeout_ms);
-    if (!reply) return reply.status();
+    if (!reply) return std::unexpected(reply.error());
     const auto e = scpi::parse_queue_error(reply.value());
     if (!e) {
-      return Error{OutcomeKind::retryable, "scanner " + endpoint() + ": SYST:ERR? reply \"" +
-                                               scpi::printable(reply.value()) + "\" is not code,\"text\""};
+      return retryable("scanner " + endpoint() + ": SYST:ERR? reply \"" +
+                           scpi::printable(reply.value()) + "\" is not code,\"text\"");
     }
     if (e->code == 0) {
-      if (errors.empty()) return Status::ok();
-      return Error{OutcomeKind::fatal, "scanner " + endpoint() + ": instrument reported after " + context + ": " + errors};
+      if (errors.empty()) return {};
+      return fatal("scanner " + endpoint() + ": instrument reported after " + context + ": " + errors);
     }
     if (!errors.empty()) errors += "; ";
     errors += scpi::format_queue_error(*e);
   }
-  return Error{OutcomeKind::fatal, "scanner " + endpoint() + ": error queue not empty after " +
-                                       std::to_string(options_.max_queue_errors) + " reads after " + context + ": " + errors};
+  return fatal("scanner " + endpoint() + ": error queue not empty after " +
+                   std::to_string(options_.max_queue_errors) + " reads after " + context + ": " + errors);
 }
 
 Status ScpiScanner::configure(const ScanConfig& config) {
@@ -158,18 +159,18 @@ Status ScpiScanner::configure(const ScanConfig& config) {
     layout_.push_back({ch, is_temp ? ChannelKind::temp_c : ChannelKind::volts_dc, 0.0});
   }
   config_ = config;
-  return Status::ok();
+  return {};
 }
 
 Result<Scan> ScpiScanner::scan() {
-  if (!config_) return Error{OutcomeKind::fatal, "scanner " + endpoint() + ": scan() before a successful configure()"};
+  if (!config_) return fatal("scanner " + endpoint() + ": scan() before a successful configure()");
   const double duration_s = scan_duration_s(layout_.size(), config_->nplc, options_.mains_hz, options_.settle_s);
   const int timeout_ms = static_cast<int>(std::ceil(duration_s * 1000.0)) + options_.reply_timeout_ms;
   auto reply = query("READ?", timeout_ms);
-  if (!reply) return reply.error();
+  if (!reply) return std::unexpected(reply.error());
   const std::string& raw = reply.value();
   auto values = scpi::parse_readings(raw, layout_.size());
-  if (!values) return Error{values.kind(), "scanner " + endpoint() + ": READ?: " + values.error().message};
+  if (!values) return std::unexpected(Error{values.error().kind, "scanner " + endpoint() + ": READ?: " + values.error().message});
 
   Scan scan;
   scan.raw_reply = raw;
@@ -188,9 +189,9 @@ Result<Scan> ScpiScanner::scan() {
       why = "expected " + fmt(config_->temp_min_c) + " to " + fmt(config_->temp_max_c) + " degC";
     }
     if (!why.empty()) {
-      return Error{OutcomeKind::retryable, "scanner " + endpoint() + ": READ?: channel " + std::to_string(r.channel) +
-                                               " reading " + scpi::format_reading(v) + " is out of range (" + why +
-                                               "); raw reply \"" + scpi::printable(raw) + "\""};
+      return retryable("scanner " + endpoint() + ": READ?: channel " + std::to_string(r.channel) +
+                           " reading " + scpi::format_reading(v) + " is out of range (" + why +
+                           "); raw reply \"" + scpi::printable(raw) + "\"");
     }
   }
   return scan;

@@ -10,9 +10,9 @@
 
 namespace ats::station::scpi {
 
-using thermal::Error;
-using thermal::OutcomeKind;
 using thermal::Result;
+using thermal::fatal;
+using thermal::retryable;
 
 namespace {
 
@@ -129,7 +129,7 @@ std::string format_channel_list(std::vector<int> channels) {
 Result<std::vector<int>> parse_channel_list(std::string_view text) {
   const auto t = trim(text);
   auto bad = [&](const std::string& why) {
-    return Error{OutcomeKind::fatal, "channel list \"" + printable(text) + "\": " + why};
+    return fatal("channel list \"" + printable(text) + "\": " + why);
   };
   if (t.size() < 3 || t.substr(0, 2) != "(@" || t.back() != ')') return bad("expected the form (@101:108,110)");
   std::vector<int> out;
@@ -192,15 +192,15 @@ Result<std::vector<double>> parse_readings(std::string_view reply, std::size_t e
   std::vector<double> out;
   const auto fields = split(reply, ',');
   if (trim(reply).empty() || fields.size() != expected) {
-    return Error{OutcomeKind::retryable, "reading list has " + std::to_string(trim(reply).empty() ? 0 : fields.size()) +
-                                             " values, expected " + std::to_string(expected) + "; raw reply \"" +
-                                             printable(reply) + "\""};
+    return retryable("reading list has " + std::to_string(trim(reply).empty() ? 0 : fields.size()) +
+                         " values, expected " + std::to_string(expected) + "; raw reply \"" +
+                         printable(reply) + "\"");
   }
   for (std::size_t i = 0; i < fields.size(); ++i) {
     const auto v = parse_number(fields[i]);
     if (!v) {
-      return Error{OutcomeKind::retryable, "reading " + std::to_string(i + 1) + " \"" + printable(fields[i]) +
-                                               "\" is not a number; raw reply \"" + printable(reply) + "\""};
+      return retryable("reading " + std::to_string(i + 1) + " \"" + printable(fields[i]) +
+                           "\" is not a number; raw reply \"" + printable(reply) + "\"");
     }
     out.push_back(*v);
   }

@@ -18,6 +18,8 @@ using thermal::Error;
 using thermal::OutcomeKind;
 using thermal::Result;
 using thermal::Status;
+using thermal::fatal;
+using thermal::retryable;
 
 namespace {
 
@@ -78,26 +80,26 @@ Status SerialPort::open(const std::string& device, const SerialSettings& setting
   settings_ = settings;
   speed_t speed{};
   if (!baud_to_speed(settings.baud, speed)) {
-    return Error{OutcomeKind::fatal, "serial " + device + ": unsupported baud rate " +
-                                         std::to_string(settings.baud) +
-                                         " (expected 1200, 2400, 4800, 9600, 19200, 38400, 57600, 115200 or 230400)"};
+    return fatal("serial " + device + ": unsupported baud rate " +
+                     std::to_string(settings.baud) +
+                     " (expected 1200, 2400, 4800, 9600, 19200, 38400, 57600, 115200 or 230400)");
   }
   if (settings.data_bits < 5 || settings.data_bits > 8) {
-    return Error{OutcomeKind::fatal, "serial " + device + ": data bits " + std::to_string(settings.data_bits) +
-                                         " (expected 5 to 8)"};
+    return fatal("serial " + device + ": data bits " + std::to_string(settings.data_bits) +
+                     " (expected 5 to 8)");
   }
   if (settings.stop_bits != 1 && settings.stop_bits != 2) {
-    return Error{OutcomeKind::fatal, "serial " + device + ": stop bits " + std::to_string(settings.stop_bits) +
-                                         " (expected 1 or 2)"};
+    return fatal("serial " + device + ": stop bits " + std::to_string(settings.stop_bits) +
+                     " (expected 1 or 2)");
   }
   const int fd = ::open(device.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) return sys_error(OutcomeKind::fatal, "cannot open", errno);
+  if (fd < 0) return std::unexpected(sys_error(OutcomeKind::fatal, "cannot open", errno));
   fd_ = fd;
   termios tio{};
   if (::tcgetattr(fd_, &tio) != 0) {
     const int err = errno;
     close();
-    return sys_error(OutcomeKind::fatal, "not a serial line (tcgetattr)", err);
+    return std::unexpected(sys_error(OutcomeKind::fatal, "not a serial line (tcgetattr)", err));
   }
   ::cfmakeraw(&tio);
   tio.c_cflag |= CLOCAL | CREAD;
@@ -116,10 +118,10 @@ Status SerialPort::open(const std::string& device, const SerialSettings& setting
   if (::cfsetispeed(&tio, speed) != 0 || ::cfsetospeed(&tio, speed) != 0 || ::tcsetattr(fd_, TCSANOW, &tio) != 0) {
     const int err = errno;
     close();
-    return sys_error(OutcomeKind::fatal, "cannot apply " + describe(settings), err);
+    return std::unexpected(sys_error(OutcomeKind::fatal, "cannot apply " + describe(settings), err));
   }
   ::tcflush(fd_, TCIOFLUSH);
-  return Status::ok();
+  return {};
 }
 
 void SerialPort::close() {
@@ -132,7 +134,7 @@ Status SerialPort::write_line(std::string_view line, int timeout_ms) {
   if (line.find('\n') != std::string_view::npos) {
     throw std::invalid_argument("SerialPort::write_line: line contains '\\n'");
   }
-  if (fd_ < 0) return Error{OutcomeKind::fatal, "serial " + device_ + ": write on a closed port"};
+  if (fd_ < 0) return fatal("serial " + device_ + ": write on a closed port");
   std::string out(line);
   out += '\n';
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
@@ -144,20 +146,20 @@ Status SerialPort::write_line(std::string_view line, int timeout_ms) {
       continue;
     }
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0 && errno != EAGAIN) return sys_error(OutcomeKind::fatal, "write failed", errno);
+    if (n < 0 && errno != EAGAIN) return std::unexpected(sys_error(OutcomeKind::fatal, "write failed", errno));
     pollfd p{fd_, POLLOUT, 0};
     const int left = remaining_ms(deadline);
     if (left == 0 || ::poll(&p, 1, left) == 0) {
-      return Error{OutcomeKind::retryable, "serial " + device_ + ": write of \"" + scpi::printable(line) + "\" timed out after " +
-                                               std::to_string(timeout_ms) + " ms"};
+      return retryable("serial " + device_ + ": write of \"" + scpi::printable(line) + "\" timed out after " +
+                           std::to_string(timeout_ms) + " ms");
     }
   }
   ::tcdrain(fd_);
-  return Status::ok();
+  return {};
 }
 
 Result<std::string> SerialPort::read_line(int timeout_ms) {
-  if (fd_ < 0) return Error{OutcomeKind::fatal, "serial " + device_ + ": read on a closed port"};
+  if (fd_ < 0) return fatal("serial " + device_ + ": read on a closed port");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
   for (;;) {
     const auto eol = buffer_.find('\n');
@@ -169,31 +171,31 @@ Result<std::string> SerialPort::read_line(int timeout_ms) {
     }
     if (buffer_.size() > kMaxLineBytes) {
       buffer_.clear();
-      return Error{OutcomeKind::retryable, "serial " + device_ + ": line longer than " +
-                                               std::to_string(kMaxLineBytes) + " bytes without '\\n'"};
+      return retryable("serial " + device_ + ": line longer than " +
+                           std::to_string(kMaxLineBytes) + " bytes without '\\n'");
     }
     pollfd p{fd_, POLLIN, 0};
     const int left = remaining_ms(deadline);
     const int ready = left == 0 ? 0 : ::poll(&p, 1, left);
     if (ready < 0 && errno == EINTR) continue;
-    if (ready < 0) return sys_error(OutcomeKind::fatal, "poll failed", errno);
+    if (ready < 0) return std::unexpected(sys_error(OutcomeKind::fatal, "poll failed", errno));
     if (ready == 0) {
       std::string msg = "serial " + device_ + ": no reply line within " + std::to_string(timeout_ms) + " ms";
       if (!buffer_.empty()) msg += " (partial text \"" + scpi::printable(buffer_) + "\")";
-      return Error{OutcomeKind::retryable, msg};
+      return retryable(msg);
     }
     if (p.revents & (POLLERR | POLLNVAL)) {
-      return Error{OutcomeKind::fatal, "serial " + device_ + ": device error (poll revents " +
-                                           std::to_string(p.revents) + ")"};
+      return fatal("serial " + device_ + ": device error (poll revents " +
+                       std::to_string(p.revents) + ")");
     }
     char chunk[512];
     const ssize_t n = ::read(fd_, chunk, sizeof chunk);
     if (n > 0) {
       buffer_.append(chunk, static_cast<std::size_t>(n));
     } else if (n == 0 || (n < 0 && errno == EIO)) {
-      return Error{OutcomeKind::fatal, "serial " + device_ + ": device hung up"};
+      return fatal("serial " + device_ + ": device hung up");
     } else if (errno != EAGAIN && errno != EINTR) {
-      return sys_error(OutcomeKind::fatal, "read failed", errno);
+      return std::unexpected(sys_error(OutcomeKind::fatal, "read failed", errno));
     }
   }
 }

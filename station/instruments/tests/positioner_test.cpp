@@ -88,7 +88,7 @@ TEST_F(PositionerOverPty, StalledMoveIsARetryableTimeout) {
   ASSERT_TRUE(positioner_->move_to_deg(180));
   auto s = wait_until_settled(*positioner_, clock_, 180, 0.01, 30, 1);
   ASSERT_FALSE(s);
-  EXPECT_EQ(s.kind(), OutcomeKind::retryable);
+  EXPECT_EQ(kind_of(s), OutcomeKind::retryable);
   EXPECT_NE(s.error().message.find("not settled"), std::string::npos);
   EXPECT_NEAR(positioner_->angle_deg().value(), 90.0, kAngleResolution_deg) << "stalls halfway";
   ASSERT_TRUE(positioner_->stop());
@@ -100,7 +100,7 @@ TEST_F(PositionerOverPty, MoveBeyondTheTableTravelIsRefusedByTheTable) {
   start();
   auto s = positioner_->move_to_deg(500);
   ASSERT_FALSE(s);
-  EXPECT_EQ(s.kind(), OutcomeKind::fatal);
+  EXPECT_EQ(kind_of(s), OutcomeKind::fatal);
   EXPECT_NE(s.error().message.find("-222"), std::string::npos) << s.error().message;
 }
 
@@ -118,7 +118,7 @@ TEST_F(PositionerOverPty, GarbageReplyIsRetryableWithTheRawText) {
   sim_->inject_fault(PositionerFault::garbage_reply);
   auto a = positioner_->angle_deg();
   ASSERT_FALSE(a);
-  EXPECT_EQ(a.kind(), OutcomeKind::retryable);
+  EXPECT_EQ(kind_of(a), OutcomeKind::retryable);
   EXPECT_NE(a.error().message.find("GARBAGE"), std::string::npos) << a.error().message;
   EXPECT_TRUE(positioner_->angle_deg());
 }
@@ -128,7 +128,7 @@ TEST_F(PositionerOverPty, NoReplyIsARetryableTimeout) {
   sim_->inject_fault(PositionerFault::no_reply);
   auto s = positioner_->settled();
   ASSERT_FALSE(s);
-  EXPECT_EQ(s.kind(), OutcomeKind::retryable);
+  EXPECT_EQ(kind_of(s), OutcomeKind::retryable);
   EXPECT_TRUE(positioner_->settled());
 }
 

@@ -43,7 +43,7 @@ TEST(ScpiChannelList, MalformedListsAreFatalErrorsQuotingTheText) {
   for (const char* bad : {"101:108", "(@108:101)", "(@1a1)", "(@101::103)", "(@101:99999)"}) {
     auto r = parse_channel_list(bad);
     ASSERT_FALSE(r) << bad;
-    EXPECT_EQ(r.kind(), thermal::OutcomeKind::fatal);
+    EXPECT_EQ(kind_of(r), thermal::OutcomeKind::fatal);
     EXPECT_NE(r.error().message.find(bad), std::string::npos) << r.error().message;
   }
 }
@@ -66,7 +66,7 @@ TEST(ScpiReadings, SevenSignificantDigitsRoundTripWithinTheStatedResolution) {
 TEST(ScpiReadings, WrongCountOrNonNumberIsRetryableAndKeepsTheRawReply) {
   auto short_list = parse_readings("+1.0E+00,+2.0E+00", 3);
   ASSERT_FALSE(short_list);
-  EXPECT_EQ(short_list.kind(), thermal::OutcomeKind::retryable);
+  EXPECT_EQ(kind_of(short_list), thermal::OutcomeKind::retryable);
   EXPECT_NE(short_list.error().message.find("+1.0E+00,+2.0E+00"), std::string::npos);
   auto garbage = parse_readings("+1.0E+00,#@!", 2);
   ASSERT_FALSE(garbage);

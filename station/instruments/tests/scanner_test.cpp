@@ -153,7 +153,7 @@ TEST_F(ScannerOverPty, GarbageReplyIsARetryableErrorKeepingTheRawText) {
   sim_->inject_fault(ScannerFault::garbage_reply);
   auto bad = scanner_->scan();
   ASSERT_FALSE(bad);
-  EXPECT_EQ(bad.kind(), OutcomeKind::retryable);
+  EXPECT_EQ(kind_of(bad), OutcomeKind::retryable);
   EXPECT_NE(bad.error().message.find("GARBAGE"), std::string::npos) << bad.error().message;
   auto good = scanner_->scan();
   ASSERT_TRUE(good) << good.error().message;
@@ -165,7 +165,7 @@ TEST_F(ScannerOverPty, NoReplyIsARetryableTimeout) {
   sim_->inject_fault(ScannerFault::no_reply);
   auto bad = scanner_->scan();
   ASSERT_FALSE(bad);
-  EXPECT_EQ(bad.kind(), OutcomeKind::retryable);
+  EXPECT_EQ(kind_of(bad), OutcomeKind::retryable);
   EXPECT_NE(bad.error().message.find("READ?"), std::string::npos) << bad.error().message;
   EXPECT_NE(bad.error().message.find("no reply"), std::string::npos) << bad.error().message;
   auto good = scanner_->scan();
@@ -180,7 +180,7 @@ TEST_F(ScannerOverPty, LateReplyTimesOutAndIsNotMistakenForTheNextScan) {
   sim_->inject_fault(ScannerFault::late_reply);
   auto late = scanner_->scan();
   ASSERT_FALSE(late);
-  EXPECT_EQ(late.kind(), OutcomeKind::retryable);
+  EXPECT_EQ(kind_of(late), OutcomeKind::retryable);
   std::this_thread::sleep_for(std::chrono::milliseconds(400));  // let the late line arrive
   clock_.wait_until_s(1000.0);  // the next scan's values differ from the late one's
   auto next = scanner_->scan();
@@ -194,7 +194,7 @@ TEST_F(ScannerOverPty, OverloadReadingIsAnErrorNamingTheChannelAndRawReply) {
   sim_->inject_fault(ScannerFault::out_of_range, 103);
   auto bad = scanner_->scan();
   ASSERT_FALSE(bad);
-  EXPECT_EQ(bad.kind(), OutcomeKind::retryable);
+  EXPECT_EQ(kind_of(bad), OutcomeKind::retryable);
   EXPECT_NE(bad.error().message.find("channel 103"), std::string::npos) << bad.error().message;
   EXPECT_NE(bad.error().message.find("+9.900000E+37"), std::string::npos) << bad.error().message;
 }
@@ -224,11 +224,11 @@ TEST_F(ScannerOverPty, InstrumentErrorAfterConfigurationFailsConfigure) {
   sim_->fail_next_command(-221, "Settings conflict");
   auto s = scanner_->configure(six_channels());
   ASSERT_FALSE(s);
-  EXPECT_EQ(s.kind(), OutcomeKind::fatal);
+  EXPECT_EQ(kind_of(s), OutcomeKind::fatal);
   EXPECT_NE(s.error().message.find("-221,\"Settings conflict\""), std::string::npos) << s.error().message;
   auto scan = scanner_->scan();
   ASSERT_FALSE(scan);
-  EXPECT_EQ(scan.kind(), OutcomeKind::fatal) << "a failed configure leaves the scanner unconfigured";
+  EXPECT_EQ(kind_of(scan), OutcomeKind::fatal) << "a failed configure leaves the scanner unconfigured";
 }
 
 TEST_F(ScannerOverPty, ConfigureClearsErrorsRaisedBeforeIt) {
@@ -276,7 +276,7 @@ TEST(ScpiScanner, ScanBeforeConfigureIsFatal) {
   ScpiScanner scanner({});
   auto r = scanner.scan();
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.kind(), OutcomeKind::fatal);
+  EXPECT_EQ(kind_of(r), OutcomeKind::fatal);
 }
 
 TEST(ScpiScanner, ConnectToAMissingDeviceIsFatalAndNamesIt) {
@@ -285,7 +285,7 @@ TEST(ScpiScanner, ConnectToAMissingDeviceIsFatalAndNamesIt) {
   ScpiScanner scanner(o);
   auto s = scanner.connect();
   ASSERT_FALSE(s);
-  EXPECT_EQ(s.kind(), OutcomeKind::fatal);
+  EXPECT_EQ(kind_of(s), OutcomeKind::fatal);
   EXPECT_NE(s.error().message.find("/nonexistent/ats-scanner"), std::string::npos);
 }
 

@@ -59,7 +59,7 @@ TEST(SerialPort, TimeoutIsRetryableAndQuotesPartialText) {
   master_write(pty, "+1.23");
   auto r = port.read_line(kShortTimeoutMs);
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.kind(), thermal::OutcomeKind::retryable);
+  EXPECT_EQ(kind_of(r), thermal::OutcomeKind::retryable);
   EXPECT_NE(r.error().message.find(pty.slave_path()), std::string::npos);
   EXPECT_NE(r.error().message.find("+1.23"), std::string::npos) << r.error().message;
 }
@@ -82,7 +82,7 @@ TEST(SerialPort, MissingDeviceIsFatalAndNamesPathAndErrno) {
   SerialPort port;
   auto s = port.open("/nonexistent/ttyATS0", {});
   ASSERT_FALSE(s);
-  EXPECT_EQ(s.kind(), thermal::OutcomeKind::fatal);
+  EXPECT_EQ(kind_of(s), thermal::OutcomeKind::fatal);
   EXPECT_NE(s.error().message.find("/nonexistent/ttyATS0"), std::string::npos);
   EXPECT_NE(s.error().message.find("No such file"), std::string::npos) << s.error().message;
 }
@@ -103,8 +103,8 @@ TEST(SerialPort, NonTtyAndUnsupportedSettingsAreFatal) {
 
 TEST(SerialPort, ClosedPortReadsAndWritesAreFatal) {
   SerialPort port;
-  EXPECT_EQ(port.write_line("x").kind(), thermal::OutcomeKind::fatal);
-  EXPECT_EQ(port.read_line(kShortTimeoutMs).kind(), thermal::OutcomeKind::fatal);
+  EXPECT_EQ(kind_of(port.write_line("x")), thermal::OutcomeKind::fatal);
+  EXPECT_EQ(kind_of(port.read_line(kShortTimeoutMs)), thermal::OutcomeKind::fatal);
 }
 
 TEST(SerialPort, EmbeddedNewlineIsAProgrammerError) {

@@ -13,7 +13,7 @@ namespace ats::station {
 namespace {
 constexpr double kUgPerG = 1e6;
 
-thermal::Error fatal(std::string m) { return thermal::Error{thermal::OutcomeKind::fatal, std::move(m)}; }
+using thermal::fatal;
 
 std::string fmt(double v) {
   char buf[32];
@@ -58,15 +58,15 @@ thermal::Result<PlanCheckReport> check_plan_covariance(const Plan& plan, const P
   const auto chamber_file = or_default(o.chamber_file, "chamber.toml");
   const auto model_file = or_default(o.device_model_file, "devices.toml");
   auto chamber = thermal::load_chamber_params(chamber_file.string());
-  if (!chamber) return chamber.error();
+  if (!chamber) return std::unexpected(chamber.error());
   auto models = load_devices_toml(model_file.string());
-  if (!models) return models.error();
+  if (!models) return std::unexpected(models.error());
   const auto& pool = models.value().devices;
   if (pool.empty()) return fatal(model_file.string() + ": no [[device]]: need at least one device model");
   if (plan.devices.empty()) return fatal(plan.path.string() + ": devices: the plan has no device");
 
   auto tr = simulate_plan_trajectory(plan, chamber.value());
-  if (!tr) return tr.error();
+  if (!tr) return std::unexpected(tr.error());
 
   PlanCheckReport rep;
   rep.plan_path = plan.path.string();
@@ -109,7 +109,7 @@ thermal::Result<PlanCheckReport> check_plan_covariance(const Plan& plan, const P
       return fatal(g.noise_source + ": output noise must be > 0 µg, got " + fmt(g.noise.output_noise_ug) +
                    " (give --noise-ug or plan [check] noise_ug)");
     auto samples = predicted_samples(plan, tr.value(), dev, m);
-    if (!samples) return samples.error();
+    if (!samples) return std::unexpected(samples.error());
     const double extra_tau = g.device_sensor ? 0.0 : tr.value().fixture_to_case_tau_s;
     auto cov = fit::predict_plan_covariance(samples.value(), nominal_of(m, extra_tau), g.noise, rep.fit_options);
     if (!cov)

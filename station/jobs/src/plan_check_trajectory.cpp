@@ -22,7 +22,7 @@ namespace {
 constexpr double kCapNominalFactor = 2.0;
 constexpr double kCapExtra_s = 6 * 3600.0;
 
-thermal::Error fatal(std::string m) { return thermal::Error{thermal::OutcomeKind::fatal, std::move(m)}; }
+using thermal::fatal;
 
 bool same_angle(double a, double b) { return std::abs(a - b) < 1e-9; }
 

@@ -42,5 +42,5 @@ TEST(PlanChamber, TimeoutsRetriesAndBackoffCarryOverAndPassTheDriversCheck) {
   EXPECT_EQ(c.byte_timeout_ms, 40);
   EXPECT_EQ(c.retries, 4);
   EXPECT_EQ(c.backoff_ms, 120);
-  EXPECT_TRUE(ats::thermal::validate(c).is_ok());
+  EXPECT_TRUE(ats::thermal::validate(c).has_value());
 }

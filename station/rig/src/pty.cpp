@@ -14,9 +14,8 @@
 
 namespace ats::station {
 
-using thermal::Error;
-using thermal::OutcomeKind;
 using thermal::Status;
+using thermal::fatal;
 
 namespace {
 void make_raw(int fd) {
@@ -58,7 +57,7 @@ Status PtyPair::open(const std::string& link_path) {
   int slave = -1;
   char name[256] = {};
   if (::openpty(&master, &slave, name, nullptr, nullptr) != 0) {
-    return Error{OutcomeKind::fatal, std::string("pty: openpty failed: ") + std::strerror(errno)};
+    return fatal(std::string("pty: openpty failed: ") + std::strerror(errno));
   }
   make_raw(master);
   make_raw(slave);
@@ -68,7 +67,7 @@ Status PtyPair::open(const std::string& link_path) {
   master_fd_ = master;
   slave_fd_ = slave;
   slave_path_ = name;
-  if (link_path.empty()) return Status::ok();
+  if (link_path.empty()) return {};
 
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -76,23 +75,23 @@ Status PtyPair::open(const std::string& link_path) {
   if (link.has_parent_path()) fs::create_directories(link.parent_path(), ec);
   if (ec) {
     close();
-    return Error{OutcomeKind::fatal, "pty: cannot create directory " + link.parent_path().string() + ": " + ec.message()};
+    return fatal("pty: cannot create directory " + link.parent_path().string() + ": " + ec.message());
   }
   struct stat st {};
   if (::lstat(link_path.c_str(), &st) == 0) {
     if (!S_ISLNK(st.st_mode)) {
       close();
-      return Error{OutcomeKind::fatal, "pty: " + link_path + " exists and is not a symlink; refusing to replace it"};
+      return fatal("pty: " + link_path + " exists and is not a symlink; refusing to replace it");
     }
     ::unlink(link_path.c_str());
   }
   if (::symlink(slave_path_.c_str(), link_path.c_str()) != 0) {
     const int err = errno;
     close();
-    return Error{OutcomeKind::fatal, "pty: cannot make symlink " + link_path + " -> " + name + ": " + std::strerror(err)};
+    return fatal("pty: cannot make symlink " + link_path + " -> " + name + ": " + std::strerror(err));
   }
   link_path_ = link_path;
-  return Status::ok();
+  return {};
 }
 
 void PtyPair::close() {

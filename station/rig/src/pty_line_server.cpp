@@ -10,20 +10,19 @@
 
 namespace ats::station {
 
-using thermal::Error;
-using thermal::OutcomeKind;
 using thermal::Status;
+using thermal::fatal;
 
 Status PtyLineServer::start(const std::string& link_path, Handler handler) {
-  if (running()) return Error{OutcomeKind::fatal, "pty server: already running on " + client_path()};
+  if (running()) return fatal("pty server: already running on " + client_path());
   if (auto s = pty_.open(link_path); !s) return s;
   if (::pipe2(wake_fds_, O_CLOEXEC | O_NONBLOCK) != 0) {
     pty_.close();
-    return Error{OutcomeKind::fatal, std::string("pty server: pipe failed: ") + std::strerror(errno)};
+    return fatal(std::string("pty server: pipe failed: ") + std::strerror(errno));
   }
   handler_ = std::move(handler);
   thread_ = std::thread([this] { run(); });
-  return Status::ok();
+  return {};
 }
 
 void PtyLineServer::stop() {

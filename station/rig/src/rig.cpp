@@ -26,7 +26,7 @@ constexpr std::uint64_t kReuseSeedStride = 7919;
 constexpr double kTableRate_deg_per_s = 720.0;
 constexpr double kTableSettleFraction = 0.25;
 
-thermal::Error fatal(std::string m) { return thermal::Error{thermal::OutcomeKind::fatal, std::move(m)}; }
+using thermal::fatal;
 
 /// The rig's one simulated clock, read by every simulator: the chamber model's time.
 class ServerClock final : public thermal::Clock {
@@ -105,19 +105,19 @@ void VirtualRig::stop() {
   if (server_) server_->stop();
 }
 
-thermal::OwnedResult<VirtualRig> VirtualRig::start(const RigOptions& o) {
+thermal::Result<std::unique_ptr<VirtualRig>> VirtualRig::start(const RigOptions& o) {
   auto rig = std::unique_ptr<VirtualRig>(new VirtualRig());
   rig->parts_ = std::make_unique<Parts>();
   Parts& p = *rig->parts_;
 
   const auto chamber_file = (o.params_dir / "chamber.toml").string();
   auto params = thermal::load_chamber_params(chamber_file);
-  if (!params) return params.error();
+  if (!params) return std::unexpected(params.error());
   p.chamber_params = params.value();
   if (std::isfinite(o.initial_temp_c)) p.chamber_params.initial_temp_c = o.initial_temp_c;
 
   auto devs = load_devices_toml((o.params_dir / "devices.toml").string());
-  if (!devs) return devs.error();
+  if (!devs) return std::unexpected(devs.error());
   const auto& pool = devs.value().devices;
   if (pool.empty()) return fatal((o.params_dir / "devices.toml").string() + ": no [[device]]");
 
@@ -162,18 +162,18 @@ thermal::OwnedResult<VirtualRig> VirtualRig::start(const RigOptions& o) {
     else return fatal("plan " + o.plan->path.string() + ": chamber.transport: the rig serves Modbus TCP only (use transport = \"tcp\")");
   } else {
     auto found = thermal::find_register_map("watlow-f4t", "");
-    if (!found) return found.error();
+    if (!found) return std::unexpected(found.error());
     map_path = found.value();
   }
   if (o.port) port = *o.port;
   auto map = thermal::load_register_map(map_path);
-  if (!map) return map.error();
+  if (!map) return std::unexpected(map.error());
   thermal::ModbusServerConfig sc;
   sc.endpoint = thermal::ModbusEndpoint::tcp("127.0.0.1", port, unit);
   sc.time_mode = o.stepped ? thermal::SimTimeMode::stepped : thermal::SimTimeMode::scaled;
   sc.time_scale = o.time_scale;
   rig->server_ = std::make_unique<thermal::ChamberModbusServer>(*p.model, map.value(), sc);
-  if (auto st = rig->server_->start(); !st) return st.error();
+  if (auto st = rig->server_->start(); !st) return std::unexpected(st.error());
   p.server = rig->server_.get();
 
   // ---- instruments ------------------------------------------------------------
@@ -193,7 +193,7 @@ thermal::OwnedResult<VirtualRig> VirtualRig::start(const RigOptions& o) {
     po.rate_deg_per_s = kTableRate_deg_per_s;
     po.settle_s = (o.plan ? o.plan->positioner->settle_s : 2.0) * kTableSettleFraction;
     rig->positioner_ = std::make_unique<SimPositionerServer>(p.clock, po);
-    if (auto st = rig->positioner_->start(); !st) return st.error();
+    if (auto st = rig->positioner_->start(); !st) return std::unexpected(st.error());
     p.positioner = rig->positioner_.get();
   }
   SimScannerOptions so;
@@ -204,7 +204,7 @@ thermal::OwnedResult<VirtualRig> VirtualRig::start(const RigOptions& o) {
     so.settle_s = o.plan->scanner.settle_ms / 1000.0;
   }
   rig->scanner_ = std::make_unique<SimScannerServer>(p, p.clock, so);
-  if (auto st = rig->scanner_->start(); !st) return st.error();
+  if (auto st = rig->scanner_->start(); !st) return std::unexpected(st.error());
 
   RigEndpoints& e = rig->endpoints_;
   e.chamber = rig->server_->endpoint().to_string();
@@ -214,7 +214,7 @@ thermal::OwnedResult<VirtualRig> VirtualRig::start(const RigOptions& o) {
   e.stepped = o.stepped;
   e.time_scale = o.stepped ? 1.0 : o.time_scale;
   e.devices = static_cast<int>(chosen.size());
-  return thermal::OwnedResult<VirtualRig>(std::move(rig));
+  return rig;
 }
 
 std::string VirtualRig::endpoints_json() const {

@@ -37,7 +37,7 @@ TEST(PtyPair, RefusesToReplaceARegularFile) {
   PtyPair pty;
   auto s = pty.open(path);
   ASSERT_FALSE(s);
-  EXPECT_EQ(s.kind(), thermal::OutcomeKind::fatal);
+  EXPECT_EQ(kind_of(s), thermal::OutcomeKind::fatal);
   EXPECT_NE(s.error().message.find(path), std::string::npos);
   EXPECT_TRUE(std::filesystem::is_regular_file(path));
   std::filesystem::remove(path);

@@ -100,7 +100,7 @@ void bench_cycle() {
     std::printf("cycle: rig: %s\n", rig_r.error().message.c_str());
     return;
   }
-  auto rig = rig_r.take();
+  auto rig = std::move(rig_r).value();
   auto endpoint = thermal::parse_modbus_endpoint(rig->endpoints().chamber).value();
   station::StationLinks links;
   if (auto st = station::open_station_links(plan, station::ClockChoice::rig, endpoint, links); !st) {

@@ -37,15 +37,13 @@ thermal::Status RigSteppedClock::connect() {
   if (auto st = link_.connect(); !st) return st;
   auto t = probe_rig_time(link_);
   if (!t)
-    return thermal::Error{thermal::OutcomeKind::fatal,
-                          "no simulator control block at " + link_.endpoint().to_string() +
-                              " (stepped time needs the virtual rig: ats rig --stepped)"};
+    return thermal::fatal("no simulator control block at " + link_.endpoint().to_string() +
+                              " (stepped time needs the virtual rig: ats rig --stepped)");
   if (!t->stepped)
-    return thermal::Error{thermal::OutcomeKind::fatal,
-                          "the rig at " + link_.endpoint().to_string() + " runs scaled time, not stepped"};
+    return thermal::fatal("the rig at " + link_.endpoint().to_string() + " runs scaled time, not stepped");
   sim_ms_ = static_cast<std::uint64_t>(std::llround(t->sim_time_s * 1000.0));
   now_s_ = t->sim_time_s;
-  return thermal::Status::ok();
+  return {};
 }
 
 void RigSteppedClock::wait_until_s(double deadline_s) {

@@ -68,16 +68,16 @@ void DbRunRecorder::record_event(double time_s, db::EventKind kind, std::string_
 
 thermal::Status DbRunRecorder::record_status(RunState state, std::string_view) {
   const db::RunStatus status = run_status_for(state);
-  if (last_status_ == status) return thermal::Status::ok();
+  if (last_status_ == status) return {};
   if (auto st = db::set_run_status(db_, run_id_, status); !st)
-    return thermal::Error{thermal::OutcomeKind::fatal, st.error().message};
+    return thermal::fatal(st.error().message);
   last_status_ = status;
-  return thermal::Status::ok();
+  return {};
 }
 
 thermal::Status DbRunRecorder::flush() {
-  if (auto st = writer_.flush(); !st) return thermal::Error{thermal::OutcomeKind::fatal, st.error().message};
-  return thermal::Status::ok();
+  if (auto st = writer_.flush(); !st) return thermal::fatal(st.error().message);
+  return {};
 }
 
 db::Result<std::vector<db::RowId>> register_run_devices(db::Database& db, db::RowId run_id, const Plan& plan) {

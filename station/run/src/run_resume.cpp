@@ -20,12 +20,11 @@ thermal::RunnerConfig runner_config_for(const Plan& plan) {
 thermal::Result<thermal::Timeline> remaining_timeline(const Plan& plan, int segment_index, double segment_elapsed_s,
                                                       double start_temp_c, std::vector<int>& origin) {
   auto full = thermal::build_timeline(plan.profile, plan.limits);
-  if (!full) return full.error();
+  if (!full) return std::unexpected(full.error());
   const auto& segs = full.value().segments;
   if (segment_index < 0 || segment_index >= static_cast<int>(segs.size()))
-    return thermal::Error{thermal::OutcomeKind::fatal,
-                          "segment " + std::to_string(segment_index) + " is not in the plan's timeline (" +
-                              std::to_string(segs.size()) + " segments)"};
+    return thermal::fatal("segment " + std::to_string(segment_index) + " is not in the plan's timeline (" +
+                              std::to_string(segs.size()) + " segments)");
   thermal::ProfileSpec spec;
   spec.start_temp_c = std::clamp(start_temp_c, plan.limits.min_dut_temp_c, plan.limits.max_dut_temp_c);
   spec.repeat_count = 1;

@@ -20,7 +20,7 @@ constexpr double kSettlePollsPerSettle = 4.0;
 bool same_angle(double a, double b) { return std::abs(a - b) < 1e-9; }
 
 thermal::Status worse(const thermal::Status& a, const thermal::Status& b) {
-  if (!b.is_ok() && (a.is_ok() || b.kind() == thermal::OutcomeKind::fatal)) return b;
+  if (!b.has_value() && (a.has_value() || kind_of(b) == thermal::OutcomeKind::fatal)) return b;
   return a;
 }
 }  // namespace
@@ -48,7 +48,7 @@ ScanConfig Sampler::scan_config(const Plan& plan) {
 }
 
 thermal::Status Sampler::take(RunSample& sample) {
-  thermal::Status worst = thermal::Status::ok();
+  thermal::Status worst;
   for (double angle : angles_deg_) {
     const bool fixed = std::isnan(angle);
     bool position_ok = true;
@@ -73,7 +73,7 @@ thermal::Status Sampler::take(RunSample& sample) {
         scan = r.value();
       } else {
         sample.errors.push_back("scan: " + r.error().message);
-        worst = worse(worst, r.status());
+        worst = worse(worst, thermal::status_of(r));
       }
     }
     if (scan && plan_.fixture_channel && !sample.fixture_temp_c)

@@ -36,10 +36,10 @@ thermal::Status open_station_links(const Plan& plan, ClockChoice clock,
   const thermal::LinkConfig link = chamber_link_config(plan);
 
   auto map = thermal::load_register_map(plan.chamber.register_map.string());
-  if (!map) return map.error();
+  if (!map) return std::unexpected(map.error());
   auto chamber = thermal::make_modbus_chamber(endpoint, map.value(), link);
-  if (!chamber) return chamber.error();
-  links.chamber = chamber.take();
+  if (!chamber) return std::unexpected(chamber.error());
+  links.chamber = std::move(chamber).value();
 
   // Clock: probe the simulator control block on its own connection.
   std::optional<RigTime> rig;
@@ -48,8 +48,7 @@ thermal::Status open_station_links(const Plan& plan, ClockChoice clock,
     if (probe.connect()) rig = probe_rig_time(probe);
   }
   if (clock == ClockChoice::rig && !rig)
-    return thermal::Error{thermal::OutcomeKind::fatal,
-                          "--clock rig: no virtual rig answers at " + endpoint.to_string() + " (start `ats rig`)"};
+    return thermal::fatal("--clock rig: no virtual rig answers at " + endpoint.to_string() + " (start `ats rig`)");
   if (rig && rig->stepped) {
     auto c = std::make_unique<RigSteppedClock>(endpoint, link);
     if (auto st = c->connect(); !st) return st;
@@ -83,7 +82,7 @@ thermal::Status open_station_links(const Plan& plan, ClockChoice clock,
     links.positioner = std::move(positioner);
   }
   out = std::move(links);
-  return thermal::Status::ok();
+  return {};
 }
 
 }  // namespace ats::station

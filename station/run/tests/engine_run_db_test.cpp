@@ -125,7 +125,7 @@ TEST(DbRunRecorder, NumbersReadingsKTimesRPlusJAndStoresRawVolts) {
   RunSample gap = sample(5, 1);
   gap.readings[2].volts.reset();  // a failed reading writes no row
   rec.record_sample(gap);
-  ASSERT_TRUE(rec.flush().is_ok());
+  ASSERT_TRUE(rec.flush().has_value());
   const auto rows = db::read_samples(*st.db, st.run_id).value();
   ASSERT_EQ(rows.size(), 23u);
   for (std::size_t i = 0; i < 20; ++i) {
@@ -145,9 +145,9 @@ TEST(DbRunRecorder, NumbersReadingsKTimesRPlusJAndStoresRawVolts) {
 TEST(DbRunRecorder, StoresTheStatusOfEachStateAndEvents) {
   Store st;
   DbRunRecorder rec(st.plan, *st.db, *st.writer, st.run_id, st.device_ids);
-  ASSERT_TRUE(rec.record_status(RunState::running, "x").is_ok());
+  ASSERT_TRUE(rec.record_status(RunState::running, "x").has_value());
   rec.record_event(1.5, db::EventKind::state, "running: x");
-  ASSERT_TRUE(rec.record_status(RunState::interrupted, "y").is_ok());
+  ASSERT_TRUE(rec.record_status(RunState::interrupted, "y").has_value());
   EXPECT_EQ(db::find_run(*st.db, st.run_id).value().status, db::RunStatus::interrupted);
   const auto ev = db::events_for_run(*st.db, st.run_id).value();
   ASSERT_EQ(ev.size(), 1u);
@@ -168,7 +168,7 @@ TEST(LoadResumePoint, ContinuesAfterTheLastStoredSampleInItsSegment) {
   DbRunRecorder rec(st.plan, *st.db, *st.writer, st.run_id, st.device_ids);
   for (std::uint64_t k = 0; k < 10; ++k) rec.record_sample(sample(k, 1));
   for (std::uint64_t k = 10; k < 16; ++k) rec.record_sample(sample(k, 2));  // hold from t = 20 s
-  ASSERT_TRUE(rec.flush().is_ok());
+  ASSERT_TRUE(rec.flush().has_value());
   const auto p = load_resume_point(*st.db, st.run_id, st.plan, st.device_ids).value();
   EXPECT_EQ(p.next_sample, 16u);
   EXPECT_EQ(p.segment_index, 1);

@@ -76,7 +76,7 @@ class ModelScanner final : public Scanner {
   thermal::Result<std::string> identify() override { return std::string("ATS,MODEL-SCANNER,0,1"); }
   thermal::Status configure(const ScanConfig& c) override {
     config_ = c;
-    return thermal::Status::ok();
+    return {};
   }
   thermal::Result<Scan> scan() override {
     ++scans;
@@ -104,9 +104,9 @@ struct MemoryRecorder final : RunRecorder {
   }
   thermal::Status record_status(RunState s, std::string_view) override {
     statuses.push_back(s);
-    return thermal::Status::ok();
+    return {};
   }
-  thermal::Status flush() override { return thermal::Status::ok(); }
+  thermal::Status flush() override { return {}; }
   bool has(const std::string& prefix) const {
     return std::any_of(events.begin(), events.end(), [&](auto& e) { return e.second.rfind(prefix, 0) == 0; });
   }
@@ -126,7 +126,7 @@ struct Bench {
     EXPECT_TRUE(loaded.ok()) << (loaded.errors.empty() ? "" : format_plan_error(loaded.errors[0]));
     plan = *loaded.plan;
     auto params = thermal::load_chamber_params(std::string(ATS_SOURCE_DIR) + "/fixtures/rig/chamber.toml");
-    EXPECT_TRUE(params.is_ok());
+    EXPECT_TRUE(params.has_value());
     model = std::make_unique<thermal::ChamberModel>(params.value(), 2);
     chamber = std::make_unique<thermal::InProcessChamber>(*model, faults);
     scanner = std::make_unique<ModelScanner>(*model);
@@ -289,16 +289,16 @@ TEST(RemainingTimeline, ShortensTheHoldInProgressAndKeepsEverythingAfterIt) {
   Bench b;
   std::vector<int> origin;
   auto tl = remaining_timeline(b.plan, 1, 25.0, 24.0, origin);
-  ASSERT_TRUE(tl.is_ok()) << tl.error().message;
+  ASSERT_TRUE(tl.has_value()) << tl.error().message;
   ASSERT_EQ(tl.value().segments.size(), 1u);
   EXPECT_DOUBLE_EQ(tl.value().segments[0].spec.duration_s, 35.0);
   EXPECT_EQ(origin, std::vector<int>{1});
   EXPECT_DOUBLE_EQ(tl.value().start_temp_c, 25.0);  // a hold restarts at its own temperature
   auto all = remaining_timeline(b.plan, 0, 10.0, 21.0, origin);
-  ASSERT_TRUE(all.is_ok());
+  ASSERT_TRUE(all.has_value());
   EXPECT_EQ(origin, (std::vector<int>{0, 1}));
   EXPECT_DOUBLE_EQ(all.value().start_temp_c, 21.0);  // a ramp restarts where the devices are
-  EXPECT_FALSE(remaining_timeline(b.plan, 7, 0.0, 20.0, origin).is_ok());
+  EXPECT_FALSE(remaining_timeline(b.plan, 7, 0.0, 20.0, origin).has_value());
 }
 
 }  // namespace

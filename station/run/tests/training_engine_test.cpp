@@ -51,7 +51,7 @@ constexpr double kSfMargin_ppm = 1.22 * kSfCycle_ppm;
 /// The units of the bench: devices.toml entry i for plan device i, wired as the plan says.
 std::vector<SimAccelerometerParams> bench_units(const Plan& plan) {
   auto rig = load_devices_toml(kSource + "/fixtures/rig/devices.toml");
-  EXPECT_TRUE(rig.is_ok()) << (rig.is_ok() ? "" : rig.error().message);
+  EXPECT_TRUE(rig.has_value()) << (rig.has_value() ? "" : rig.error().message);
   std::vector<SimAccelerometerParams> out;
   for (std::size_t i = 0; i < plan.devices.size(); ++i) {
     SimAccelerometerParams p = rig.value().devices.at(i % rig.value().devices.size());
@@ -68,11 +68,11 @@ class InstantPositioner final : public Positioner {
  public:
   thermal::Status move_to_deg(double a) override {
     angle_deg_ = a;
-    return thermal::Status::ok();
+    return {};
   }
   thermal::Result<double> angle_deg() override { return angle_deg_; }
   thermal::Result<bool> settled() override { return true; }
-  thermal::Status stop() override { return thermal::Status::ok(); }
+  thermal::Status stop() override { return {}; }
   std::string endpoint() const override { return "instant-positioner"; }
   double angle_deg_ = 0.0;
 };
@@ -86,7 +86,7 @@ class UnitScanner final : public Scanner {
   thermal::Result<std::string> identify() override { return std::string("ATS,UNIT-SCANNER,0,1"); }
   thermal::Status configure(const ScanConfig& c) override {
     config_ = c;
-    return thermal::Status::ok();
+    return {};
   }
   thermal::Result<Scan> scan() override {
     const double t = clock_.now_s();
@@ -139,9 +139,9 @@ struct TrainingRecorder final : RunRecorder {
   }
   thermal::Status record_status(RunState s, std::string_view) override {
     statuses.push_back(s);
-    return thermal::Status::ok();
+    return {};
   }
-  thermal::Status flush() override { return thermal::Status::ok(); }
+  thermal::Status flush() override { return {}; }
   std::vector<nlohmann::json> training_details(const std::string& type) const {
     std::vector<nlohmann::json> out;
     for (const auto& e : events)
@@ -165,7 +165,7 @@ struct TrainingBench {
 
   explicit TrainingBench(Plan p) : plan(std::move(p)) {
     auto params = thermal::load_chamber_params(kSource + "/fixtures/rig/chamber.toml");
-    EXPECT_TRUE(params.is_ok());
+    EXPECT_TRUE(params.has_value());
     model = std::make_unique<thermal::ChamberModel>(params.value(), static_cast<int>(plan.devices.size()));
     chamber = std::make_unique<thermal::InProcessChamber>(*model);
     for (const auto& u : bench_units(plan)) units.emplace_back(u);

@@ -12,8 +12,8 @@
 namespace ats::station {
 
 using thermal::Error;
-using thermal::OutcomeKind;
 using thermal::Result;
+using thermal::fatal;
 
 namespace {
 
@@ -248,16 +248,16 @@ Result<RigDevices> parse_devices_toml(std::string_view text, const std::string& 
     const toml::table root = toml::parse(text, source_name);
     return read_rig(root, source_name);
   } catch (const toml::parse_error& e) {
-    return Error{OutcomeKind::fatal, source_name + ":" + std::to_string(e.source().begin.line) + ": " +
-                                         std::string(e.description())};
+    return fatal(source_name + ":" + std::to_string(e.source().begin.line) + ": " +
+                     std::string(e.description()));
   } catch (const ConfigError& e) {
-    return Error{OutcomeKind::fatal, e.message};
+    return fatal(e.message);
   }
 }
 
 Result<RigDevices> load_devices_toml(const std::string& path) {
   std::ifstream in(path);
-  if (!in) return Error{OutcomeKind::fatal, path + ": cannot open devices file"};
+  if (!in) return fatal(path + ": cannot open devices file");
   std::ostringstream os;
   os << in.rdbuf();
   return parse_devices_toml(os.str(), path);

@@ -46,7 +46,7 @@ TEST(DevicesToml, DeviceValuesOverrideDefaults) {
 void expect_error(const std::string& text, const std::vector<std::string>& fragments) {
   auto rig = parse_devices_toml(text, "t.toml");
   ASSERT_FALSE(rig) << text;
-  EXPECT_EQ(rig.kind(), thermal::OutcomeKind::fatal);
+  EXPECT_EQ(kind_of(rig), thermal::OutcomeKind::fatal);
   for (const auto& f : fragments) {
     EXPECT_NE(rig.error().message.find(f), std::string::npos) << "missing \"" << f << "\" in: " << rig.error().message;
   }

@@ -9,7 +9,7 @@
 // never change their own lifecycle; the caller (engine / controller) decides.
 #pragma once
 
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <cstdint>
 #include <string>
@@ -37,23 +37,23 @@ class Chamber {
 
   /// Read PV, SP, run state and alarms in as few transactions as the map allows.
   /// Fails retryable on timeout / CRC / dropped reply, fatal on illegal address.
-  virtual Result<ChamberReading> read() = 0;
+  [[nodiscard]] virtual Result<ChamberReading> read() = 0;
 
   /// Write the air setpoint, °C. The caller is responsible for limits (see
   /// SetpointGuard); the driver refuses values the register encoding cannot
   /// represent (fatal). Fails retryable on link errors.
-  virtual Status write_setpoint_c(double setpoint_c) = 0;
+  [[nodiscard]] virtual Status write_setpoint_c(double setpoint_c) = 0;
 
   /// True when the register map has a controller-side setpoint ramp rate.
   virtual bool has_ramp_rate() const = 0;
 
   /// Set the controller's own setpoint ramp rate, °C/min (0 = off).
   /// Fails fatal when has_ramp_rate() is false.
-  virtual Status write_ramp_rate_c_per_min(double rate_c_per_min) = 0;
+  [[nodiscard]] virtual Status write_ramp_rate_c_per_min(double rate_c_per_min) = 0;
 
   /// Start / stop the controller's loop (run mode). Stop = heater and cooler off.
-  virtual Status start() = 0;
-  virtual Status stop() = 0;
+  [[nodiscard]] virtual Status start() = 0;
+  [[nodiscard]] virtual Status stop() = 0;
 
   /// Human-readable endpoint, e.g. "tcp://127.0.0.1:1502 unit 1" or "rtu:/dev/pts/5@19200 8N1 unit 1".
   virtual std::string endpoint() const = 0;

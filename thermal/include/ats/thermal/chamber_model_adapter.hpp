@@ -11,6 +11,7 @@
 #include "ats/thermal/simulated_controller.hpp"
 
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -32,12 +33,12 @@ class InProcessChamber final : public Chamber {
   /// `sim` must outlive this object.
   explicit InProcessChamber(SimulatedController& sim, ChamberFaults faults = {});
 
-  Result<ChamberReading> read() override;
-  Status write_setpoint_c(double setpoint_c) override;
+  [[nodiscard]] Result<ChamberReading> read() override;
+  [[nodiscard]] Status write_setpoint_c(double setpoint_c) override;
   bool has_ramp_rate() const override { return true; }
-  Status write_ramp_rate_c_per_min(double rate_c_per_min) override;
-  Status start() override;
-  Status stop() override;
+  [[nodiscard]] Status write_ramp_rate_c_per_min(double rate_c_per_min) override;
+  [[nodiscard]] Status start() override;
+  [[nodiscard]] Status stop() override;
   std::string endpoint() const override { return "inproc://chamber-model"; }
 
   std::uint64_t calls() const { return calls_; }

@@ -5,7 +5,7 @@
 // fixtures/rig/chamber.toml; every field is documented there and below.
 #pragma once
 
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <cstdint>
 #include <string>
@@ -47,13 +47,13 @@ struct ChamberParams {
 /// >= 0, noise >= 0, device_count in [1, 64], spread in [0, 0.5), pid_kp > 0,
 /// pid_ti_s, pid_td_s, ramp >= 0, temperatures finite. Fatal Error naming
 /// the TOML key ("[devices] count: ...") otherwise.
-Status validate_chamber_params(const ChamberParams& p);
+[[nodiscard]] Status validate_chamber_params(const ChamberParams& p);
 
 /// Load a TOML file with the tables [simulation], [air], [controller],
 /// [fixture], [devices]; missing keys keep the defaults above, unknown keys
 /// are an error (typo protection). Fails fatal with "<path>:<line>:<col>:
 /// <what>" on a parse error, "<path>: [table] key: expected ..." on a wrong
 /// type or range, "<path>: cannot open" when unreadable.
-Result<ChamberParams> load_chamber_params(const std::string& path);
+[[nodiscard]] Result<ChamberParams> load_chamber_params(const std::string& path);
 
 }  // namespace ats::thermal

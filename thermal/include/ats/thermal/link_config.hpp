@@ -6,7 +6,7 @@
 // `retries + 1` times. What exactly a retry is is written on LinkConfig.
 #pragma once
 
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <string>
 #include <string_view>
@@ -39,7 +39,7 @@ struct ModbusEndpoint {
 /// Parse "tcp://HOST:PORT[ unit N]" or "rtu:DEVICE[@BAUD[ 8N1]][ unit N]"
 /// (the form ModbusEndpoint::to_string prints; defaults: unit 1, 19200 8N1).
 /// Fails fatal naming the part of the text that is wrong and what was expected.
-Result<ModbusEndpoint> parse_modbus_endpoint(std::string_view text);
+[[nodiscard]] Result<ModbusEndpoint> parse_modbus_endpoint(std::string_view text);
 
 /// Timeouts, retries and back-off of one Modbus link.
 ///
@@ -63,6 +63,6 @@ struct LinkConfig {
 };
 
 /// Check a LinkConfig's ranges; fatal Error naming the field otherwise.
-Status validate(const LinkConfig& config);
+[[nodiscard]] Status validate(const LinkConfig& config);
 
 }  // namespace ats::thermal

@@ -8,7 +8,7 @@
 #pragma once
 
 #include "ats/thermal/link_config.hpp"
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 #include "ats/thermal/register_map.hpp"
 
 #include <cstdint>
@@ -51,7 +51,7 @@ class ModbusLink {
   /// connection (TCP connect / open + configure the serial device).
   /// Fatal on invalid configuration or a missing device; retryable when the
   /// TCP peer refuses or does not answer. Calling it when connected is a no-op.
-  Status connect();
+  [[nodiscard]] Status connect();
   /// Close the connection and free the context (idempotent).
   void close();
   bool connected() const { return ctx_ != nullptr; }
@@ -60,10 +60,10 @@ class ModbusLink {
   /// `what` names the variable(s) for messages (e.g. "pv"). Performs up to
   /// retries + 1 attempts (see LinkConfig). The error message reads
   /// "<op> <type> <first>..<last> (<what>) at <endpoint>: <modbus_strerror> [<n> attempts]".
-  Status read_registers(RegisterType type, int address, int count, std::uint16_t* dest,
-                        std::string_view what);
+  [[nodiscard]] Status read_registers(RegisterType type, int address, int count, std::uint16_t* dest,
+                                      std::string_view what);
   /// Write `count` (1..123) holding registers: FC06 when count == 1, FC16 otherwise.
-  Status write_registers(int address, int count, const std::uint16_t* src, std::string_view what);
+  [[nodiscard]] Status write_registers(int address, int count, const std::uint16_t* src, std::string_view what);
 
   const ModbusEndpoint& endpoint() const { return endpoint_; }
   const LinkConfig& config() const { return config_; }
@@ -71,8 +71,8 @@ class ModbusLink {
 
  private:
   template <class Op>
-  Status transact(std::string_view op, RegisterType type, int address, int count,
-                  std::string_view what, Op&& attempt);
+  [[nodiscard]] Status transact(std::string_view op, RegisterType type, int address, int count,
+                                std::string_view what, Op&& attempt);
 
   ModbusEndpoint endpoint_;
   LinkConfig config_;

@@ -9,7 +9,7 @@
 // to its pid only) and removes the links.
 #pragma once
 
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <string>
 #include <sys/types.h>
@@ -26,7 +26,7 @@ class PtyPair {
   /// Start socat with links <dir>/a and <dir>/b (dir must exist and be
   /// writable) and wait up to timeout_ms for both links to appear.
   /// Fatal when socat cannot be started or the links do not appear.
-  Status open(const std::string& dir, int timeout_ms = 3000);
+  [[nodiscard]] Status open(const std::string& dir, int timeout_ms = 3000);
   /// End socat and remove the links (idempotent).
   void close();
 

@@ -26,7 +26,7 @@
 #pragma once
 
 #include "ats/thermal/link_config.hpp"
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 #include "ats/thermal/register_map.hpp"
 #include "ats/thermal/simulated_controller.hpp"
 
@@ -73,7 +73,7 @@ class ChamberModbusServer {
   /// Open the listening socket (TCP) or the serial device (RTU) and start the
   /// server thread. Fatal when the address is in use, the device cannot be
   /// opened or the configuration is invalid (message names the endpoint).
-  Status start();
+  [[nodiscard]] Status start();
   /// Stop the thread and close every socket (idempotent; returns within ~20 ms).
   void stop();
   bool running() const { return thread_.joinable(); }

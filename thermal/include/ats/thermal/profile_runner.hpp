@@ -196,11 +196,11 @@ class ProfileRunner {
 template <class F>
 auto ProfileRunner::with_retries(F&& call) {
   auto r = call();
-  for (int i = 0; !r.is_ok() && r.kind() == OutcomeKind::retryable && i < config_.retries_per_call; ++i) {
+  for (int i = 0; !r.has_value() && kind_of(r) == OutcomeKind::retryable && i < config_.retries_per_call; ++i) {
     ++state_.failed_calls;
     r = call();
   }
-  if (!r.is_ok()) ++state_.failed_calls;
+  if (!r.has_value()) ++state_.failed_calls;
   return r;
 }
 

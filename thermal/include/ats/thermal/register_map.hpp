@@ -5,7 +5,7 @@
 // needs no code.
 #pragma once
 
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <cstdint>
 #include <optional>
@@ -86,17 +86,17 @@ struct RegisterMap {
 /// keys, wrong types, bad enum words, overlapping registers, registers inside
 /// the simulator control block (sim_control.hpp) and out-of-range addresses are
 /// fatal errors of the form "<file>:<line>: <table>.<key>: <what was expected>".
-Result<RegisterMap> parse_register_map(std::string_view toml_text, const std::string& source_name);
+[[nodiscard]] Result<RegisterMap> parse_register_map(std::string_view toml_text, const std::string& source_name);
 
 /// Read and parse a register-map file (see parse_register_map). The map's
 /// name is the file stem. Fatal when the file cannot be read.
-Result<RegisterMap> load_register_map(const std::string& path);
+[[nodiscard]] Result<RegisterMap> load_register_map(const std::string& path);
 
 /// Resolve a register-map reference from a plan: a bare name (no '/', no
 /// ".toml"), e.g. "watlow-f4", means <ATS_SOURCE_DIR>/thermal/register-maps/<name>.toml;
 /// anything else is a path, relative ones taken from `plan_dir`.
 /// Returns the path of an existing file, or a fatal Error naming what was tried.
-Result<std::string> find_register_map(std::string_view name_or_path, const std::string& plan_dir);
+[[nodiscard]] Result<std::string> find_register_map(std::string_view name_or_path, const std::string& plan_dir);
 
 /// Directory of the maps shipped with ATS: <ATS_SOURCE_DIR>/thermal/register-maps.
 std::string builtin_register_map_dir();

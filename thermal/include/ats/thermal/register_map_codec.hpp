@@ -6,7 +6,7 @@
 // 32-bit raws span two registers in the spec's word order (big = ABCD, little = CDAB).
 #pragma once
 
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 #include "ats/thermal/register_map.hpp"
 
 #include <cstdint>
@@ -22,11 +22,11 @@ double to_canonical(Units units, double value_units);
 /// Encode `canonical_value` into spec.word_count() words. Integer encodings
 /// round to the nearest raw step. Fails fatal when the value is not finite
 /// or the raw value is outside the encoding's range (names the register).
-Result<std::vector<std::uint16_t>> encode_value(const RegisterSpec& spec, double canonical_value);
+[[nodiscard]] Result<std::vector<std::uint16_t>> encode_value(const RegisterSpec& spec, double canonical_value);
 
 /// Encode a raw integer (run/stop values, alarm words) without scaling or
 /// unit conversion. Fails fatal when it does not fit the encoding.
-Result<std::vector<std::uint16_t>> encode_raw(const RegisterSpec& spec, std::int64_t raw);
+[[nodiscard]] Result<std::vector<std::uint16_t>> encode_raw(const RegisterSpec& spec, std::int64_t raw);
 
 /// Decode spec.word_count() words at `words` into the canonical value.
 double decode_value(const RegisterSpec& spec, const std::uint16_t* words);

@@ -24,7 +24,7 @@
 // setpoint is finite and inside A.
 #pragma once
 
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 #include "ats/thermal/profile_spec.hpp"
 
 #include <optional>
@@ -34,7 +34,7 @@ namespace ats::thermal {
 /// Checks the limits themselves: all finite, min < max for air and DUT, the
 /// DUT range inside the air range, max_rate_c_per_min > 0,
 /// max_air_dut_diff_c > 0. Fatal Error naming the field otherwise.
-Status validate_limits(const ThermalLimits& limits);
+[[nodiscard]] Status validate_limits(const ThermalLimits& limits);
 
 struct GuardDecision {
   double requested_c = 0.0;    ///< what the caller asked for (may be NaN)

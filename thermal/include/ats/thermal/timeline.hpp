@@ -18,7 +18,7 @@
 // During a run ProfileRunner re-estimates the remaining time from progress.
 #pragma once
 
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 #include "ats/thermal/profile_spec.hpp"
 
 #include <string>
@@ -60,8 +60,8 @@ struct TimelineOptions {
 /// [min_dut_temp_c, max_dut_temp_c], ramp rate in (0, max_rate_c_per_min],
 /// hold duration >= 0, soak stable_rate > 0, stable_for >= 0,
 /// max_duration >= stable_for and > 0; all values finite.
-Result<Timeline> build_timeline(const ProfileSpec& spec, const ThermalLimits& limits,
-                                const TimelineOptions& options = {});
+[[nodiscard]] Result<Timeline> build_timeline(const ProfileSpec& spec, const ThermalLimits& limits,
+                                              const TimelineOptions& options = {});
 
 /// Multi-line text for `ats profile show PLAN`: one row per segment (cycle,
 /// kind, label, from → to °C, rate, nominal duration, nominal start/end) and

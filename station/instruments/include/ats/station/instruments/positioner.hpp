@@ -16,7 +16,7 @@
 
 #include "ats/station/instruments/serial_port.hpp"
 #include "ats/thermal/clock.hpp"
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <string>
 
@@ -41,13 +41,13 @@ class Positioner {
   /// Start a move to `angle_deg` (absolute). Returns once the table has
   /// accepted the command. Fails fatal when the table refuses it (error queue
   /// not empty, e.g. beyond its travel), retryable on link timeouts.
-  virtual thermal::Status move_to_deg(double angle_deg) = 0;
+  [[nodiscard]] virtual thermal::Status move_to_deg(double angle_deg) = 0;
   /// Current angle, degrees. Fails retryable on timeout or an unparsable reply (raw text kept).
-  virtual thermal::Result<double> angle_deg() = 0;
+  [[nodiscard]] virtual thermal::Result<double> angle_deg() = 0;
   /// True when the last move has ended and the table has settled.
-  virtual thermal::Result<bool> settled() = 0;
+  [[nodiscard]] virtual thermal::Result<bool> settled() = 0;
   /// Stop the motion where it is.
-  virtual thermal::Status stop() = 0;
+  [[nodiscard]] virtual thermal::Status stop() = 0;
   virtual std::string endpoint() const = 0;
 };
 
@@ -55,8 +55,8 @@ class Positioner {
 /// until it is true, then check that the angle is within `tolerance_deg` of
 /// `target_deg`. Fails retryable when not settled within `timeout_s` (clock
 /// seconds), fatal when settled at the wrong angle; passes on the positioner's errors.
-thermal::Status wait_until_settled(Positioner& positioner, thermal::Clock& clock, double target_deg,
-                                   double tolerance_deg, double timeout_s, double poll_interval_s);
+[[nodiscard]] thermal::Status wait_until_settled(Positioner& positioner, thermal::Clock& clock, double target_deg,
+                                                 double tolerance_deg, double timeout_s, double poll_interval_s);
 
 struct SerialPositionerOptions {
   std::string device;           ///< tty path, e.g. /tmp/ats-rig/positioner
@@ -71,19 +71,19 @@ class SerialPositioner final : public Positioner {
  public:
   explicit SerialPositioner(SerialPositionerOptions options);
   /// Open the line and ask *IDN? (kept in identity()).
-  thermal::Status connect();
+  [[nodiscard]] thermal::Status connect();
   void disconnect() { port_.close(); }
   const std::string& identity() const { return identity_; }
 
-  thermal::Status move_to_deg(double angle_deg) override;
-  thermal::Result<double> angle_deg() override;
-  thermal::Result<bool> settled() override;
-  thermal::Status stop() override;
+  [[nodiscard]] thermal::Status move_to_deg(double angle_deg) override;
+  [[nodiscard]] thermal::Result<double> angle_deg() override;
+  [[nodiscard]] thermal::Result<bool> settled() override;
+  [[nodiscard]] thermal::Status stop() override;
   std::string endpoint() const override;
 
  private:
-  thermal::Result<std::string> query(const std::string& command);
-  thermal::Status send_checked(const std::string& command);
+  [[nodiscard]] thermal::Result<std::string> query(const std::string& command);
+  [[nodiscard]] thermal::Status send_checked(const std::string& command);
 
   SerialPositionerOptions options_;
   SerialPort port_;

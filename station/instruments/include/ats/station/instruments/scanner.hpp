@@ -16,7 +16,7 @@
 #pragma once
 
 #include "ats/station/instruments/serial_port.hpp"
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <optional>
 #include <string>
@@ -66,19 +66,19 @@ class Scanner {
 
   /// `*IDN?`: "maker,model,serial,firmware". Fails retryable on timeout,
   /// fatal when the reply does not have four comma-separated fields.
-  virtual thermal::Result<std::string> identify() = 0;
+  [[nodiscard]] virtual thermal::Result<std::string> identify() = 0;
 
   /// Configure channels, NPLC and the scan list, then read the error queue
   /// (`SYST:ERR?`) until empty. Fails fatal on an invalid config (message names
   /// the field) or a non-empty error queue (message lists the instrument's
   /// errors); retryable on link timeouts.
-  virtual thermal::Status configure(const ScanConfig& config) = 0;
+  [[nodiscard]] virtual thermal::Status configure(const ScanConfig& config) = 0;
 
   /// One scan (`READ?`) of the configured list. Fails retryable when no reply
   /// arrives in time, the reply does not parse or has the wrong count, or a
   /// reading is out of range (overload 9.9E37, |V| beyond the range, °C beyond
   /// the limits); the message keeps the raw reply. Fails fatal when not configured.
-  virtual thermal::Result<Scan> scan() = 0;
+  [[nodiscard]] virtual thermal::Result<Scan> scan() = 0;
 
   /// Human-readable endpoint, e.g. "scpi:/dev/pts/7@9600 8N1".
   virtual std::string endpoint() const = 0;
@@ -101,12 +101,12 @@ class ScpiScanner final : public Scanner {
 
   /// Open the serial line and ask `*IDN?`; keeps the identity. Fails like
   /// SerialPort::open and identify().
-  thermal::Status connect();
+  [[nodiscard]] thermal::Status connect();
   void disconnect() { port_.close(); }
 
-  thermal::Result<std::string> identify() override;
-  thermal::Status configure(const ScanConfig& config) override;
-  thermal::Result<Scan> scan() override;
+  [[nodiscard]] thermal::Result<std::string> identify() override;
+  [[nodiscard]] thermal::Status configure(const ScanConfig& config) override;
+  [[nodiscard]] thermal::Result<Scan> scan() override;
   std::string endpoint() const override;
 
   const std::string& identity() const { return identity_; }
@@ -114,9 +114,9 @@ class ScpiScanner final : public Scanner {
   const std::string& last_raw_reply() const { return last_raw_; }
 
  private:
-  thermal::Status send(const std::string& command);
-  thermal::Result<std::string> query(const std::string& command, int timeout_ms);
-  thermal::Status check_error_queue(const std::string& context);
+  [[nodiscard]] thermal::Status send(const std::string& command);
+  [[nodiscard]] thermal::Result<std::string> query(const std::string& command, int timeout_ms);
+  [[nodiscard]] thermal::Status check_error_queue(const std::string& context);
 
   ScpiScannerOptions options_;
   SerialPort port_;
@@ -128,6 +128,6 @@ class ScpiScanner final : public Scanner {
 
 /// Validate a ScanConfig: non-empty, channels 101…399 with slot channel 01…40,
 /// no channel listed twice, allowed NPLC and range. Fails fatal naming the field.
-thermal::Status validate(const ScanConfig& config);
+[[nodiscard]] thermal::Status validate(const ScanConfig& config);
 
 }  // namespace ats::station

@@ -6,7 +6,7 @@
 // error queue reply "-113,\"Undefined header\"". No I/O here.
 #pragma once
 
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <optional>
 #include <string>
@@ -43,7 +43,7 @@ std::string format_channel_list(std::vector<int> channels);
 /// Parse "(@101:103,105)" (blanks allowed) into {101,102,103,105}, in the order
 /// written. Fails fatal with the text when it is not a channel list, a range
 /// runs backwards, or it names more than kMaxChannels channels.
-thermal::Result<std::vector<int>> parse_channel_list(std::string_view text);
+[[nodiscard]] thermal::Result<std::vector<int>> parse_channel_list(std::string_view text);
 inline constexpr std::size_t kMaxChannels = 1000;
 
 /// Split off a trailing channel list: "10,(@101:108)" → {"10", "(@101:108)"}.
@@ -63,7 +63,7 @@ inline constexpr double kReadingRelativeResolution = 5e-7;  ///< half a unit in 
 /// Parse a comma-separated reading list with exactly `expected` numbers.
 /// Fails retryable (the line may have been corrupted in transit) quoting the
 /// raw reply when a field is not a number or the count differs.
-thermal::Result<std::vector<double>> parse_readings(std::string_view reply, std::size_t expected);
+[[nodiscard]] thermal::Result<std::vector<double>> parse_readings(std::string_view reply, std::size_t expected);
 
 /// One entry of the error queue.
 struct QueueError {

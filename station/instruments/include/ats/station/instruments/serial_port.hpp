@@ -15,7 +15,7 @@
 // thread talks to one port.
 #pragma once
 
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <string>
 #include <string_view>
@@ -48,7 +48,7 @@ class SerialPort {
   /// "/tmp/ats-rig/scanner") and configure it. Closes a previously open device
   /// first. Fails fatal when the device cannot be opened, is not a tty, or the
   /// settings are not supported; the message carries the path and errno text.
-  thermal::Status open(const std::string& device, const SerialSettings& settings);
+  [[nodiscard]] thermal::Status open(const std::string& device, const SerialSettings& settings);
 
   /// Close the descriptor (idempotent).
   void close();
@@ -61,7 +61,7 @@ class SerialPort {
   /// `line` must not contain '\n' (programmer error: std::invalid_argument).
   /// Fails fatal when the port is closed or write() fails; retryable when the
   /// line could not be written within `timeout_ms`.
-  thermal::Status write_line(std::string_view line, int timeout_ms = 1000);
+  [[nodiscard]] thermal::Status write_line(std::string_view line, int timeout_ms = 1000);
 
   /// Read one line (without its '\n', and without a trailing '\r').
   /// Waits at most `timeout_ms` ms for the terminating '\n'. Bytes after the
@@ -69,7 +69,7 @@ class SerialPort {
   /// Fails retryable on timeout (the message quotes any partial text received)
   /// and when a line exceeds kMaxLineBytes; fatal when the port is closed, or
   /// the device reports an error / hang-up.
-  thermal::Result<std::string> read_line(int timeout_ms);
+  [[nodiscard]] thermal::Result<std::string> read_line(int timeout_ms);
 
   /// Drop everything received but not yet read (kernel buffer and our own),
   /// e.g. a late reply to an earlier command that timed out.

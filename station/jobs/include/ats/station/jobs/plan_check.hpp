@@ -34,7 +34,7 @@
 #include "ats/station/plan/plan.hpp"
 #include "ats/station/sim/sim_accelerometer.hpp"
 #include "ats/thermal/chamber_params.hpp"
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <filesystem>
 #include <optional>
@@ -64,7 +64,7 @@ struct PlanTrajectory {
 /// Run the plan's profile on the chamber model in simulated time (see above). Fails
 /// (fatal) when the profile does not build (limits), or the run does not complete within
 /// 2 × nominal total + 6 h of simulated time.
-thermal::Result<PlanTrajectory> simulate_plan_trajectory(const Plan& plan, const thermal::ChamberParams& chamber);
+[[nodiscard]] thermal::Result<PlanTrajectory> simulate_plan_trajectory(const Plan& plan, const thermal::ChamberParams& chamber);
 
 /// The FitOptions `ats plan check` analyses for a plan: t_ref, fixed orders = the plan's
 /// [fit] maxima (or the overrides), lag auto when [fit] use_lag (only used without a
@@ -78,9 +78,9 @@ fit::NominalCoefficients nominal_of(const SimAccelerometerParams& device, double
 /// Predicted readings of plan device `device_index` (noise-free; `output` left 0).
 /// Fails (fatal) when the device has no temperature reading at all (no temp_channel and
 /// no scanner.fixture_channel).
-thermal::Result<std::vector<fit::FitSample>> predicted_samples(const Plan& plan, const PlanTrajectory& trajectory,
-                                                               std::size_t device_index,
-                                                               const SimAccelerometerParams& device_model);
+[[nodiscard]] thermal::Result<std::vector<fit::FitSample>> predicted_samples(const Plan& plan, const PlanTrajectory& trajectory,
+                                                                             std::size_t device_index,
+                                                                             const SimAccelerometerParams& device_model);
 
 /// One prediction shared by devices of the same model, positions and temperature source.
 struct DeviceGroupCheck {
@@ -112,6 +112,6 @@ struct PlanCheckReport {
 /// Everything `ats plan check` prints. Fails (fatal, one line naming the file and field)
 /// when the chamber or device-model file cannot be read, the trajectory fails, a device
 /// has no temperature reading or the covariance analysis refuses its input.
-thermal::Result<PlanCheckReport> check_plan_covariance(const Plan& plan, const PlanCheckOptions& options = {});
+[[nodiscard]] thermal::Result<PlanCheckReport> check_plan_covariance(const Plan& plan, const PlanCheckOptions& options = {});
 
 }  // namespace ats::station

@@ -14,7 +14,7 @@
 // Owns two descriptors and possibly a symlink: not copyable; movable.
 #pragma once
 
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <string>
 
@@ -33,7 +33,7 @@ class PtyPair {
   /// make a symlink there to the slave, replacing an existing symlink (but never
   /// a regular file or directory: that is an error). Fails fatal with the path
   /// and errno text.
-  thermal::Status open(const std::string& link_path = "");
+  [[nodiscard]] thermal::Status open(const std::string& link_path = "");
 
   /// Close both ends and remove the symlink we made (idempotent).
   void close();

@@ -10,7 +10,7 @@
 #pragma once
 
 #include "ats/station/rig/pty.hpp"
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <atomic>
 #include <functional>
@@ -30,7 +30,7 @@ class PtyLineServer {
 
   /// Open the pty (symlink at `link_path` when not empty) and start serving.
   /// Fails fatal when already running or the pty cannot be made.
-  thermal::Status start(const std::string& link_path, Handler handler);
+  [[nodiscard]] thermal::Status start(const std::string& link_path, Handler handler);
 
   /// Stop the thread and close the pty (idempotent).
   void stop();

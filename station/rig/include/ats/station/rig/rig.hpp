@@ -68,7 +68,7 @@ class VirtualRig {
  public:
   /// Load parameters, build the models, start every server. Fatal with one
   /// line naming the file/field or endpoint on failure (e.g. port in use).
-  static thermal::OwnedResult<VirtualRig> start(const RigOptions& options);
+  [[nodiscard]] static thermal::Result<std::unique_ptr<VirtualRig>> start(const RigOptions& options);
   ~VirtualRig();
   VirtualRig(const VirtualRig&) = delete;             // owns servers, ptys and threads
   VirtualRig& operator=(const VirtualRig&) = delete;

@@ -12,7 +12,7 @@
 #include "ats/station/rig/pty_line_server.hpp"
 #include "ats/station/instruments/scpi.hpp"
 #include "ats/thermal/clock.hpp"
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <deque>
 #include <mutex>
@@ -43,7 +43,7 @@ class SimPositionerServer {
   SimPositionerServer(const SimPositionerServer&) = delete;             // owns a pty and a thread
   SimPositionerServer& operator=(const SimPositionerServer&) = delete;  // owns a pty and a thread
 
-  thermal::Status start();
+  [[nodiscard]] thermal::Status start();
   void stop();
   const std::string& client_path() const { return server_.client_path(); }
 

@@ -21,7 +21,7 @@
 #include "ats/station/instruments/scanner.hpp"
 #include "ats/station/instruments/scpi.hpp"
 #include "ats/thermal/clock.hpp"
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <deque>
 #include <map>
@@ -71,7 +71,7 @@ class SimScannerServer {
   SimScannerServer& operator=(const SimScannerServer&) = delete;  // owns a pty and a thread
 
   /// Create the pty (and symlink) and start serving. Fails fatal like PtyPair::open.
-  thermal::Status start();
+  [[nodiscard]] thermal::Status start();
   void stop();
   /// Path the station opens: the symlink, or /dev/pts/N.
   const std::string& client_path() const { return server_.client_path(); }

@@ -115,8 +115,8 @@ thermal::RunnerConfig runner_config_for(const Plan& plan);
 /// cycles flattened into one, starting at `start_temp_c` (the devices' present
 /// temperature, so no preconditioning is needed). `origin` receives, for each
 /// new segment, the index of the segment of the full timeline it stands for.
-thermal::Result<thermal::Timeline> remaining_timeline(const Plan& plan, int segment_index, double segment_elapsed_s,
-                                                      double start_temp_c, std::vector<int>& origin);
+[[nodiscard]] thermal::Result<thermal::Timeline> remaining_timeline(const Plan& plan, int segment_index, double segment_elapsed_s,
+                                                                    double start_temp_c, std::vector<int>& origin);
 
 class RunEngine {
  public:

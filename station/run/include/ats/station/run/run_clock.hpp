@@ -22,7 +22,7 @@
 #include "ats/thermal/clock.hpp"
 #include "ats/thermal/link_config.hpp"
 #include "ats/thermal/modbus_link.hpp"
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <chrono>
 #include <cstdint>
@@ -67,7 +67,7 @@ class RigSteppedClock final : public thermal::Clock {
 
   /// Connect and read the rig's sim time (and check it is in stepped mode).
   /// Fatal when the control block does not answer or the rig is scaled.
-  thermal::Status connect();
+  [[nodiscard]] thermal::Status connect();
 
   double now_s() const override { return now_s_; }
   /// Advance the rig to deadline_s (whole ms on the wire, carried exactly).

@@ -41,8 +41,8 @@ class DbRunRecorder final : public RunRecorder {
   void record_sample(const RunSample& sample) override;
   void record_event(double time_s, db::EventKind kind, std::string_view message,
                     std::string_view detail_json = {}) override;
-  thermal::Status record_status(RunState state, std::string_view reason) override;
-  thermal::Status flush() override;
+  [[nodiscard]] thermal::Status record_status(RunState state, std::string_view reason) override;
+  [[nodiscard]] thermal::Status flush() override;
 
   /// First store error seen on this thread (events, status), if any.
   const std::optional<std::string>& first_error() const { return first_error_; }

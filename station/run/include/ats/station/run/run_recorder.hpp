@@ -7,7 +7,7 @@
 #include "ats/db/records.hpp"
 #include "ats/station/run/run_sample.hpp"
 #include "ats/station/run/run_state.hpp"
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <string>
 #include <string_view>
@@ -28,9 +28,9 @@ class RunRecorder {
   virtual void record_event(double time_s, db::EventKind kind, std::string_view message,
                             std::string_view detail_json = {}) = 0;
   /// Store the run's status (run_status_for(state)). Fails when the store does.
-  virtual thermal::Status record_status(RunState state, std::string_view reason) = 0;
+  [[nodiscard]] virtual thermal::Status record_status(RunState state, std::string_view reason) = 0;
   /// Make everything handed over so far durable (blocks). Fails when the store does.
-  virtual thermal::Status flush() = 0;
+  [[nodiscard]] virtual thermal::Status flush() = 0;
 };
 
 }  // namespace ats::station

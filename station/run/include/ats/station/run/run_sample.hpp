@@ -15,7 +15,7 @@
 #include "ats/station/instruments/positioner.hpp"
 #include "ats/station/instruments/scanner.hpp"
 #include "ats/thermal/clock.hpp"
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <cstdint>
 #include <optional>
@@ -69,7 +69,7 @@ class Sampler {
   /// a failed scan leaves that position's readings without values and adds
   /// an error line; the returned Status is the worst outcome seen (ok when
   /// every scan succeeded).
-  thermal::Status take(RunSample& sample);
+  [[nodiscard]] thermal::Status take(RunSample& sample);
 
  private:
   const Plan& plan_;

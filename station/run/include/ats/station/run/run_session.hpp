@@ -9,7 +9,7 @@
 #include "ats/thermal/chamber.hpp"
 #include "ats/thermal/clock.hpp"
 #include "ats/thermal/link_config.hpp"
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <memory>
 #include <optional>
@@ -42,7 +42,7 @@ thermal::LinkConfig chamber_link_config(const Plan& plan);
 /// Connect chamber, scanner (*IDN?), positioner and pick the clock.
 /// `chamber_override` replaces the plan's chamber endpoint (tests, rigs on a free port).
 /// Fails (message naming the device / endpoint) without leaving anything open.
-thermal::Status open_station_links(const Plan& plan, ClockChoice clock, const std::optional<thermal::ModbusEndpoint>& chamber_override,
-                                   StationLinks& out);
+[[nodiscard]] thermal::Status open_station_links(const Plan& plan, ClockChoice clock, const std::optional<thermal::ModbusEndpoint>& chamber_override,
+                                                 StationLinks& out);
 
 }  // namespace ats::station

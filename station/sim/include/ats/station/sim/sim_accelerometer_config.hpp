@@ -10,7 +10,7 @@
 #pragma once
 
 #include "ats/station/sim/sim_accelerometer.hpp"
-#include "ats/thermal/outcome.hpp"
+#include "ats/thermal/error.hpp"
 
 #include <string>
 #include <string_view>
@@ -27,9 +27,9 @@ struct RigDevices {
 /// the line (when known), the device (index and serial) and the field, and what
 /// was expected: e.g. "devices.toml:14: device[2] (SIM-0003): tau_s: expected a
 /// number >= 0, got -5". Also refuses duplicate serials and channels.
-thermal::Result<RigDevices> load_devices_toml(const std::string& path);
+[[nodiscard]] thermal::Result<RigDevices> load_devices_toml(const std::string& path);
 
 /// The same from text; `source_name` is used in messages in place of a path.
-thermal::Result<RigDevices> parse_devices_toml(std::string_view text, const std::string& source_name);
+[[nodiscard]] thermal::Result<RigDevices> parse_devices_toml(std::string_view text, const std::string& source_name);
 
 }  // namespace ats::station
