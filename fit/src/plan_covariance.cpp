@@ -118,16 +118,16 @@ Result<PlanCovariance> predict_plan_covariance(const std::vector<FitSample>& sam
                                                const FitOptions& options,
                                                const PlanCovarianceOptions& copt) {
   if (!(nominal.k1_ref_per_g > 0.0) || !std::isfinite(nominal.k1_ref_per_g))
-    return FitError{"nominal K1_ref must be > 0, got " + std::to_string(nominal.k1_ref_per_g)};
+    return std::unexpected(FitError{"nominal K1_ref must be > 0, got " + std::to_string(nominal.k1_ref_per_g)});
   if (!(noise.output_noise_ug > 0.0) || !std::isfinite(noise.output_noise_ug))
-    return FitError{"output noise must be > 0 µg, got " + std::to_string(noise.output_noise_ug)};
+    return std::unexpected(FitError{"output noise must be > 0 µg, got " + std::to_string(noise.output_noise_ug)});
   if (!(noise.temp_noise_c >= 0.0) || !std::isfinite(noise.temp_noise_c))
-    return FitError{"temperature noise must be >= 0 degC, got " + std::to_string(noise.temp_noise_c)};
+    return std::unexpected(FitError{"temperature noise must be >= 0 degC, got " + std::to_string(noise.temp_noise_c)});
   const bool bic = options.order_selection == OrderSelection::bic;
   const int nmax = bic ? options.max_bias_order : options.bias_order;
   const int mmax = bic ? options.max_sf_order : options.sf_order;
   if (nmax < 0 || nmax > kMaxOrder || mmax < 0 || mmax > kMaxOrder)
-    return FitError{std::string(bic ? "max_bias_order/max_sf_order" : "bias_order/sf_order") + " must be within 0..5"};
+    return std::unexpected(FitError{std::string(bic ? "max_bias_order/max_sf_order" : "bias_order/sf_order") + " must be within 0..5"});
 
   const NominalCoefficients nom = shift_reference(nominal, options.t_ref_c);
   FitOptions opt = options;
@@ -138,7 +138,7 @@ Result<PlanCovariance> predict_plan_covariance(const std::vector<FitSample>& sam
   for (auto& s : data.samples) s.output = nom.k1_ref_per_g * s.input_g;  // noise-free slope = K1_ref
   DataChecks chk;
   auto prepared = prepare(data, opt, &chk);
-  if (!prepared) return prepared.error();
+  if (!prepared) return std::unexpected(prepared.error());
   Prepared& p = prepared.value();
 
   Status st = initial_status(chk, opt, p.device_sensor);

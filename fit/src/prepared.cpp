@@ -80,13 +80,13 @@ void legendre(double u, int deg, double* out) {
 Result<Prepared> prepare(const FitDataset& data, const FitOptions& opt, DataChecks* checks) {
   const auto& s = data.samples;
   if (s.size() < 8)
-    return FitError{"device " + data.device_serial + ": " + std::to_string(s.size()) +
-                    " samples, expected at least 8"};
+    return std::unexpected(FitError{"device " + data.device_serial + ": " + std::to_string(s.size()) +
+                                    " samples, expected at least 8"});
   bool all_device = true;
   for (std::size_t i = 0; i < s.size(); ++i) {
     const auto bad = [&](const char* field) {
-      return FitError{"device " + data.device_serial + ": sample " + std::to_string(i) + " (run " +
-                      std::to_string(s[i].run_index) + "): " + field + " is not finite"};
+      return std::unexpected(FitError{"device " + data.device_serial + ": sample " + std::to_string(i) + " (run " +
+                                      std::to_string(s[i].run_index) + "): " + field + " is not finite"});
     };
     if (!std::isfinite(s[i].time_s)) return bad("time_s");
     if (!std::isfinite(s[i].output)) return bad("output");
@@ -195,11 +195,11 @@ Result<Prepared> prepare(const FitDataset& data, const FitOptions& opt, DataChec
     }
     p.k1_scale = sxy / sxx;
     if (!std::isfinite(p.k1_scale) || p.k1_scale == 0.0)
-      return FitError{"device " + data.device_serial + ": output does not change with input_g"};
+      return std::unexpected(FitError{"device " + data.device_serial + ": output does not change with input_g"});
   } else {
     if (!opt.nominal_k1_per_g || !(*opt.nominal_k1_per_g != 0.0))
-      return FitError{"device " + data.device_serial + ": " + c.sf_why +
-                      "; set FitOptions::nominal_k1_per_g to fit the bias alone"};
+      return std::unexpected(FitError{"device " + data.device_serial + ": " + c.sf_why +
+                                      "; set FitOptions::nominal_k1_per_g to fit the bias alone"});
     p.k1_scale = *opt.nominal_k1_per_g;
   }
   for (double& y : p.y) y /= p.k1_scale;

@@ -10,7 +10,7 @@
 
 #include "ats/fit/dataset.hpp"
 #include "ats/fit/fit_types.hpp"
-#include "ats/fit/outcome.hpp"
+#include "ats/fit/error.hpp"
 #include "param_layout.hpp"
 
 namespace ats::fit::detail {
@@ -35,7 +35,7 @@ struct DataChecks {
 
 /// Sort by (run, time), validate, choose the temperature source, derive rate and branch,
 /// estimate k1_scale (slope of output on a_i, or the nominal K1). Fails on bad input.
-Result<Prepared> prepare(const FitDataset& data, const FitOptions& opt, DataChecks* checks);
+[[nodiscard]] Result<Prepared> prepare(const FitDataset& data, const FitOptions& opt, DataChecks* checks);
 
 /// Set temp_c: device sensor as read, or the case temperature lagged by tau_s per run.
 void set_lag(Prepared& p, double tau_s);

@@ -17,12 +17,12 @@ std::vector<std::optional<double>> moving_ranges(std::span<const double> x) {
 // limits centre ± E2·MR̄, MR UCL = D4·MR̄.
 Result<ImrLimits> imr_limits(std::span<const double> x, std::size_t begin, std::size_t end) {
   if (end > x.size() || begin >= end) {
-    return FitError{"baseline runs " + std::to_string(begin + 1) + ".." + std::to_string(end) +
-                    " are outside the series of " + std::to_string(x.size()) + " runs"};
+    return std::unexpected(FitError{"baseline runs " + std::to_string(begin + 1) + ".." + std::to_string(end) +
+                                    " are outside the series of " + std::to_string(x.size()) + " runs"});
   }
   if (end - begin < 2) {
-    return FitError{"baseline needs at least 2 runs for a moving range, got " +
-                    std::to_string(end - begin)};
+    return std::unexpected(FitError{"baseline needs at least 2 runs for a moving range, got " +
+                                    std::to_string(end - begin)});
   }
   double sum = 0.0;
   for (std::size_t i = begin; i < end; ++i) sum += x[i];

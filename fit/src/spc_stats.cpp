@@ -12,13 +12,13 @@ namespace ats::fit::spc {
 
 Result<Capability> capability(double mean, double sigma_within, double sigma_overall,
                               const SpecLimits& spec) {
-  if (!spec.lower && !spec.upper) return FitError{"spec limits: neither lower nor upper given"};
+  if (!spec.lower && !spec.upper) return std::unexpected(FitError{"spec limits: neither lower nor upper given"});
   if (spec.lower && spec.upper && !(*spec.lower < *spec.upper)) {
-    return FitError{"spec limits: lower " + std::to_string(*spec.lower) +
-                    " must be below upper " + std::to_string(*spec.upper)};
+    return std::unexpected(FitError{"spec limits: lower " + std::to_string(*spec.lower) +
+                                    " must be below upper " + std::to_string(*spec.upper)});
   }
   if (!(sigma_within > 0.0) || !(sigma_overall > 0.0)) {
-    return FitError{"capability needs a standard deviation > 0 (constant values?)"};
+    return std::unexpected(FitError{"capability needs a standard deviation > 0 (constant values?)"});
   }
   auto indices = [&](double sigma, std::optional<double>& p, std::optional<double>& pk) {
     if (spec.lower && spec.upper) p = (*spec.upper - *spec.lower) / (6.0 * sigma);
@@ -146,12 +146,12 @@ double f_upper(double f, double d1, double d2) {
 
 Result<GroupTest> welch_t_test(std::span<const double> a, std::span<const double> b) {
   if (a.size() < 2 || b.size() < 2) {
-    return FitError{"Welch t-test needs at least 2 values per group, got " +
-                    std::to_string(a.size()) + " and " + std::to_string(b.size())};
+    return std::unexpected(FitError{"Welch t-test needs at least 2 values per group, got " +
+                                    std::to_string(a.size()) + " and " + std::to_string(b.size())});
   }
   const Moments ma = moments(a), mb = moments(b);
   const double va = ma.var / static_cast<double>(ma.n), vb = mb.var / static_cast<double>(mb.n);
-  if (!(va + vb > 0.0)) return FitError{"Welch t-test: both groups have zero variance"};
+  if (!(va + vb > 0.0)) return std::unexpected(FitError{"Welch t-test: both groups have zero variance"});
   GroupTest g;
   g.method = "welch_t";
   g.statistic = (ma.mean - mb.mean) / std::sqrt(va + vb);
@@ -165,15 +165,15 @@ Result<GroupTest> welch_t_test(std::span<const double> a, std::span<const double
 
 Result<GroupTest> one_way_anova(const std::vector<std::vector<double>>& groups) {
   const std::size_t k = groups.size();
-  if (k < 2) return FitError{"ANOVA needs at least 2 groups, got " + std::to_string(k)};
+  if (k < 2) return std::unexpected(FitError{"ANOVA needs at least 2 groups, got " + std::to_string(k)});
   std::size_t n_total = 0;
   double grand = 0.0;
   for (const auto& g : groups) {
-    if (g.empty()) return FitError{"ANOVA: a group has no values"};
+    if (g.empty()) return std::unexpected(FitError{"ANOVA: a group has no values"});
     n_total += g.size();
     grand += std::accumulate(g.begin(), g.end(), 0.0);
   }
-  if (n_total <= k) return FitError{"ANOVA needs more values than groups"};
+  if (n_total <= k) return std::unexpected(FitError{"ANOVA needs more values than groups"});
   grand /= static_cast<double>(n_total);
   double ss_between = 0.0, ss_within = 0.0;
   for (const auto& g : groups) {
@@ -182,7 +182,7 @@ Result<GroupTest> one_way_anova(const std::vector<std::vector<double>>& groups) 
     ss_within += m.var * static_cast<double>(m.n - 1);
   }
   const double df1 = static_cast<double>(k - 1), df2 = static_cast<double>(n_total - k);
-  if (!(ss_within > 0.0)) return FitError{"ANOVA: zero variance within every group"};
+  if (!(ss_within > 0.0)) return std::unexpected(FitError{"ANOVA: zero variance within every group"});
   GroupTest t;
   t.method = "anova";
   t.statistic = (ss_between / df1) / (ss_within / df2);
@@ -194,12 +194,12 @@ Result<GroupTest> one_way_anova(const std::vector<std::vector<double>>& groups) 
 
 Result<GroupTest> welch_anova(const std::vector<std::vector<double>>& groups) {
   const std::size_t k = groups.size();
-  if (k < 2) return FitError{"Welch ANOVA needs at least 2 groups, got " + std::to_string(k)};
+  if (k < 2) return std::unexpected(FitError{"Welch ANOVA needs at least 2 groups, got " + std::to_string(k)});
   std::vector<Moments> m;
   for (const auto& g : groups) {
-    if (g.size() < 2) return FitError{"Welch ANOVA needs at least 2 values per group"};
+    if (g.size() < 2) return std::unexpected(FitError{"Welch ANOVA needs at least 2 values per group"});
     m.push_back(moments(g));
-    if (!(m.back().var > 0.0)) return FitError{"Welch ANOVA: a group has zero variance"};
+    if (!(m.back().var > 0.0)) return std::unexpected(FitError{"Welch ANOVA: a group has zero variance"});
   }
   double w_sum = 0.0, wx = 0.0;
   std::vector<double> w(k);

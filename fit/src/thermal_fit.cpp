@@ -64,22 +64,22 @@ Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& op
   const int nmax = bic ? opt.max_bias_order : opt.bias_order;
   const int mmax = bic ? opt.max_sf_order : opt.sf_order;
   if (nmax < 0 || nmax > kMaxOrder || mmax < 0 || mmax > kMaxOrder)
-    return FitError{dev + (bic ? "max_bias_order/max_sf_order" : "bias_order/sf_order") +
-                    " must be within 0..5"};
-  if (cv && !(opt.cv_tolerance >= 0.0)) return FitError{dev + "cv_tolerance must be >= 0"};
+    return std::unexpected(FitError{dev + (bic ? "max_bias_order/max_sf_order" : "bias_order/sf_order") +
+                                    " must be within 0..5"});
+  if (cv && !(opt.cv_tolerance >= 0.0)) return std::unexpected(FitError{dev + "cv_tolerance must be >= 0"});
   if (opt.lag == LagMode::fixed && !(opt.tau_s >= 0.0))
-    return FitError{dev + "tau_s must be >= 0 when lag = fixed"};
+    return std::unexpected(FitError{dev + "tau_s must be >= 0 when lag = fixed"});
   if (opt.lag == LagMode::auto_fit && !(opt.tau_min_s > 0.0 && opt.tau_max_s > opt.tau_min_s))
-    return FitError{dev + "need 0 < tau_min_s < tau_max_s when lag = auto"};
+    return std::unexpected(FitError{dev + "need 0 < tau_min_s < tau_max_s when lag = auto"});
 
   DataChecks chk;
   auto prepared = prepare(data, opt, &chk);
-  if (!prepared) return prepared.error();
+  if (!prepared) return std::unexpected(prepared.error());
   Prepared& p = prepared.value();
   const double n_samples = static_cast<double>(p.size());
   if (cv && p.runs.size() < 3)
-    return FitError{dev + "cross-validation of the orders needs at least 3 runs, got " +
-                    std::to_string(p.runs.size()) + " (use BIC or fixed orders)"};
+    return std::unexpected(FitError{dev + "cross-validation of the orders needs at least 3 runs, got " +
+                                    std::to_string(p.runs.size()) + " (use BIC or fixed orders)"});
 
   Plan plan;
   for (int k = 0; k <= kMaxOrder; ++k) plan.set(b_id(k), TermStatus::estimated);
@@ -182,7 +182,7 @@ Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& op
           theta = so.theta;
         }
       }
-    if (out.order_candidates.empty()) return FitError{dev + "the solver failed for every order"};
+    if (out.order_candidates.empty()) return std::unexpected(FitError{dev + "the solver failed for every order"});
     if (bic) out.order_score = best;
   }
   if (cv) {  // leave-one-run-out scores of every candidate, then the parsimonious choice
@@ -196,7 +196,7 @@ Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& op
       scores.push_back(oc.cv_rms_ug);
     }
     const auto pick = choose_by_cv(k, scores, opt.cv_tolerance);
-    if (!pick) return FitError{dev + "cross-validation failed for every order (a fold could not be solved)"};
+    if (!pick) return std::unexpected(FitError{dev + "cross-validation failed for every order (a fold could not be solved)"});
     n_best = out.order_candidates[*pick].bias_order;
     m_best = out.order_candidates[*pick].sf_order;
     theta = cand_theta[*pick];
@@ -227,7 +227,7 @@ Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& op
     } else {
       so = solve_compressed(comp, theta, req);
     }
-    if (!so.ok) return FitError{dev + "Ceres failed: " + so.message};
+    if (!so.ok) return std::unexpected(FitError{dev + "Ceres failed: " + so.message});
     theta = so.theta;
     const auto bad = find_undetermined(so.information, so.free_ids, opt.rank_tolerance);
     if (bad.empty()) break;

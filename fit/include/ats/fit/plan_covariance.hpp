@@ -39,7 +39,7 @@
 
 #include "ats/fit/dataset.hpp"
 #include "ats/fit/fit_types.hpp"
-#include "ats/fit/outcome.hpp"
+#include "ats/fit/error.hpp"
 
 namespace ats::fit {
 
@@ -115,10 +115,10 @@ struct PlanCovariance {
 /// (one orientation) nominal.k1_ref_per_g stands in for FitOptions::nominal_k1_per_g.
 /// Fails (FitError) on: fewer than 8 samples, a non-finite value, orders outside 0..5,
 /// nominal K1 ≤ 0, output noise ≤ 0 or temperature noise < 0.
-Result<PlanCovariance> predict_plan_covariance(const std::vector<FitSample>& samples,
-                                               const NominalCoefficients& nominal, const PlanNoise& noise,
-                                               const FitOptions& options,
-                                               const PlanCovarianceOptions& covariance_options = {});
+[[nodiscard]] Result<PlanCovariance> predict_plan_covariance(const std::vector<FitSample>& samples,
+                                                             const NominalCoefficients& nominal, const PlanNoise& noise,
+                                                             const FitOptions& options,
+                                                             const PlanCovarianceOptions& covariance_options = {});
 
 /// Re-expand K0, K1 about another reference temperature (Taylor shift, exact for the
 /// polynomials): K0(T), K1(T) unchanged for every T, K1_ref becomes K1(to_t_ref_c).

@@ -16,7 +16,7 @@
 // Every function is pure; expected failures (too few points, bad ranges) are values.
 #pragma once
 
-#include "ats/fit/outcome.hpp"
+#include "ats/fit/error.hpp"
 
 #include <cstddef>
 #include <optional>
@@ -48,7 +48,7 @@ std::vector<std::optional<double>> moving_ranges(std::span<const double> x);
 
 /// I-MR limits from x[begin, end). Fails when end > x.size(), begin ≥ end or the
 /// baseline has fewer than 2 points (no moving range).
-Result<ImrLimits> imr_limits(std::span<const double> x, std::size_t begin, std::size_t end);
+[[nodiscard]] Result<ImrLimits> imr_limits(std::span<const double> x, std::size_t begin, std::size_t end);
 
 // ---------------------------------------------------------------- Nelson rules
 /// Nelson (1984) rules, zones in units of σ around the centre line:
@@ -93,8 +93,8 @@ struct Capability {
 };
 
 /// Fails when no limit is given, lower ≥ upper, or a σ ≤ 0.
-Result<Capability> capability(double mean, double sigma_within, double sigma_overall,
-                              const SpecLimits& spec);
+[[nodiscard]] Result<Capability> capability(double mean, double sigma_within, double sigma_overall,
+                                            const SpecLimits& spec);
 
 // ---------------------------------------------------------------- repeatability
 struct Repeatability {
@@ -121,17 +121,17 @@ struct GroupTest {
 /// Welch's t-test of equal means:  t = (x̄a − x̄b)/√(sa²/na + sb²/nb),
 /// ν = (sa²/na + sb²/nb)² / ((sa²/na)²/(na−1) + (sb²/nb)²/(nb−1)), p = 2·P(T_ν > |t|).
 /// Fails when a group has < 2 values or both variances are 0.
-Result<GroupTest> welch_t_test(std::span<const double> a, std::span<const double> b);
+[[nodiscard]] Result<GroupTest> welch_t_test(std::span<const double> a, std::span<const double> b);
 
 /// Classic one-way ANOVA F = MS_between/MS_within, df (k−1, N−k), p = P(F > f).
 /// Fails when k < 2, a group is empty, N − k < 1 or MS_within = 0.
-Result<GroupTest> one_way_anova(const std::vector<std::vector<double>>& groups);
+[[nodiscard]] Result<GroupTest> one_way_anova(const std::vector<std::vector<double>>& groups);
 
 /// Welch's ANOVA (unequal variances): w_i = n_i/s_i², weighted mean, F* = A/B with
 ///   A = Σ w_i(x̄_i − x̄_w)²/(k−1),  Λ = Σ (1 − w_i/W)²/(n_i − 1),
 ///   B = 1 + 2(k−2)Λ/(k²−1),  df = (k−1, (k²−1)/(3Λ)).
 /// Fails when k < 2, a group has < 2 values or zero variance.
-Result<GroupTest> welch_anova(const std::vector<std::vector<double>>& groups);
+[[nodiscard]] Result<GroupTest> welch_anova(const std::vector<std::vector<double>>& groups);
 
 // ---------------------------------------------------------------- distributions
 /// Regularized incomplete beta I_x(a, b), a, b > 0, x in [0, 1] (continued

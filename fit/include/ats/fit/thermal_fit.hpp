@@ -15,7 +15,7 @@
 
 #include "ats/fit/dataset.hpp"
 #include "ats/fit/fit_types.hpp"
-#include "ats/fit/outcome.hpp"
+#include "ats/fit/error.hpp"
 
 namespace ats::fit {
 
@@ -23,7 +23,7 @@ namespace ats::fit {
 /// Fails (FitError) when: fewer than 8 samples; a non-finite value (names sample index
 /// and field); one orientation and no options.nominal_k1_per_g; fixed orders outside 0..5;
 /// lag = fixed with tau_s < 0; Ceres fails.
-Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& options = {});
+[[nodiscard]] Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& options = {});
 
 struct ModelAtTemperature {
   double k0_g = 0.0;         ///< K0(T), g
