@@ -52,8 +52,8 @@ void put_text(std::vector<std::uint8_t>& out, std::size_t off, const std::string
   std::memcpy(out.data() + off, s.data(), s.size());  // rest already zero
 }
 
-CoeffError fail(CoeffErrorCode code, std::string msg) {
-  return CoeffError{code, "coefficient blob: " + std::move(msg)};
+std::unexpected<CoeffError> fail(CoeffErrorCode code, std::string msg) {
+  return std::unexpected(CoeffError{code, "coefficient blob: " + std::move(msg)});
 }
 
 std::string hex32(std::uint32_t v) {
@@ -86,7 +86,7 @@ std::uint32_t crc32_ieee(std::span<const std::uint8_t> bytes) {
 }
 
 CoeffResult<std::vector<std::uint8_t>> encode_blob(const CoefficientSet& set) {
-  if (auto e = validate(set)) return *e;
+  if (auto e = validate(set)) return std::unexpected(*e);
   const std::size_t nb = set.bias_g.size(), ns = set.scale.size();
   const std::size_t total = blob_size_bytes(nb, ns);
   std::vector<std::uint8_t> out(total, 0);

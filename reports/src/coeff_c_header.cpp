@@ -49,7 +49,7 @@ std::string array_body(const std::vector<T>& v) {
 
 CoeffResult<std::string> to_c_header(const CoefficientSet& set) {
   auto blob = encode_blob(set);
-  if (!blob) return blob.error();
+  if (!blob) return std::unexpected(blob.error());
   const auto& bytes = blob.value();
   const std::string guard = guard_for(set.device_serial);
   std::ostringstream h;

@@ -117,7 +117,7 @@ SetFromFit coefficient_set_from_fit_json(const json& doc, const FitProvenance& p
   using vt = json::value_t;
   if (!doc.is_object()) {
     r.refuse(FitRefusal::bad_fit_json, std::string("fit JSON is ") + doc.type_name() + ", expected an object");
-    return r.error();
+    return std::unexpected(r.error());
   }
   const json* serial = r.member(doc, "device_serial", vt::string, "a string");
   const json* unit = r.member(doc, "output_unit", vt::string, "a string");
@@ -129,18 +129,18 @@ SetFromFit coefficient_set_from_fit_json(const json& doc, const FitProvenance& p
   const json* k1 = sf ? r.member(*sf, "k1_ref", vt::object, "a coefficient object", "scale_factor") : nullptr;
   const json* s = sf ? r.member(*sf, "s", vt::array, "an array of coefficient objects s1..sm", "scale_factor")
                      : nullptr;
-  if (r.failed()) return r.error();
+  if (r.failed()) return std::unexpected(r.error());
   if (range->size() != 2 || !(*range)[0].is_number() || !(*range)[1].is_number()) {
     r.refuse(FitRefusal::bad_fit_json, "fit JSON \"temp_range_c\" is " + range->dump() +
                                            ", expected [min, max] as two numbers in degC");
-    return r.error();
+    return std::unexpected(r.error());
   }
 
   // Does the fit describe the device asked for?
   if (serial->get<std::string>() != p.device_serial) {
     r.refuse(FitRefusal::serial_mismatch, "fit JSON is for device \"" + serial->get<std::string>() +
                                               "\", not \"" + p.device_serial + "\"");
-    return r.error();
+    return std::unexpected(r.error());
   }
   // A fit the solver did not finish is not loaded into a unit.
   if (doc.contains("solver") && doc["solver"].is_object() && doc["solver"].contains("converged") &&
@@ -148,7 +148,7 @@ SetFromFit coefficient_set_from_fit_json(const json& doc, const FitProvenance& p
     const std::string msg = text(doc["solver"], "message");
     r.refuse(FitRefusal::not_converged,
              "the fit did not converge" + (msg.empty() ? std::string() : " (" + msg + ")") + "; fit again");
-    return r.error();
+    return std::unexpected(r.error());
   }
   // Bias-only fit: the blob has no way to mark K1_ref as nominal, so firmware would treat an
   // assumed scale factor as measured. Refuse.
@@ -161,7 +161,7 @@ SetFromFit coefficient_set_from_fit_json(const json& doc, const FitProvenance& p
              "scale factor not determined: " + (why.empty() ? std::string("K1_ref was not estimated") : why) +
                  "; the fit used the nominal K1 " + nominal +
                  ", which firmware would take as measured — test at two orientations (e.g. +1 g and -1 g) and fit again");
-    return r.error();
+    return std::unexpected(r.error());
   }
 
   CoefficientSet set;
@@ -183,29 +183,29 @@ SetFromFit coefficient_set_from_fit_json(const json& doc, const FitProvenance& p
     if (auto v = r.coefficient((*s)[k], "scale_factor.s[" + std::to_string(k) + "]", "s" + std::to_string(k + 1)))
       set.scale.push_back(*v);
   }
-  if (r.failed()) return r.error();
+  if (r.failed()) return std::unexpected(r.error());
   if (set.bias_g.empty() || set.bias_g.size() > kMaxBiasCoeffs) {
     r.refuse(FitRefusal::order_limit, std::to_string(set.bias_g.size()) + " bias terms b_k; blob format " +
                                           std::to_string(kBlobFormatVersion) + " holds 1.." +
                                           std::to_string(kMaxBiasCoeffs) + " (bias order 0.." +
                                           std::to_string(kMaxBiasCoeffs - 1) + ")");
-    return r.error();
+    return std::unexpected(r.error());
   }
   if (set.scale.size() > kMaxScaleCoeffs) {
     r.refuse(FitRefusal::order_limit, std::to_string(set.scale.size()) + " scale terms s_k; blob format " +
                                           std::to_string(kBlobFormatVersion) + " holds 0.." +
                                           std::to_string(kMaxScaleCoeffs));
-    return r.error();
+    return std::unexpected(r.error());
   }
   for (const double v : {set.t_ref_c, set.cal_min_c, set.cal_max_c}) {
     if (!std::isfinite(v)) {
       r.refuse(FitRefusal::non_finite, "t_ref_c or temp_range_c is not finite");
-      return r.error();
+      return std::unexpected(r.error());
     }
   }
   if (auto e = validate(set)) {
     r.refuse(FitRefusal::invalid_set, e->message);
-    return r.error();
+    return std::unexpected(r.error());
   }
   return set;
 }
@@ -236,13 +236,13 @@ SetFromFit coefficient_set_from_fit_record(const db::FitRecord& fit, const db::D
   p.created_unix_s = created_unix_s;
   const std::string where = where_of(p);
   if (fit.device_id && *fit.device_id != device.id) {
-    return FitRefusalError{FitRefusal::serial_mismatch,
-                           where + ": the fit belongs to device id " + std::to_string(*fit.device_id) +
-                               ", not to " + device.serial + " (id " + std::to_string(device.id) + ")"};
+    return std::unexpected(FitRefusalError{FitRefusal::serial_mismatch,
+                                           where + ": the fit belongs to device id " + std::to_string(*fit.device_id) +
+                                               ", not to " + device.serial + " (id " + std::to_string(device.id) + ")"});
   }
   const json doc = json::parse(fit.result_json, nullptr, /*allow_exceptions=*/false);
   if (doc.is_discarded()) {
-    return FitRefusalError{FitRefusal::bad_fit_json, where + ": fits.result_json is not valid JSON"};
+    return std::unexpected(FitRefusalError{FitRefusal::bad_fit_json, where + ": fits.result_json is not valid JSON"});
   }
   return coefficient_set_from_fit_json(doc, p);
 }

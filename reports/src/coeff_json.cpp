@@ -104,46 +104,46 @@ nlohmann::json to_json(const CoefficientSet& set) {
 
 CoeffResult<CoefficientSet> coefficient_set_from_json(const nlohmann::json& doc,
                                                       std::string_view src) {
-  if (!doc.is_object()) return json_error(src, "expected a JSON object at top level");
+  if (!doc.is_object()) return std::unexpected(json_error(src, "expected a JSON object at top level"));
   static const std::set<std::string> known{
       "format",   "format_version", "device_serial", "model",  "output_unit",
       "t_ref_c",  "cal_min_c",      "cal_max_c",     "bias_g", "k1_ref",
       "scale",    "fit_id",         "fit_guid",      "created_utc", "comment"};
   for (const auto& item : doc.items()) {
-    if (!known.contains(item.key())) return json_error(src, "unknown key \"" + item.key() + "\"");
+    if (!known.contains(item.key())) return std::unexpected(json_error(src, "unknown key \"" + item.key() + "\""));
   }
   std::string format;
-  if (auto e = read_string(doc, "format", format, src)) return *e;
+  if (auto e = read_string(doc, "format", format, src)) return std::unexpected(*e);
   if (format != kFormatName) {
-    return json_error(src, "\"format\": \"" + format + "\", expected \"" + kFormatName + "\"");
+    return std::unexpected(json_error(src, "\"format\": \"" + format + "\", expected \"" + kFormatName + "\""));
   }
   if (!doc.contains("format_version") || !doc["format_version"].is_number_integer() ||
       doc["format_version"].get<long long>() != kJsonFormatVersion) {
-    return json_error(src, "\"format_version\": expected the integer 1");
+    return std::unexpected(json_error(src, "\"format_version\": expected the integer 1"));
   }
   CoefficientSet s;
-  if (auto e = read_string(doc, "device_serial", s.device_serial, src)) return *e;
-  if (auto e = read_string(doc, "model", s.model, src)) return *e;
-  if (auto e = read_string(doc, "output_unit", s.output_unit, src)) return *e;
-  if (auto e = read_number(doc, "t_ref_c", s.t_ref_c, src)) return *e;
-  if (auto e = read_number(doc, "cal_min_c", s.cal_min_c, src)) return *e;
-  if (auto e = read_number(doc, "cal_max_c", s.cal_max_c, src)) return *e;
-  if (auto e = read_array(doc, "bias_g", s.bias_g, src)) return *e;
-  if (auto e = read_number(doc, "k1_ref", s.k1_ref, src)) return *e;
-  if (auto e = read_array(doc, "scale", s.scale, src)) return *e;
+  if (auto e = read_string(doc, "device_serial", s.device_serial, src)) return std::unexpected(*e);
+  if (auto e = read_string(doc, "model", s.model, src)) return std::unexpected(*e);
+  if (auto e = read_string(doc, "output_unit", s.output_unit, src)) return std::unexpected(*e);
+  if (auto e = read_number(doc, "t_ref_c", s.t_ref_c, src)) return std::unexpected(*e);
+  if (auto e = read_number(doc, "cal_min_c", s.cal_min_c, src)) return std::unexpected(*e);
+  if (auto e = read_number(doc, "cal_max_c", s.cal_max_c, src)) return std::unexpected(*e);
+  if (auto e = read_array(doc, "bias_g", s.bias_g, src)) return std::unexpected(*e);
+  if (auto e = read_number(doc, "k1_ref", s.k1_ref, src)) return std::unexpected(*e);
+  if (auto e = read_array(doc, "scale", s.scale, src)) return std::unexpected(*e);
   if (!doc.contains("fit_id") || !doc["fit_id"].is_number_unsigned()) {
-    return json_error(src, "\"fit_id\": expected a non-negative integer");
+    return std::unexpected(json_error(src, "\"fit_id\": expected a non-negative integer"));
   }
   s.fit_id = doc["fit_id"].get<std::uint64_t>();
-  if (auto e = read_string(doc, "fit_guid", s.fit_guid, src)) return *e;
+  if (auto e = read_string(doc, "fit_guid", s.fit_guid, src)) return std::unexpected(*e);
   std::string created;
-  if (auto e = read_string(doc, "created_utc", created, src)) return *e;
+  if (auto e = read_string(doc, "created_utc", created, src)) return std::unexpected(*e);
   const auto created_s = parse_utc(created);
   if (!created_s) {
-    return json_error(src, "\"created_utc\": \"" + created + "\", expected YYYY-MM-DDTHH:MM:SSZ");
+    return std::unexpected(json_error(src, "\"created_utc\": \"" + created + "\", expected YYYY-MM-DDTHH:MM:SSZ"));
   }
   s.created_unix_s = *created_s;
-  if (auto e = validate(s)) return CoeffError{e->code, std::string(src) + ": " + e->message};
+  if (auto e = validate(s)) return std::unexpected(CoeffError{e->code, std::string(src) + ": " + e->message});
   return s;
 }
 
@@ -153,8 +153,8 @@ CoeffResult<CoefficientSet> coefficient_set_from_json_text(std::string_view text
   try {
     doc = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
-    return json_error(src, std::string("not valid JSON at byte ") + std::to_string(e.byte) +
-                               ": " + e.what());
+    return std::unexpected(json_error(src, std::string("not valid JSON at byte ") + std::to_string(e.byte) +
+                                               ": " + e.what()));
   }
   return coefficient_set_from_json(doc, src);
 }

@@ -124,8 +124,8 @@ double predict_output(const CoefficientSet& set, double accel_g, double temp_c) 
 // a_i = output / K1(T) − K0(T), T clipped to [cal_min_c, cal_max_c] and flagged.
 CoeffResult<Compensated> compensate(const CoefficientSet& set, double output, double temp_c) {
   if (!std::isfinite(output) || !std::isfinite(temp_c)) {
-    return CoeffError{CoeffErrorCode::bad_input,
-                      "compensate: output and temp_c must be finite numbers"};
+    return std::unexpected(CoeffError{CoeffErrorCode::bad_input,
+                                      "compensate: output and temp_c must be finite numbers"});
   }
   Compensated r;
   r.temp_below_range = temp_c < set.cal_min_c;
@@ -133,9 +133,9 @@ CoeffResult<Compensated> compensate(const CoefficientSet& set, double output, do
   r.temp_used_c = std::clamp(temp_c, set.cal_min_c, set.cal_max_c);
   const double k1 = scale_factor_at(set, r.temp_used_c);
   if (!(k1 > 0.0)) {
-    return CoeffError{CoeffErrorCode::scale_not_positive,
-                      "compensate: K1(T) = " + std::to_string(k1) + " at T = " +
-                          std::to_string(r.temp_used_c) + " degC, expected > 0"};
+    return std::unexpected(CoeffError{CoeffErrorCode::scale_not_positive,
+                                      "compensate: K1(T) = " + std::to_string(k1) + " at T = " +
+                                          std::to_string(r.temp_used_c) + " degC, expected > 0"});
   }
   r.accel_g = output / k1 - bias_at_g(set, r.temp_used_c);
   return r;

@@ -9,7 +9,7 @@
 // The C reference reports/firmware/ats_coeff.{h,c} parses the same bytes.
 #pragma once
 
-#include "ats/reports/coeff_result.hpp"
+#include "ats/reports/error.hpp"
 #include "ats/reports/coefficient_set.hpp"
 
 #include <cstddef>
@@ -33,12 +33,12 @@ std::uint32_t crc32_ieee(std::span<const std::uint8_t> bytes);
 
 /// Encodes `set` as a version-1 blob. Fails (bad_string / bad_order / bad_value, field
 /// named) when validate(set) fails; a blob this returns always decodes to an equal set.
-CoeffResult<std::vector<std::uint8_t>> encode_blob(const CoefficientSet& set);
+[[nodiscard]] CoeffResult<std::vector<std::uint8_t>> encode_blob(const CoefficientSet& set);
 
 /// Decodes and validates a blob: size, magic, version, orders, declared size (truncated /
 /// trailing bytes), CRC-32, reserved field, text fields, values — in that order, stopping
 /// at the first failure, whose message names the field, its byte offset and what was
 /// expected. Never reads outside `bytes`.
-CoeffResult<CoefficientSet> decode_blob(std::span<const std::uint8_t> bytes);
+[[nodiscard]] CoeffResult<CoefficientSet> decode_blob(std::span<const std::uint8_t> bytes);
 
 }  // namespace ats::reports

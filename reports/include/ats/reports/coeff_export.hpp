@@ -8,7 +8,7 @@
 // Numbers are written so that they read back bit-exactly.
 #pragma once
 
-#include "ats/reports/coeff_result.hpp"
+#include "ats/reports/error.hpp"
 #include "ats/reports/coefficient_set.hpp"
 
 #include <nlohmann/json.hpp>
@@ -25,17 +25,17 @@ nlohmann::json to_json(const CoefficientSet& set);
 /// Reads the JSON document above. Unknown keys are rejected (typos must not pass
 /// silently) except "comment". Fails with bad_json naming the key and the type expected,
 /// or with validate()'s error. `source` (e.g. the file name) prefixes every message.
-CoeffResult<CoefficientSet> coefficient_set_from_json(const nlohmann::json& doc,
-                                                      std::string_view source = "json");
+[[nodiscard]] CoeffResult<CoefficientSet> coefficient_set_from_json(const nlohmann::json& doc,
+                                                                    std::string_view source = "json");
 
 /// Parses `text` as JSON then as above; a syntax error names byte position.
-CoeffResult<CoefficientSet> coefficient_set_from_json_text(std::string_view text,
-                                                           std::string_view source = "json");
+[[nodiscard]] CoeffResult<CoefficientSet> coefficient_set_from_json_text(std::string_view text,
+                                                                         std::string_view source = "json");
 
 /// A self-contained C99 header: macros for every scalar field, `static const double`
 /// arrays of b_k and s_k (round-trip exact), and the encoded blob as `static const
 /// unsigned char ats_coeff_blob[]` ready for ats_coeff_parse(). Fails like encode_blob().
-CoeffResult<std::string> to_c_header(const CoefficientSet& set);
+[[nodiscard]] CoeffResult<std::string> to_c_header(const CoefficientSet& set);
 
 /// "YYYY-MM-DDTHH:MM:SSZ" for seconds since 1970-01-01Z (proleptic Gregorian).
 std::string format_utc(std::int64_t unix_s);

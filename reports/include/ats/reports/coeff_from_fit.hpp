@@ -29,8 +29,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
-#include <optional>
-#include <stdexcept>
+#include <expected>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -57,27 +56,8 @@ struct FitRefusalError {
   std::string message;  ///< one line: "fit 12 (SN-1): <what> — <why / what was expected>"
 };
 
-/// A CoefficientSet, or the refusal. value() on a refusal / error() on a value throw
-/// std::logic_error (programmer errors).
-class [[nodiscard]] SetFromFit {
- public:
-  SetFromFit(CoefficientSet v) : value_(std::move(v)) {}     // NOLINT: implicit on purpose
-  SetFromFit(FitRefusalError e) : error_(std::move(e)) {}    // NOLINT
-  bool is_ok() const { return value_.has_value(); }
-  explicit operator bool() const { return is_ok(); }
-  const CoefficientSet& value() const {
-    if (!value_) throw std::logic_error("SetFromFit::value() on refusal: " + error_->message);
-    return *value_;
-  }
-  const FitRefusalError& error() const {
-    if (!error_) throw std::logic_error("SetFromFit::error() on a value");
-    return *error_;
-  }
-
- private:
-  std::optional<CoefficientSet> value_;
-  std::optional<FitRefusalError> error_;
-};
+/// A CoefficientSet, or the refusal.
+using SetFromFit = std::expected<CoefficientSet, FitRefusalError>;
 
 /// What the database knows about a fit besides its JSON.
 struct FitProvenance {
@@ -95,16 +75,16 @@ struct FitProvenance {
 /// used and K1_ref's reason); every b_k, K1_ref, s_k estimated (undetermined_term: name and
 /// reason); a number for each (non_finite); 1..8 b_k and 0..8 s_k (order_limit); then
 /// validate() (invalid_set). Keys the conversion does not use are ignored.
-SetFromFit coefficient_set_from_fit_json(const nlohmann::json& fit_doc, const FitProvenance& provenance);
+[[nodiscard]] SetFromFit coefficient_set_from_fit_json(const nlohmann::json& fit_doc, const FitProvenance& provenance);
 
 /// Same, from a FitResult in memory (through ats::fit::to_json, so one code path).
-SetFromFit coefficient_set_from_fit(const fit::FitResult& fit, const FitProvenance& provenance);
+[[nodiscard]] SetFromFit coefficient_set_from_fit(const fit::FitResult& fit, const FitProvenance& provenance);
 
 /// Same, from a fits row and the devices row it belongs to: parses result_json
 /// (bad_fit_json on a syntax error), refuses a fit whose device_id is another device
 /// (serial_mismatch), and fills FitProvenance from the rows (fit_guid = fit_identity(fit)).
-SetFromFit coefficient_set_from_fit_record(const db::FitRecord& fit, const db::DeviceRecord& device,
-                                           std::int64_t created_unix_s);
+[[nodiscard]] SetFromFit coefficient_set_from_fit_record(const db::FitRecord& fit, const db::DeviceRecord& device,
+                                                         std::int64_t created_unix_s);
 
 /// The fit's identity as carried by the blob's fit_guid field (≤ 47 characters):
 /// "<fits.created_at>/<CRC-32 of result_json, 8 hex>", e.g. "2026-12-13T18:20:00.123Z/1A2B3C4D".

@@ -14,7 +14,7 @@
 // FitResult fills these fields. The limits below are those of blob format version 1.
 #pragma once
 
-#include "ats/reports/coeff_result.hpp"
+#include "ats/reports/error.hpp"
 
 #include <cstddef>
 #include <cstdint>
@@ -75,6 +75,6 @@ struct Compensated {
 /// (°C) into g: a_i = output / K1(T) − K0(T), T clipped to the calibrated range and flagged.
 /// Errors: bad_input (output or temp_c not finite), scale_not_positive (K1(T) <= 0).
 /// Does not validate `set`; call validate() once when the set is made or loaded.
-CoeffResult<Compensated> compensate(const CoefficientSet& set, double output, double temp_c);
+[[nodiscard]] CoeffResult<Compensated> compensate(const CoefficientSet& set, double output, double temp_c);
 
 }  // namespace ats::reports

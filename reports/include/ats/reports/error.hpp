@@ -1,16 +1,16 @@
-// coeff_result.hpp — expected failures of the coefficient export/import code, as values.
+// error.hpp — expected failures of the coefficient export/import code, as values.
 //
-// Every way a coefficient set, blob or JSON document can be wrong has a code (the same
-// identifiers as the C reference's ats_coeff_status_name(), so a report from the firmware
-// and one from the station read alike) and a one-line message naming the field and what
-// was expected. value() on an error and error() on a value are programmer errors (throw).
+// Fallible coefficient functions return CoeffResult<T> (std::expected<T, CoeffError>: a
+// value, or why not). Every way a coefficient set, blob or JSON document can be wrong has
+// a code (the same identifiers as the C reference's ats_coeff_status_name(), so a report
+// from the firmware and one from the station read alike) and a one-line message naming the
+// field and what was expected. Exceptions remain for programmer errors (value() on an error
+// throws std::bad_expected_access).
 #pragma once
 
-#include <optional>
-#include <stdexcept>
+#include <expected>
 #include <string>
 #include <string_view>
-#include <utility>
 
 namespace ats::reports {
 
@@ -42,24 +42,6 @@ struct CoeffError {
 
 /// A value, or a CoeffError saying why not.
 template <class T>
-class [[nodiscard]] CoeffResult {
- public:
-  CoeffResult(T v) : value_(std::move(v)) {}          // NOLINT: implicit is the point
-  CoeffResult(CoeffError e) : error_(std::move(e)) {}  // NOLINT
-  bool is_ok() const { return value_.has_value(); }
-  explicit operator bool() const { return is_ok(); }
-  const T& value() const {
-    if (!value_) throw std::logic_error("CoeffResult::value() on error: " + error_->message);
-    return *value_;
-  }
-  const CoeffError& error() const {
-    if (!error_) throw std::logic_error("CoeffResult::error() on a value");
-    return *error_;
-  }
-
- private:
-  std::optional<T> value_;
-  std::optional<CoeffError> error_;
-};
+using CoeffResult = std::expected<T, CoeffError>;
 
 }  // namespace ats::reports
