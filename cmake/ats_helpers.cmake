@@ -8,7 +8,7 @@ set(ATS_TESTS_OUTSIDE_UNITY
     reports/tests/coeff_from_fit_test.cpp station/rig/tests/pty_test.cpp station/instruments/tests/scanner_test.cpp
     station/jobs/tests/plan_check_test.cpp fit/tests/fit_recovery_test.cpp station/instruments/tests/serial_port_test.cpp
     station/rig/tests/sim_accelerometer_bank_test.cpp station/run/tests/training_test.cpp
-    station/plan/tests/plan_rules_test.cpp tests/run_e2e_test.cpp)
+    station/plan/tests/plan_rules_test.cpp)
 function(ats_test_build_speed target)
   target_compile_options(${target} PRIVATE -O1)
   target_precompile_headers(${target} PRIVATE <gtest/gtest.h> <gmock/gmock.h> <string> <vector>)

@@ -7,13 +7,14 @@
 #include "ats/db/statement.hpp"
 #include "ats/station/plan/plan.hpp"
 #include "ats/station/rig/rig.hpp"
+#include "ats/test/child.hpp"
+#include "ats/test/files.hpp"
+#include "ats/test/rig.hpp"
+#include "ats/test/temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -27,7 +28,10 @@
 namespace fs = std::filesystem;
 using namespace ats;
 
-namespace {
+namespace run_e2e {
+
+using test::read_file;
+using test::start_rig;
 
 // Readings per sample in e2e-short.toml: 2 devices × 2 positions.
 constexpr std::int64_t kReadingsPerSample = 4;
@@ -40,80 +44,20 @@ constexpr double kProfileSlack_s = 240.0;
 // Wall time any one `ats run` may take before the test gives up.
 constexpr int kRunTimeout_s = 240;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string templ = (fs::temp_directory_path() / "ats-e2e-XXXXXX").string();
-    path = ::mkdtemp(templ.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 /// The e2e plan with its device paths moved into `dir`, after `edit`.
 fs::path write_plan(const fs::path& dir, const std::function<void(std::string&)>& edit = {}) {
-  std::string text = read_file(fs::path(ATS_SOURCE_DIR) / "fixtures/plans/e2e-short.toml");
-  for (std::size_t at; (at = text.find("/tmp/ats-rig-e2e")) != std::string::npos;)
-    text.replace(at, std::string("/tmp/ats-rig-e2e").size(), dir.string());
-  if (edit) edit(text);
-  const fs::path p = dir / "plan.toml";
-  std::ofstream(p) << text;
-  return p;
+  return test::place_plan(dir, "fixtures/plans/e2e-short.toml", "/tmp/ats-rig-e2e", edit);
 }
 
-std::unique_ptr<station::VirtualRig> start_rig(const fs::path& plan_path) {
-  auto loaded = station::load_plan(plan_path);
-  EXPECT_TRUE(loaded.ok()) << (loaded.errors.empty() ? "" : station::format_plan_error(loaded.errors[0]));
-  if (!loaded.ok()) return nullptr;
-  station::RigOptions o;
-  o.params_dir = station::default_rig_params_dir();
-  o.stepped = true;
-  o.plan = *loaded.plan;
-  o.port = 0;
-  auto rig = station::VirtualRig::start(o);
-  EXPECT_TRUE(rig.has_value()) << (rig.has_value() ? "" : rig.error().message);
-  return rig.has_value() ? std::move(rig).value() : nullptr;
+/// `ats run ARGS` with stdout+stderr in `out`.
+test::Child spawn_ats(const std::vector<std::string>& args, const fs::path& out) {
+  test::SpawnOptions o;
+  o.stdout_path = out;
+  o.merge_stderr = true;
+  return test::Child::spawn_ats(args, o);
 }
 
-pid_t spawn_ats(const std::vector<std::string>& args, const fs::path& out) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    std::vector<char*> argv;
-    std::string exe = std::string(ATS_BIN_DIR) + "/ats";
-    argv.push_back(exe.data());
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(exe.c_str(), argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
-/// Exit code, or -signal when killed, or -1000 on timeout (then SIGKILLed).
-int wait_exit(pid_t pid, int timeout_s = kRunTimeout_s) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(timeout_s);
-  int status = 0;
-  while (std::chrono::steady_clock::now() < until) {
-    const pid_t r = ::waitpid(pid, &status, WNOHANG);
-    if (r == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  ::kill(pid, SIGKILL);
-  ::waitpid(pid, &status, 0);
-  return -1000;
-}
+int wait_exit(test::Child&& child) { return child.wait(std::chrono::seconds(kRunTimeout_s)); }
 
 std::vector<std::string> run_args(const fs::path& plan, const fs::path& db, const station::VirtualRig& rig) {
   return {"run", plan.string(), "--db", db.string(), "--json", "--chamber", rig.endpoints().chamber};
@@ -175,13 +119,13 @@ void expect_complete_grid(const Stored& s) {
 }
 
 TEST(RunEndToEnd, AShortPlanRunsToCompletionAndTheStoreHoldsItsSamplesEventsAndStatus) {
-  TempDir dir;
-  const fs::path plan = write_plan(dir.path);
+  test::TempDir dir("ats-e2e");
+  const fs::path plan = write_plan(dir.path());
   auto rig = start_rig(plan);
   ASSERT_TRUE(rig);
-  const fs::path db = dir.path / "ats.db";
-  const int code = wait_exit(spawn_ats(run_args(plan, db, *rig), dir.path / "out.txt"));
-  const std::string out = read_file(dir.path / "out.txt");
+  const fs::path db = dir / "ats.db";
+  const int code = wait_exit(spawn_ats(run_args(plan, db, *rig), dir / "out.txt"));
+  const std::string out = read_file(dir / "out.txt");
   ASSERT_EQ(code, 0) << out;
 
   const Stored s = read_store(db);
@@ -198,16 +142,16 @@ TEST(RunEndToEnd, AShortPlanRunsToCompletionAndTheStoreHoldsItsSamplesEventsAndS
 }
 
 TEST(RunEndToEnd, AKilledRunResumesWithTheSameGuidAndNeitherDuplicatesNorLosesSamples) {
-  TempDir dir;
+  test::TempDir dir("ats-e2e");
   // A longer hold, so the run lasts several wall seconds and the writer has
   // committed (every second) before the kill.
-  const fs::path plan = write_plan(dir.path, [](std::string& t) {
+  const fs::path plan = write_plan(dir.path(), [](std::string& t) {
     t.replace(t.find("duration_s = 60"), std::string("duration_s = 60").size(), "duration_s = 3600");
   });
   auto rig = start_rig(plan);
   ASSERT_TRUE(rig);
-  const fs::path db = dir.path / "ats.db";
-  const pid_t pid = spawn_ats(run_args(plan, db, *rig), dir.path / "out1.txt");
+  const fs::path db = dir / "ats.db";
+  test::Child station = spawn_ats(run_args(plan, db, *rig), dir / "out1.txt");
   // Kill once some samples are durable (simulated time stands still while no station runs).
   constexpr std::int64_t kKillAfterReadings = 200;
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(kRunTimeout_s);
@@ -220,9 +164,9 @@ TEST(RunEndToEnd, AKilledRunResumesWithTheSameGuidAndNeitherDuplicatesNorLosesSa
     auto n = db::count_samples(watch.value(), 1);
     if (n) committed = n.value();
   }
-  ASSERT_GE(committed, kKillAfterReadings) << read_file(dir.path / "out1.txt");
-  ::kill(pid, SIGKILL);
-  ASSERT_EQ(wait_exit(pid), -SIGKILL);
+  ASSERT_GE(committed, kKillAfterReadings) << read_file(dir / "out1.txt");
+  station.signal(SIGKILL);
+  ASSERT_EQ(wait_exit(std::move(station)), -SIGKILL);
 
   const Stored before = read_store(db);
   ASSERT_EQ(before.run.status, db::RunStatus::running) << "a killed run is left running";
@@ -231,8 +175,8 @@ TEST(RunEndToEnd, AKilledRunResumesWithTheSameGuidAndNeitherDuplicatesNorLosesSa
 
   std::vector<std::string> args = {"run", "--resume", before.run.guid, "--db", db.string(), "--json",
                                    "--chamber", rig->endpoints().chamber};
-  const int code = wait_exit(spawn_ats(args, dir.path / "out2.txt"));
-  ASSERT_EQ(code, 0) << read_file(dir.path / "out2.txt");
+  const int code = wait_exit(spawn_ats(args, dir / "out2.txt"));
+  ASSERT_EQ(code, 0) << read_file(dir / "out2.txt");
 
   const Stored after = read_store(db);
   EXPECT_EQ(after.run.guid, before.run.guid);
@@ -264,18 +208,18 @@ std::thread inject_outage(station::VirtualRig& rig, double from_s, double to_s, 
 }
 
 TEST(RunEndToEnd, AChamberLinkOutageSuspendsTheRunAndItResumesWhenTheLinkIsBack) {
-  TempDir dir;
-  const fs::path plan = write_plan(dir.path);
+  test::TempDir dir("ats-e2e");
+  const fs::path plan = write_plan(dir.path());
   auto rig = start_rig(plan);
   ASSERT_TRUE(rig);
   std::atomic<bool> stop{false};
   // 30 s of outage, well past outage_to_safe_s = 6 s.
   std::thread fault = inject_outage(*rig, 60.0, 90.0, stop);
-  const fs::path db = dir.path / "ats.db";
-  const int code = wait_exit(spawn_ats(run_args(plan, db, *rig), dir.path / "out.txt"));
+  const fs::path db = dir / "ats.db";
+  const int code = wait_exit(spawn_ats(run_args(plan, db, *rig), dir / "out.txt"));
   stop = true;
   fault.join();
-  ASSERT_EQ(code, 0) << read_file(dir.path / "out.txt");
+  ASSERT_EQ(code, 0) << read_file(dir / "out.txt");
   const Stored s = read_store(db);
   EXPECT_EQ(s.run.status, db::RunStatus::completed);
   EXPECT_TRUE(has_event(s, db::EventKind::state, "suspended: chamber link lost")) << event_dump(s);
@@ -285,8 +229,8 @@ TEST(RunEndToEnd, AChamberLinkOutageSuspendsTheRunAndItResumesWhenTheLinkIsBack)
 }
 
 TEST(RunEndToEnd, AChamberLinkOutageAbortsCleanlyWhenThePlanSaysNotToResume) {
-  TempDir dir;
-  const fs::path plan = write_plan(dir.path, [](std::string& t) {
+  test::TempDir dir("ats-e2e");
+  const fs::path plan = write_plan(dir.path(), [](std::string& t) {
     t.replace(t.find("resume_when_clear = true"), std::string("resume_when_clear = true").size(),
               "resume_when_clear = false");
   });
@@ -294,11 +238,11 @@ TEST(RunEndToEnd, AChamberLinkOutageAbortsCleanlyWhenThePlanSaysNotToResume) {
   ASSERT_TRUE(rig);
   std::atomic<bool> stop{false};
   std::thread fault = inject_outage(*rig, 60.0, 1e9, stop);
-  const fs::path db = dir.path / "ats.db";
-  const int code = wait_exit(spawn_ats(run_args(plan, db, *rig), dir.path / "out.txt"));
+  const fs::path db = dir / "ats.db";
+  const int code = wait_exit(spawn_ats(run_args(plan, db, *rig), dir / "out.txt"));
   stop = true;
   fault.join();
-  EXPECT_EQ(code, 3) << read_file(dir.path / "out.txt");
+  EXPECT_EQ(code, 3) << read_file(dir / "out.txt");
   const Stored s = read_store(db);
   EXPECT_EQ(s.run.status, db::RunStatus::aborted);
   EXPECT_TRUE(has_event(s, db::EventKind::state, "suspended: chamber link lost")) << event_dump(s);
@@ -307,16 +251,16 @@ TEST(RunEndToEnd, AChamberLinkOutageAbortsCleanlyWhenThePlanSaysNotToResume) {
 }
 
 TEST(RunEndToEnd, AnInfeasibleSamplingIntervalIsRefusedBeforeAnythingMoves) {
-  TempDir dir;
-  const fs::path plan = write_plan(dir.path, [](std::string& t) {
+  test::TempDir dir("ats-e2e");
+  const fs::path plan = write_plan(dir.path(), [](std::string& t) {
     t.replace(t.find("interval_s = 2"), std::string("interval_s = 2").size(), "interval_s = 0.5");
   });
-  const fs::path db = dir.path / "ats.db";
-  const int code = wait_exit(spawn_ats({"run", plan.string(), "--db", db.string()}, dir.path / "out.txt"));
-  const std::string out = read_file(dir.path / "out.txt");
+  const fs::path db = dir / "ats.db";
+  const int code = wait_exit(spawn_ats({"run", plan.string(), "--db", db.string()}, dir / "out.txt"));
+  const std::string out = read_file(dir / "out.txt");
   EXPECT_EQ(code, 1) << out;
   EXPECT_NE(out.find("interval_s"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(db)) << "a refused plan creates no store and no run record";
 }
 
-}  // namespace
+}  // namespace run_e2e

@@ -1,9 +1,9 @@
 # ats_test_support — what every test binary shares: temporary folders, files and
 # paths, child processes (build/bin/ats) with a time limit, the JSON lines of
-# `ats run --json`. Used by tests only (it is not a product library: see
+# `ats run --json`, the virtual rig started for a plan. Used by tests only (it is not a product library: see
 # docs/architecture.md).
-add_library(ats_test_support STATIC src/temp_dir.cpp src/files.cpp src/child.cpp src/json_lines.cpp)
+add_library(ats_test_support STATIC src/temp_dir.cpp src/files.cpp src/child.cpp src/json_lines.cpp src/rig.cpp)
 target_include_directories(ats_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ats_test_support PUBLIC nlohmann_json::nlohmann_json)
+target_link_libraries(ats_test_support PUBLIC nlohmann_json::nlohmann_json ats_station_rig GTest::gtest)
 target_compile_definitions(ats_test_support PRIVATE
   ATS_SOURCE_DIR="${ATS_SOURCE_DIR}" ATS_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
