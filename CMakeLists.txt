@@ -22,6 +22,8 @@ find_package(Ceres REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
+# libpq (Debian libpq-dev) for the factory's central PostgreSQL store (db/central).
+pkg_check_modules(PQ REQUIRED IMPORTED_TARGET libpq)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
