@@ -2,9 +2,6 @@
 // latest coefficients and exported sets.
 #include "ats/reports/device_report.hpp"
 
-#include "ats/db/fits.hpp"
-#include "ats/db/repository.hpp"
-#include "ats/db/statement.hpp"
 #include "ats/fit/stability.hpp"
 #include "ats/reports/html_page.hpp"
 #include "ats/reports/run_report_model.hpp"
@@ -41,13 +38,10 @@ std::string status_text(fit::TermStatus s) {
   return s == fit::TermStatus::estimated ? "estimated" : s == fit::TermStatus::undetermined ? "undetermined" : "not modelled";
 }
 
-db::Result<std::vector<std::string>> parameter_names(db::Database& db, db::RowId device_id) {
-  auto st = db::Statement::prepare(db, "SELECT DISTINCT name FROM run_parameters WHERE device_id = ? ORDER BY name");
-  if (!st) return std::unexpected(st.error());
-  st.value().bind(1, device_id);
-  std::vector<std::string> names;
-  while (st.value().step_row()) names.push_back(st.value().column_text(0));
-  if (!st.value().status()) return std::unexpected(st.value().status().error());
+db::Result<std::vector<std::string>> parameter_names(db::StoreReader& store, db::RowId device_id) {
+  auto stored = store.parameter_names(device_id);
+  if (!stored) return std::unexpected(stored.error());
+  std::vector<std::string> names = std::move(stored.value());
   // bias and scale factor at T_ref first: they are what repeatability is about.
   std::stable_sort(names.begin(), names.end(), [](const std::string& a, const std::string& b) {
     auto rank = [](const std::string& n) { return n == "bias_tref_g" ? 0 : n == "sf_tref" ? 1 : 2; };
@@ -56,9 +50,9 @@ db::Result<std::vector<std::string>> parameter_names(db::Database& db, db::RowId
   return names;
 }
 
-void add_coefficients(HtmlPage& page, db::Database& db, const db::FitRecord& rec) {
+void add_coefficients(HtmlPage& page, db::StoreReader& store, const db::FitRecord& rec) {
   auto parsed = fit_result_from_json_text(rec.result_json);
-  auto runs = db::fit_run_ids(db, rec.id);
+  auto runs = store.fit_run_ids(rec.id);
   std::string run_text;
   if (runs)
     for (auto id : runs.value()) run_text += (run_text.empty() ? "" : ", ") + std::to_string(id);
@@ -93,21 +87,27 @@ void add_coefficients(HtmlPage& page, db::Database& db, const db::FitRecord& rec
 
 db::Result<DeviceReport> build_device_report(db::Database& db, std::string_view serial,
                                              const DeviceReportOptions& options) {
-  auto dev_r = db::find_device(db, serial);
+  db::SqliteStoreReader store(db);
+  return build_device_report(store, serial, options);
+}
+
+db::Result<DeviceReport> build_device_report(db::StoreReader& store, std::string_view serial,
+                                             const DeviceReportOptions& options) {
+  auto dev_r = store.find_device(serial);
   if (!dev_r) {
     if (dev_r.error().code == db::ErrorCode::not_found)
       return std::unexpected(db::Error{db::ErrorCode::not_found,
-                                       "device " + std::string(serial) + " not found in " + db.path().string()});
+                                       "device " + std::string(serial) + " not found in " + store.name()});
     return std::unexpected(dev_r.error());
   }
   const db::DeviceRecord& dev = dev_r.value();
-  auto runs = db::list_runs_for_device(db, dev.id);
+  auto runs = store.runs_for_device(dev.id);
   if (!runs) return std::unexpected(runs.error());
-  auto names = parameter_names(db, dev.id);
+  auto names = parameter_names(store, dev.id);
   if (!names) return std::unexpected(names.error());
-  auto fits = db::fits_for_device(db, dev.id);
+  auto fits = store.fits_for_device(dev.id);
   if (!fits) return std::unexpected(fits.error());
-  auto sets = db::coefficient_sets_for_device(db, dev.id);
+  auto sets = store.coefficient_sets_for_device(dev.id);
   if (!sets) return std::unexpected(sets.error());
 
   DeviceReport out;
@@ -119,7 +119,7 @@ db::Result<DeviceReport> build_device_report(db::Database& db, std::string_view 
                        {"model", dev.model.empty() ? "—" : dev.model},
                        {"lot", dev.lot.empty() ? "—" : dev.lot},
                        {"runs", std::to_string(out.runs)},
-                       {"database", db.path().string()}});
+                       {"database", store.name()}});
 
   page.add_heading("Runs");
   if (runs.value().empty()) page.add_paragraph("The device has not taken part in any run.");
@@ -127,7 +127,7 @@ db::Result<DeviceReport> build_device_report(db::Database& db, std::string_view 
   for (std::size_t i = 0; i < runs.value().size(); ++i) {
     const db::RunRecord& r = runs.value()[i];
     std::string verdict = "—";
-    auto events = db::events_for_run(db, r.id);
+    auto events = store.events_for_run(r.id);
     if (!events) return std::unexpected(events.error());
     for (const auto& e : events.value())
       if (auto v = parse_verdict_event(e.message); v && v->serial == dev.serial) verdict = v->overall;
@@ -146,7 +146,7 @@ db::Result<DeviceReport> build_device_report(db::Database& db, std::string_view 
                {}, "Run-to-run repeatability (sample standard deviation over runs)", {}};
   std::size_t chart_k = 0;
   for (const auto& name : names.value()) {
-    auto hist = db::parameter_history(db, dev.id, name);
+    auto hist = store.parameter_history(dev.id, name);
     if (!hist) return std::unexpected(hist.error());
     const auto& h = hist.value();
     if (h.empty()) continue;
@@ -193,7 +193,7 @@ db::Result<DeviceReport> build_device_report(db::Database& db, std::string_view 
 
   page.add_heading("Latest coefficients");
   if (fits.value().empty()) page.add_paragraph("No fit stored for this device.");
-  else add_coefficients(page, db, fits.value().back());
+  else add_coefficients(page, store, fits.value().back());
 
   page.add_heading("Exported coefficient sets");
   if (sets.value().empty()) {

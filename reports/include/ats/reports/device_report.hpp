@@ -18,6 +18,7 @@
 #pragma once
 
 #include "ats/db/database.hpp"
+#include "ats/db/store_reader.hpp"
 
 #include <cstddef>
 #include <string>
@@ -37,8 +38,12 @@ struct DeviceReport {
   std::size_t parameters = 0;  ///< distinct run_parameters names
 };
 
-/// Build the history report of the device `serial`. Fails with not_found ("device SN-1
-/// not found in <file>") for an unknown serial, or with the store's error.
+/// Build the history report of the device `serial` from either store (a station's file
+/// or the central store: db/store_reader.hpp). Fails with not_found ("device SN-1 not
+/// found in <store>") for an unknown serial, or with the store's error.
+[[nodiscard]] db::Result<DeviceReport> build_device_report(db::StoreReader& store, std::string_view serial,
+                                                           const DeviceReportOptions& options = {});
+/// The same from a station's SQLite store.
 [[nodiscard]] db::Result<DeviceReport> build_device_report(db::Database& db, std::string_view serial,
                                                            const DeviceReportOptions& options = {});
 
