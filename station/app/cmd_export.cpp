@@ -9,15 +9,15 @@
 //   ats export --check FILE [--serial SN] [--json] [--db FILE]
 //       decodes a blob (e.g. read back from a unit) and prints it, or the reason it is rejected;
 //       names the recorded export it is, when the database has it.
-// User documentation: docs/coefficients.md ("Exporting from the database").
+// --db FILE or --db postgresql://… (the central store: any unit, wherever it was tested;
+// docs/central-store.md). User documentation: docs/coefficients.md ("Exporting from the database").
 // Exit codes: 0 ok; 1 bad input (unknown device, no fit, fit of another device, fit with an
 // undetermined term or no scale factor, blob rejected); 2 usage; 3 database or file failure.
 #include "command_registry.hpp"
 
+#include "ats/db/central/store_reader.hpp"
 #include "ats/db/database.hpp"
-#include "ats/db/fits.hpp"
-#include "ats/db/repository.hpp"
-#include "ats/db/statement.hpp"
+#include "ats/db/store_reader.hpp"
 #include "ats/reports/coeff_blob.hpp"
 #include "ats/reports/coeff_export.hpp"
 #include "ats/reports/coeff_from_fit.hpp"
@@ -57,7 +57,10 @@ int fail(int code, const std::string& message) {
   return code;
 }
 
-fs::path db_path(const ExportArgs& a) { return a.db.empty() ? db::default_database_path() : fs::path(a.db); }
+std::string db_name(const ExportArgs& a) {
+  return db::central::is_central_url(a.db) ? db::central::redacted_url(a.db)
+                                           : (a.db.empty() ? db::default_database_path() : fs::path(a.db)).string();
+}
 
 std::string hex32(std::uint32_t v) {
   char buf[11];
@@ -83,14 +86,10 @@ std::string file_safe(std::string s) {
   return s;
 }
 
-/// Opens an existing store; a missing file is bad input (nothing to export from).
-db::Result<db::Database> open_existing(const fs::path& path, bool read_only) {
-  if (!fs::exists(path))
-    return std::unexpected(db::Error{db::ErrorCode::not_found,
-                                     path.string() + ": no such database (give --db FILE, or create it with `ats run` / `ats db init`)"});
-  db::OpenOptions o;
-  o.read_only = read_only;
-  return db::Database::open(path, o);
+/// Opens an existing store — a station's file or the central store (--db postgresql://…);
+/// a missing file is bad input (nothing to export from).
+db::Result<std::unique_ptr<db::StoreReader>> open_existing(const ExportArgs& a, bool read_only) {
+  return db::central::open_store_reader(a.db, read_only);
 }
 
 int db_fail(const db::Error& e) {
@@ -126,22 +125,22 @@ fs::path write_temp(const fs::path& final_path, const std::string& bytes, std::s
 int run_export(const ExportArgs& a) {
   if (a.device.empty()) return fail(kExitUsage, "--device SN is required (or --check FILE)");
   if (a.format.empty()) return fail(kExitUsage, "--format json|c|bin is required");
-  auto opened = open_existing(db_path(a), false);
+  auto opened = open_existing(a, false);
   if (!opened) return db_fail(opened.error());
-  db::Database& store = opened.value();
-  const std::string file = store.path().string();
+  db::StoreReader& store = *opened.value();
+  const std::string file = store.name();
 
-  auto dev = db::find_device(store, a.device);
+  auto dev = store.find_device(a.device);
   if (!dev) return fail(kExitBadInput, "device " + a.device + " is not in " + file + "; nothing written");
-  auto fits = db::fits_for_device(store, dev.value().id);
+  auto fits = store.fits_for_device(dev.value().id);
   if (!fits) return db_fail(fits.error());
   db::FitRecord fit;
   if (a.fit_given) {
-    auto f = db::find_fit(store, a.fit_id);
+    auto f = store.find_fit(a.fit_id);
     if (!f) return fail(kExitBadInput, "fit " + std::to_string(a.fit_id) + " does not exist in " + file +
                                            "; nothing written");
     if (f.value().device_id && *f.value().device_id != dev.value().id) {
-      auto owner = db::find_device(store, *f.value().device_id);
+      auto owner = store.find_device_by_id(*f.value().device_id);
       return fail(kExitBadInput, "fit " + std::to_string(a.fit_id) + " belongs to device " +
                                      (owner ? owner.value().serial : "id " + std::to_string(*f.value().device_id)) +
                                      ", not " + a.device + "; nothing written");
@@ -204,12 +203,12 @@ int run_export(const ExportArgs& a) {
     if (tmp.empty()) return fail(kExitRuntime, why + "; nothing written");
   }
   auto discard = [&](const std::string& why) {
-    (void)store.rollback();
+    store.rollback();
     if (!tmp.empty()) fs::remove(tmp, ec);
     return fail(kExitRuntime, why + "; nothing written or recorded");
   };
   if (auto st = store.begin(); !st) return discard(st.error().message);
-  auto id = db::insert_coefficient_set(store, row);
+  auto id = store.insert_coefficient_set(row);
   if (!id) return discard(id.error().message);
   if (to_stdout) {
     std::cout.write(content.data(), static_cast<std::streamsize>(content.size()));
@@ -220,7 +219,7 @@ int run_export(const ExportArgs& a) {
     if (ec) return discard(out.string() + ": cannot rename " + tmp.string() + ": " + ec.message());
   }
   if (auto st = store.commit(); !st) {
-    (void)store.rollback();
+    store.rollback();
     if (!to_stdout) fs::remove(out, ec);
     return fail(kExitRuntime, st.error().message + "; export not recorded, " +
                                   (to_stdout ? std::string("output already on stdout is void") : out.string() + " removed"));
@@ -247,11 +246,11 @@ int run_export(const ExportArgs& a) {
 
 int run_list(const ExportArgs& a) {
   if (a.device.empty()) return fail(kExitUsage, "--list needs --device SN");
-  auto opened = open_existing(db_path(a), true);
+  auto opened = open_existing(a, true);
   if (!opened) return db_fail(opened.error());
-  auto dev = db::find_device(opened.value(), a.device);
-  if (!dev) return fail(kExitBadInput, "device " + a.device + " is not in " + opened.value().path().string());
-  auto sets = db::coefficient_sets_for_device(opened.value(), dev.value().id);
+  auto dev = opened.value()->find_device(a.device);
+  if (!dev) return fail(kExitBadInput, "device " + a.device + " is not in " + opened.value()->name());
+  auto sets = opened.value()->coefficient_sets_for_device(dev.value().id);
   if (!sets) return db_fail(sets.error());
   nlohmann::json out = nlohmann::json::array();
   for (const auto& c : sets.value()) {
@@ -286,19 +285,14 @@ int run_list(const ExportArgs& a) {
 /// Recorded exports whose blob is exactly `bytes`; nullopt when the database cannot be read.
 std::optional<nlohmann::json> recorded_exports(const ExportArgs& a, const std::vector<std::uint8_t>& bytes) {
   nlohmann::json out = nlohmann::json::array();
-  auto opened = open_existing(db_path(a), true);
+  auto opened = open_existing(a, true);
   if (!opened) return std::nullopt;
-  auto st = db::Statement::prepare(
-      opened.value(), "SELECT c.id, d.serial, c.fit_id, c.exported_at, c.exported_by, c.output_path "
-                      "FROM coefficient_sets c JOIN devices d ON d.id = c.device_id WHERE c.blob = ? ORDER BY c.id");
-  if (!st) return std::nullopt;
-  st.value().bind_blob(1, bytes);
-  while (st.value().step_row()) {
-    const auto& s = st.value();
-    out.push_back({{"coefficient_set_id", s.column_int(0)}, {"device_serial", s.column_text(1)},
-                   {"fit_id", s.column_int(2)}, {"exported_at", s.column_text(3)}, {"exported_by", s.column_text(4)},
-                   {"output_path", s.column_text(5)}});
-  }
+  auto found = opened.value()->exports_with_blob(bytes);
+  if (!found) return std::nullopt;
+  for (const auto& r : found.value())
+    out.push_back({{"coefficient_set_id", r.coefficient_set_id}, {"device_serial", r.device_serial},
+                   {"fit_id", r.fit_id}, {"exported_at", r.exported_at_utc}, {"exported_by", r.exported_by},
+                   {"output_path", r.output_path}});
   return out;
 }
 
@@ -347,9 +341,9 @@ int run_check(const ExportArgs& a) {
   for (std::size_t k = 0; k < s.scale.size(); ++k)
     std::cout << "  s" << k + 1 << "             " << num(s.scale[k]) << " 1/degC^" << k + 1 << "\n";
   if (!recorded)
-    std::cout << "  recorded       not looked up (cannot read " << db_path(a).string() << ")\n";
+    std::cout << "  recorded       not looked up (cannot read " << db_name(a) << ")\n";
   else if (recorded->empty())
-    std::cout << "  recorded       no export with these exact bytes in " << db_path(a).string() << "\n";
+    std::cout << "  recorded       no export with these exact bytes in " << db_name(a) << "\n";
   for (const auto& r : recorded ? *recorded : nlohmann::json::array())
     std::cout << "  recorded       coefficient set " << r["coefficient_set_id"] << " of "
               << r["device_serial"].get<std::string>() << ", exported " << r["exported_at"].get<std::string>()
@@ -375,7 +369,8 @@ ATS_REGISTER_COMMAND("export", 60, [](CLI::App& app) {
   auto* check = sub->add_option("--check", a->check, "decode and check a blob file; exit 1 with the reason if bad");
   auto* serial = sub->add_option("--serial", a->serial, "with --check: the serial the blob must carry");
   sub->add_flag("--json", a->json, "with --list / --check: print JSON");
-  sub->add_option("--db", a->db, "database file (default: $ATS_DB, else out/ats.db)");
+  sub->add_option("--db", a->db, "database file (default: $ATS_DB, else out/ats.db), or the central store "
+                                 "postgresql://… (the login needs the exporter role to record an export)");
   for (CLI::Option* o : {device, fit, format, output, by, list}) check->excludes(o);
   for (CLI::Option* o : {fit, format, output, by}) list->excludes(o);
   serial->needs(check);

@@ -7,11 +7,13 @@
 // out/reports/device-<SN>.html (relative to the current directory; directories are
 // created). The page is written to FILE.tmp-<pid> and renamed onto FILE, so FILE is
 // either the previous version or the complete new one, never half-written.
-// The database is opened read-only. Exit codes: 0 written; 1 unknown run/device, missing
+// The database is opened read-only; --device also reads the central store (--db
+// postgresql://…, docs/central-store.md). Exit codes: 0 written; 1 unknown run/device, missing
 // or unreadable database; 2 usage; 3 the file could not be written.
 // User documentation: docs/reports.md.
 #include "command_registry.hpp"
 
+#include "ats/db/central/store_reader.hpp"
 #include "ats/db/database.hpp"
 #include "ats/reports/device_report.hpp"
 #include "ats/reports/run_report.hpp"
@@ -85,21 +87,26 @@ bool write_atomically(const fs::path& path, const std::string& text, std::string
 }
 
 int run_report(const ReportArgs& a) {
-  const fs::path db_path = a.db_path.empty() ? ats::db::default_database_path() : fs::path(a.db_path);
-  if (!fs::exists(db_path)) {
-    std::cerr << "ats report: " << db_path.string() << ": no such database file (give --db FILE or set ATS_DB)\n";
-    return ats::app::kExitBadInput;
-  }
-  ats::db::OpenOptions ro;
-  ro.read_only = true;
-  auto db = ats::db::Database::open(db_path, ro);
-  if (!db) {
-    std::cerr << "ats report: " << db.error().message << "\n";
-    return ats::app::kExitBadInput;
-  }
   std::string html, what;
   fs::path out;
   if (a.run_id) {
+    if (ats::db::central::is_central_url(a.db_path)) {
+      std::cerr << "ats report: --run reads a station's store (--db FILE): the run's samples stay on the station; "
+                   "the central store serves --device\n";
+      return ats::app::kExitUsage;
+    }
+    const fs::path db_path = a.db_path.empty() ? ats::db::default_database_path() : fs::path(a.db_path);
+    if (!fs::exists(db_path)) {
+      std::cerr << "ats report: " << db_path.string() << ": no such database file (give --db FILE or set ATS_DB)\n";
+      return ats::app::kExitBadInput;
+    }
+    ats::db::OpenOptions ro;
+    ro.read_only = true;
+    auto db = ats::db::Database::open(db_path, ro);
+    if (!db) {
+      std::cerr << "ats report: " << db.error().message << "\n";
+      return ats::app::kExitBadInput;
+    }
     auto r = ats::reports::build_run_report(db.value(), *a.run_id);
     if (!r) {
       std::cerr << "ats report: --run " << *a.run_id << ": " << r.error().message << "\n";
@@ -111,7 +118,15 @@ int run_report(const ReportArgs& a) {
            " with a fit, " + std::to_string(r.value().charts) + " chart(s)";
     out = a.output.empty() ? fs::path("out/reports") / ("run-" + std::to_string(*a.run_id) + ".html") : fs::path(a.output);
   } else {
-    auto r = ats::reports::build_device_report(db.value(), a.serial);
+    // The device's history from either store: a station's file or the central store.
+    auto store = ats::db::central::open_store_reader(a.db_path, true);
+    if (!store) {
+      std::cerr << "ats report: " << store.error().message << "\n";
+      return store.error().code == ats::db::ErrorCode::io && ats::db::central::is_central_url(a.db_path)
+                 ? ats::app::kExitRuntime
+                 : ats::app::kExitBadInput;
+    }
+    auto r = ats::reports::build_device_report(*store.value(), a.serial);
     if (!r) {
       std::cerr << "ats report: --device " << a.serial << ": " << r.error().message << "\n";
       return r.error().code == ats::db::ErrorCode::not_found ? ats::app::kExitBadInput : ats::app::kExitRuntime;
@@ -143,7 +158,8 @@ ATS_REGISTER_COMMAND("report", 70, [](CLI::App& app) {
   dev->excludes(run);
   sub->add_option("-o,--output", args->output,
                   "HTML file to write (default out/reports/run-<ID>.html or out/reports/device-<SN>.html)");
-  sub->add_option("--db", args->db_path, "Database file (default $ATS_DB, else out/ats.db)");
+  sub->add_option("--db", args->db_path, "Database file (default $ATS_DB, else out/ats.db); with --device also "
+                                          "the central store, postgresql://…");
   sub->callback([sub, run, dev] {
     if (run->count() == 0 && dev->count() == 0) throw CLI::RequiredError("--run ID or --device SN");
     (void)sub;

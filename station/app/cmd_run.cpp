@@ -1,5 +1,6 @@
 // cmd_run.cpp — `ats run PLAN [--db FILE] [--json] [--clock auto|real|rig] [--chamber ENDPOINT]`
 //               `ats run --resume RUN [--db FILE] [--json] ...`
+//               [--sync [--sync-to URL] [--station-config FILE]]: then `ats sync` (cmd_sync.hpp)
 //
 // Validates the plan (every error, then exit 1, before anything moves),
 // checks the sampling interval against one sample's duration, connects the
@@ -18,6 +19,8 @@
 // Exit codes: 0 completed and no device failed; 1 bad plan / infeasible
 // sampling / a device failed its verdict; 3 connection or store failure,
 // aborted or interrupted run.
+#include "central_config.hpp"
+#include "cmd_sync.hpp"
 #include "command_registry.hpp"
 
 #include "ats/db/database.hpp"
@@ -52,7 +55,30 @@ struct RunArgs {
   std::string clock = "auto";
   std::string chamber;
   bool json = false;
+  bool sync = false;            ///< --sync: push the finished run to the central store
+  std::string sync_to;          ///< --sync-to URL (default: [central] of the station config)
+  std::string station_config;   ///< --station-config FILE
 };
+
+/// After the run: sync the store when asked (--sync, --sync-to, or [central] sync_after_run).
+/// A failed sync leaves the run safe in the local store and does not change the run's exit code.
+void sync_if_asked(const RunArgs& a, const std::filesystem::path& db_path) {
+  std::string error;
+  const auto target = app::resolve_central_target(a.sync_to, a.station_config, error);
+  const bool asked = a.sync || !a.sync_to.empty() || (target && target->sync_after_run);
+  if (!asked) return;
+  if (!target) {
+    std::cerr << "ats run: --sync: " << error << "\n";
+    return;
+  }
+  app::SyncArgs s;
+  s.to = target->url;
+  s.db = db_path.string();
+  s.station_config = a.station_config;
+  s.json = a.json;
+  if (app::run_sync(s) == app::kExitRuntime)
+    std::cerr << "ats run: the run is kept in " << db_path.string() << "; `ats sync` later pushes it\n";
+}
 
 std::atomic<station::RunEngine*> g_engine{nullptr};
 
@@ -223,6 +249,7 @@ int run_command(const RunArgs& a) {
     std::cout << "run " << guid << " " << status << " (" << sum.reason << "): " << sum.samples << " samples, "
               << sum.missed_deadlines << " missed deadlines" << std::endl;
   if (!closed) return fail(app::kExitRuntime, "store: " + closed.error().message);
+  sync_if_asked(a, db_path);
   if (sum.final_state != RunState::completed) return app::kExitRuntime;
   return any_fail ? app::kExitBadInput : app::kExitOk;
 }
@@ -239,5 +266,9 @@ ATS_REGISTER_COMMAND("run", 30, [](CLI::App& app) {
   sub->add_option("--clock", args->clock, "auto (rig time when a virtual rig answers), real or rig")
       ->check(CLI::IsMember({"auto", "real", "rig"}));
   sub->add_option("--chamber", args->chamber, "override the plan's chamber endpoint, e.g. tcp://127.0.0.1:15020");
+  sub->add_flag("--sync", args->sync, "when the run ends, sync the store to the central store (ats sync)");
+  sub->add_option("--sync-to", args->sync_to, "central store for --sync (default: [central] url of the station config)");
+  sub->add_option("--station-config", args->station_config,
+                  "station config with a [central] section (default $ATS_STATION_CONFIG, else ./station.toml)");
   ats::app::set_run(sub, [args] { return run_command(*args); });
 });

@@ -5,6 +5,7 @@
 //             [--json | --csv] [--html FILE] [--db FILE]
 //   ats trend --param P --compare lot|station [--lot L | --station S] [--since DATE]
 //             [--alpha A] [--json | --csv] [--db FILE]
+//   --db FILE or --db postgresql://… (the central store: every station's runs).
 //
 // Chart mode prints every run (value ± σ, moving range, Nelson rules flagged), the
 // I-MR limits from the baseline, repeatability and Cp/Cpk against the model's spec
@@ -15,6 +16,7 @@
 #include "cmd_trend_spec.hpp"
 #include "command_registry.hpp"
 
+#include "ats/db/central/store_reader.hpp"
 #include "ats/db/trend.hpp"
 #include "ats/reports/html_trend.hpp"
 
@@ -180,16 +182,20 @@ int run(const Options& o) {
     return fail(kExitUsage, "--compare takes at most one of --lot / --station as a filter, and no --device");
   }
   if (o.as_json && o.as_csv) return fail(kExitUsage, "--json and --csv exclude each other");
-  const std::filesystem::path path = o.db.empty() ? ats::db::default_database_path() : std::filesystem::path(o.db);
-  if (!std::filesystem::exists(path)) return fail(kExitBadInput, path.string() + ": no such file");
-  ats::db::OpenOptions ro;
-  ro.read_only = true;
-  auto db = ats::db::Database::open(path, ro);
-  if (!db) return fail(kExitBadInput, db.error().message);
-  if (db.value().schema_version() < 3) {
-    return fail(kExitBadInput, path.string() + ": schema version " + std::to_string(db.value().schema_version()) +
-                                   " has no trend views; migrate it with `ats db init --db " + path.string() + "`");
+  // Either store: a station's file or the central store (docs/central-store.md).
+  const bool central = ats::db::central::is_central_url(o.db);
+  if (!central) {
+    const std::filesystem::path path = o.db.empty() ? ats::db::default_database_path() : std::filesystem::path(o.db);
+    if (!std::filesystem::exists(path)) return fail(kExitBadInput, path.string() + ": no such file");
+    auto version = ats::db::read_schema_version(path);
+    if (version && version.value() < 3) {
+      return fail(kExitBadInput, path.string() + ": schema version " + std::to_string(version.value()) +
+                                     " has no trend views; migrate it with `ats db init --db " + path.string() + "`");
+    }
   }
+  auto store = ats::db::central::open_store_reader(o.db, true);
+  if (!store) return fail(central && store.error().code == ats::db::ErrorCode::io ? kExitRuntime : kExitBadInput,
+                          store.error().message);
 
   ats::db::TrendQuery q;
   q.parameter = o.param;
@@ -206,7 +212,7 @@ int run(const Options& o) {
                                 : ats::db::TrendScope::station;
     q.key = !o.device.empty() ? o.device : !o.lot.empty() ? o.lot : o.station;
   }
-  auto series = ats::db::parameter_series(db.value(), q);
+  auto series = store.value()->parameter_series(q);
   if (!series) return fail(exit_for(series.error()), series.error().message);
   const auto& points = series.value();
   if (points.empty()) return fail(kExitBadInput, "no runs with " + o.param + " since " + o.since);
@@ -306,6 +312,6 @@ ATS_REGISTER_COMMAND("trend", 60, [](CLI::App& app) {
   sub->add_flag("--json", o->as_json, "JSON document (docs/spc.md)");
   sub->add_flag("--csv", o->as_csv, "CSV table");
   sub->add_option("--html", o->html, "also write the trend page (one offline HTML file) to FILE");
-  sub->add_option("--db", o->db, "database file (default $ATS_DB or out/ats.db)");
+  sub->add_option("--db", o->db, "database file (default $ATS_DB or out/ats.db), or the central store postgresql://…");
   ats::app::set_run(sub, [o] { return run(*o); });
 });

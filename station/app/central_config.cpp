@@ -1,0 +1,77 @@
+// central_config.cpp — the [central] section of the station config (central_config.hpp).
+#include "central_config.hpp"
+
+#include <toml++/toml.h>
+
+#include <cstdlib>
+
+namespace ats::app {
+namespace {
+
+std::string at(const std::filesystem::path& p, const toml::node& n) {
+  return p.string() + ":" + std::to_string(n.source().begin.line);
+}
+
+}  // namespace
+
+std::filesystem::path station_config_path(const std::string& given) {
+  if (!given.empty()) return given;
+  if (const char* env = std::getenv("ATS_STATION_CONFIG"); env != nullptr && *env != '\0') return env;
+  std::error_code ec;
+  return std::filesystem::exists("station.toml", ec) ? std::filesystem::path("station.toml") : std::filesystem::path();
+}
+
+std::optional<CentralTarget> read_central_config(const std::filesystem::path& path, std::string& error) {
+  error.clear();
+  toml::table root;
+  try {
+    root = toml::parse_file(path.string());
+  } catch (const toml::parse_error& e) {
+    error = path.string() + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description());
+    return std::nullopt;
+  }
+  const toml::node* section = root.get("central");
+  if (section == nullptr) return std::nullopt;
+  if (!section->is_table()) {
+    error = at(path, *section) + ": 'central' must be a table: [central] with url = \"postgresql://…\"";
+    return std::nullopt;
+  }
+  CentralTarget t;
+  t.from = path.string();
+  for (const auto& [k, v] : *section->as_table()) {
+    const std::string key(k.str());
+    if (key == "url" && v.is_string()) {
+      t.url = *v.value<std::string>();
+    } else if (key == "sync_after_run" && v.is_boolean()) {
+      t.sync_after_run = *v.value<bool>();
+    } else {
+      error = at(path, v) + ": [central] key '" + key +
+              (key == "url" ? "': expected a string \"postgresql://…\""
+               : key == "sync_after_run" ? "': expected true or false"
+                                         : "': unknown (expected url, sync_after_run)");
+      return std::nullopt;
+    }
+  }
+  if (t.url.empty()) {
+    error = at(path, *section) + ": [central] needs url = \"postgresql://user@host/db\"";
+    return std::nullopt;
+  }
+  return t;
+}
+
+std::optional<CentralTarget> resolve_central_target(const std::string& to, const std::string& config, std::string& error) {
+  error.clear();
+  std::optional<CentralTarget> from_file;
+  const auto path = station_config_path(config);
+  if (!path.empty()) {
+    from_file = read_central_config(path, error);
+    if (!error.empty()) return std::nullopt;
+  }
+  if (!to.empty()) return CentralTarget{to, from_file ? from_file->sync_after_run : false, "--to"};
+  if (from_file) return from_file;
+  error = "no central store: give --to postgresql://user@host/db, or url in the [central] section of the station "
+          "config (--station-config FILE, $ATS_STATION_CONFIG or ./station.toml)";
+  return std::nullopt;
+}
+
+}  // namespace ats::app
