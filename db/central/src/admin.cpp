@@ -69,14 +69,13 @@ Result<CentralSummary> summarize(Connection& c) {
     if (!n) return std::unexpected(n.error());
     out.counts.emplace_back(t, n.value().integer(0, 0));
   }
-  auto parts = c.query("SELECT c.relname, c.reltuples::bigint FROM pg_inherits i JOIN pg_class c ON c.oid = i.inhrelid "
+  // Through the parent: partitions belong to the store's owner, the parent's SELECT right is what readers have.
+  auto parts = c.query("SELECT c.relname, coalesce(n.rows, 0) FROM pg_inherits i JOIN pg_class c ON c.oid = i.inhrelid "
+                       "LEFT JOIN (SELECT tableoid, count(*) AS rows FROM samples GROUP BY tableoid) n ON n.tableoid = c.oid "
                        "WHERE i.inhparent = 'samples'::regclass ORDER BY c.relname");
   if (!parts) return std::unexpected(parts.error());
-  for (int i = 0; i < parts.value().size(); ++i) {
-    auto n = c.query("SELECT count(*) FROM " + parts.value().text(i, 0));
-    if (!n) return std::unexpected(n.error());
-    out.sample_partitions.emplace_back(parts.value().text(i, 0), n.value().integer(0, 0));
-  }
+  for (int i = 0; i < parts.value().size(); ++i)
+    out.sample_partitions.emplace_back(parts.value().text(i, 0), parts.value().integer(i, 1));
   auto logins = c.query("SELECT l.login, s.name FROM station_logins l JOIN stations s ON s.id = l.station_id ORDER BY 1");
   if (!logins) return std::unexpected(logins.error());
   for (int i = 0; i < logins.value().size(); ++i)
