@@ -5,6 +5,10 @@
 //   export read from the central store; the same runs give the same SPC figures from
 //   the station file and from the central store; a sync killed mid-way and rerun; the
 //   server stopped during a sync; a conflict refused.
+// Each test starts its own server (about a second). The longer ones say why they are
+// long: three rig runs with their fits (~13 s on a loaded 2-core machine), and the kill /
+// outage tests, which need a sync still running when they cut it (~6 transactions of
+// 4 000 samples each: ~8 s).
 #include "ats/db/database.hpp"
 #include "ats/db/repository.hpp"
 #include "ats/db/statement.hpp"
@@ -130,8 +134,12 @@ TEST(CentralEndToEnd, ThreeStationsOnThreeRigsSyncAndAnEngineerComparesThemOnThe
     auto rig = test::start_rig(plan);
     ASSERT_TRUE(rig);
     const fs::path db = dir / "station.db";
-    const test::Ran run = f.ats({"run", plan.string(), "--db", db.string(), "--chamber", rig->endpoints().chamber,
-                                 "--sync", "--sync-to", f.url("st" + std::to_string(k))});
+    // ST-1 asks on the command line; ST-2 and ST-3 have it in their station config.
+    test::write_file(dir / "station.toml", "[central]\nurl = \"" + f.url("st" + std::to_string(k)) + "\"\n" +
+                                               (k == 1 ? "" : "sync_after_run = true\n"));
+    std::vector<std::string> args{"run", plan.string(), "--db", db.string(), "--chamber", rig->endpoints().chamber};
+    if (k == 1) args.insert(args.end(), {"--sync", "--sync-to", f.url("st1")});
+    const test::Ran run = f.ats(args, dir);
     ASSERT_EQ(run.code, 0) << run.out << run.err;
     EXPECT_NE(run.out.find("runs: 1 new"), std::string::npos) << run.out;
     for (const char* dev : {"-0001", "-0002"}) {
@@ -139,7 +147,6 @@ TEST(CentralEndToEnd, ThreeStationsOnThreeRigsSyncAndAnEngineerComparesThemOnThe
       ASSERT_EQ(fit.code, 0) << fit.out << fit.err;
     }
     // The station config names the central store: `ats sync` needs no URL.
-    test::write_file(dir / "station.toml", "[central]\nurl = \"" + f.url("st" + std::to_string(k)) + "\"\n");
     const test::Ran sync = f.ats({"sync", "--db", db.string(), "--json"}, dir);
     ASSERT_EQ(sync.code, 0) << sync.out << sync.err;
     auto summary = test::last_json_line_where(sync.out, "type", "sync_summary");
@@ -300,6 +307,31 @@ TEST(CentralEndToEnd, ARunChangedAfterItsSyncIsRefusedWithTheReasonAndExitCodeOn
             std::string::npos)
       << r.out;
   EXPECT_EQ(f.text("SELECT count(*) FROM runs WHERE operator = 'someone else'"), "0");
+}
+
+}  // namespace central_e2e
+
+namespace central_e2e {
+
+TEST(CentralEndToEnd, ABadCentralSectionOrNoUrlIsRefusedWithTheFileLineAndWhatToGive) {
+  test::TempDir work("ats-config");
+  const fs::path db = work / "station.db";
+  ASSERT_TRUE(db::Database::open(db));
+  test::write_file(work / "bad.toml", "[central]\nuri = \"postgresql://st1@central/ats\"\n");
+  test::Ran r = test::run_ats({"sync", "--db", db.string(), "--station-config", (work / "bad.toml").string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("bad.toml:2: [central] key 'uri': unknown (expected url, sync_after_run)"), std::string::npos)
+      << r.err;
+  test::write_file(work / "flag.toml", "[central]\nurl = \"postgresql://st1@central/ats\"\nsync_after_run = \"yes\"\n");
+  r = test::run_ats({"sync", "--db", db.string(), "--station-config", (work / "flag.toml").string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("flag.toml:3: [central] key 'sync_after_run': expected true or false"), std::string::npos) << r.err;
+  test::SpawnOptions o;
+  o.cwd = work.path();  // no station.toml here
+  o.env = {"ATS_STATION_CONFIG"};  // and none named by the environment
+  r = test::run_ats({"sync", "--db", db.string()}, o);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("no central store: give --to postgresql://"), std::string::npos) << r.err;
 }
 
 }  // namespace central_e2e
