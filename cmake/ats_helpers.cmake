@@ -2,13 +2,9 @@
 # -O1 (the code under test is in the -O3 libraries), GoogleTest precompiled, and
 # test files compiled in batches of 6 (unity build: the headers are parsed once
 # per batch). A test file whose file-local names clash with another's in a batch
-# is listed in ATS_TESTS_OUTSIDE_UNITY below.
-set(ATS_TESTS_OUTSIDE_UNITY
-    fit/tests/fit_robust_linear_test.cpp fit/tests/fit_observability_test.cpp
-    reports/tests/coeff_from_fit_test.cpp station/rig/tests/pty_test.cpp station/instruments/tests/scanner_test.cpp
-    station/jobs/tests/plan_check_test.cpp fit/tests/fit_recovery_test.cpp station/instruments/tests/serial_port_test.cpp
-    station/rig/tests/sim_accelerometer_bank_test.cpp station/run/tests/training_test.cpp
-    station/plan/tests/plan_rules_test.cpp)
+# is listed in ATS_TESTS_OUTSIDE_UNITY below (none today: give file-local helpers
+# a namespace named after the test file).
+set(ATS_TESTS_OUTSIDE_UNITY)
 function(ats_test_build_speed target)
   target_compile_options(${target} PRIVATE -O1)
   target_precompile_headers(${target} PRIVATE <gtest/gtest.h> <gmock/gmock.h> <string> <vector>)

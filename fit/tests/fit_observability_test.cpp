@@ -9,7 +9,7 @@
 #include "fit_sim.hpp"
 
 namespace ats::fit {
-namespace {
+namespace fit_observability_test {
 
 constexpr double kSigmas = 4.0;  // see fit_recovery_test.cpp
 
@@ -98,5 +98,5 @@ TEST(ThermalFit, TumbleDeterminesK2AndBothMisalignments) {
   EXPECT_LE(std::abs(*f.k1_ref.value - tr.k1_ref), kSigmas * *f.k1_ref.sigma);
 }
 
-}  // namespace
+}  // namespace fit_observability_test
 }  // namespace ats::fit

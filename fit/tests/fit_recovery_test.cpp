@@ -7,7 +7,7 @@
 #include "fit_sim.hpp"
 
 namespace ats::fit {
-namespace {
+namespace fit_recovery_test {
 
 using test::Profile;
 using test::Truth;
@@ -151,5 +151,5 @@ TEST(ThermalFit, PerRunParametersGiveBiasAndScaleFactorOfEachRun) {
   }
 }
 
-}  // namespace
+}  // namespace fit_recovery_test
 }  // namespace ats::fit

@@ -9,7 +9,7 @@
 #include "fit_sim.hpp"
 
 namespace ats::fit {
-namespace {
+namespace fit_robust_linear_test {
 
 constexpr double kSigmas = 4.0;  // see fit_recovery_test.cpp
 
@@ -87,5 +87,5 @@ TEST(ThermalFit, LinearBiasOnlyFitAgreesWithADirectEigenLeastSquaresSolve) {
   }
 }
 
-}  // namespace
+}  // namespace fit_robust_linear_test
 }  // namespace ats::fit

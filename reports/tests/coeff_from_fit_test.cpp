@@ -12,7 +12,7 @@
 #include <random>
 
 namespace ats::reports {
-namespace {
+namespace coeff_from_fit_test {
 
 // The station's requirement on compensation: firmware and station agree within 1 µg. The two
 // evaluate the same doubles (one by Horner's rule, one by explicit powers), so the real
@@ -275,5 +275,5 @@ TEST(CoeffFromFit, FitIdentityIsTheFitTimeAndAHashThatChangesWithTheStoredJson) 
   EXPECT_LE(fit_identity(rec).size(), kMaxFitGuidChars);
 }
 
-}  // namespace
+}  // namespace coeff_from_fit_test
 }  // namespace ats::reports

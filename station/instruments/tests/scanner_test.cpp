@@ -11,7 +11,7 @@
 #include <thread>
 
 namespace ats::station {
-namespace {
+namespace scanner_test {
 
 using thermal::OutcomeKind;
 
@@ -289,5 +289,5 @@ TEST(ScpiScanner, ConnectToAMissingDeviceIsFatalAndNamesIt) {
   EXPECT_NE(s.error().message.find("/nonexistent/ats-scanner"), std::string::npos);
 }
 
-}  // namespace
+}  // namespace scanner_test
 }  // namespace ats::station

@@ -8,7 +8,7 @@
 #include <unistd.h>
 
 namespace ats::station {
-namespace {
+namespace serial_port_test {
 
 constexpr int kReplyTimeoutMs = 2000;  // generous on a shared machine; data is already there
 constexpr int kShortTimeoutMs = 50;    // for waits that must time out
@@ -132,5 +132,5 @@ TEST(SerialSettings, DescribeUsesTheUsualNotation) {
   EXPECT_EQ(describe({19200, Parity::even, 7, 2}), "19200 7E2");
 }
 
-}  // namespace
+}  // namespace serial_port_test
 }  // namespace ats::station

@@ -10,7 +10,7 @@
 #include <string>
 
 namespace ats::station {
-namespace {
+namespace plan_check_test {
 
 const std::string kPlans = std::string(ATS_SOURCE_DIR) + "/fixtures/plans/";
 
@@ -146,5 +146,5 @@ TEST(PlanCheck, JsonCarriesEveryCoefficientWithStatusAndSigma) {
   EXPECT_EQ(j["good_enough"], r.value().good_enough);
 }
 
-}  // namespace
+}  // namespace plan_check_test
 }  // namespace ats::station

@@ -12,7 +12,7 @@
 namespace fs = std::filesystem;
 using namespace ats::station;
 
-namespace {
+namespace plan_rules_test {
 
 /// Decimal literals copied through unchanged: only parse rounding may differ.
 constexpr double kExact = 1e-12;
@@ -62,8 +62,6 @@ const std::string kDevice0Tail = "output_channel = 101\nload_ohm = 1000.0";
 const std::string kPositioner =
     "[positioner]\ndevice = \"/tmp/ats-rig/positioner\"\nsettle_s = 1\npositions_deg = [0, 90, 180]\n\n"
     "[[devices]]\nserial = \"QA-0101\"";
-
-}  // namespace
 
 TEST_F(PlanRules, TheMinimalPlanIsValid) { EXPECT_TRUE(load(minimal_).ok()) << dump(load(minimal_)); }
 
@@ -223,3 +221,5 @@ TEST_F(PlanRules, AnInvalidRegisterMapIsReportedAtTheRegisterMapKey) {
   EXPECT_NE(e.message.find("register map is not valid: "), std::string::npos) << e.message;
   EXPECT_NE(e.message.find("broken-map.toml"), std::string::npos) << e.message;
 }
+
+}  // namespace plan_rules_test

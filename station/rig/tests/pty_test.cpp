@@ -10,7 +10,7 @@
 #include <unistd.h>
 
 namespace ats::station {
-namespace {
+namespace pty_test {
 
 constexpr int kReplyTimeoutMs = 2000;  // generous: the machine is shared; replies take microseconds
 
@@ -73,5 +73,5 @@ TEST(PtyLineServer, ClientsMayCloseAndReopenTheSlave) {
   }
 }
 
-}  // namespace
+}  // namespace pty_test
 }  // namespace ats::station

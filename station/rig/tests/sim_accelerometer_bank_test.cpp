@@ -11,7 +11,7 @@
 #include <cmath>
 
 namespace ats::station {
-namespace {
+namespace sim_accelerometer_bank_test {
 
 class SteppedClock final : public thermal::Clock {
  public:
@@ -100,5 +100,5 @@ TEST_F(BankBehindScanner, ANewRunChangesBiasByTheRunsDraw) {
   expect_outputs_at(1.0);
 }
 
-}  // namespace
+}  // namespace sim_accelerometer_bank_test
 }  // namespace ats::station

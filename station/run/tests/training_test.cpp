@@ -11,7 +11,7 @@
 #include <numeric>
 
 namespace ats::station {
-namespace {
+namespace training_test {
 
 // Arithmetic on a few doubles: the spreads are exact to rounding.
 constexpr double kExact = 1e-9;
@@ -196,5 +196,5 @@ TEST(TrainingEvents, DetailJsonHoldsTheCycleSpreadsLimitsAndDecision) {
   EXPECT_EQ(s["settled"], nlohmann::json::array({"A"}));
 }
 
-}  // namespace
+}  // namespace training_test
 }  // namespace ats::station
