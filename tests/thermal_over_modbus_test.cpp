@@ -45,8 +45,8 @@ const std::string kChamberToml = std::string(ATS_SOURCE_DIR) + "/fixtures/rig/ch
 
 // Figure of merit, as in thermal/tests/profile_runner_test.cpp (docs/thermal-control.md):
 // least-squares slope of each device's noise-free temperature over 5-min windows (stride 30 s),
-// from 10 min after the ramp starts until the reference reaches the target.
-constexpr double kSettleS = 600.0;
+// from 5 min after the ramp starts until the reference reaches the target.
+constexpr double kSettleS = 300.0;
 constexpr double kWindowS = 300.0;
 constexpr double kStrideS = 30.0;
 // Requirement: the devices' rate stays within 3 % of nominal in cascade mode.
@@ -230,7 +230,7 @@ TEST(ThermalOverModbus, CascadeOverTcpKeepsTheDeviceRateWithinThreePercentAndAir
   const RampRun air = run_ramp(air_rig, air_cfg);
 
   std::cout << "[ figure ] over Modbus TCP (watlow-f4t): 1 °C/min ramp +20→+70 °C, max device-rate error after "
-               "10 min: cascade "
+               "5 min: cascade "
             << 100 * cascade.worst_error << " %, air following " << 100 * air.worst_error << " % ("
             << cascade.windows << " windows of 5 min; " << cascade_rig.driver().link_stats().transactions
             << " driver transactions)\n";
@@ -240,7 +240,7 @@ TEST(ThermalOverModbus, CascadeOverTcpKeepsTheDeviceRateWithinThreePercentAndAir
   // THEN both complete; cascade holds the rate within 3 % after the first 10 min, air following is worse
   EXPECT_EQ(cascade.final_phase, RunPhase::completed);
   EXPECT_EQ(air.final_phase, RunPhase::completed);
-  EXPECT_GT(cascade.windows, 60u);  // ≈ (50 − 10 − 5) min / 30 s windows really evaluated
+  EXPECT_GT(cascade.windows, 70u);  // ≈ (50 − 5 − 5) min / 30 s windows really evaluated
   EXPECT_LT(cascade.worst_error, kRateTolerance);
   EXPECT_GT(air.worst_error, cascade.worst_error);
   // Air following lags by the whole thermal chain: far outside the tolerance (as in process).

@@ -11,7 +11,9 @@
 
 #include "ats/station/plan/plan.hpp"
 #include "ats/station/plan/plan_json.hpp"
+#include "ats/thermal/profile_runner.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -29,10 +31,23 @@ std::string summary(const ats::station::Plan& plan) {
   char timing[160];
   std::snprintf(timing, sizeof timing, "one sample takes %.3g s of the %.3g s interval", ats::station::scan_duration_s(plan),
                 plan.interval_s);
-  return plan.path.string() + ": ok — station " + plan.station_id + ", " + std::to_string(plan.devices.size()) +
-         " devices, " + std::to_string(plan.scanner.channels.size()) + " channels, " + std::to_string(positions) +
-         (positions == 1 ? " position, " : " positions, ") + std::to_string(plan.profile.repeat_count) + " × " +
-         std::to_string(plan.profile.segments.size()) + " segments; " + timing;
+  std::string line = plan.path.string() + ": ok — station " + plan.station_id + ", " +
+                     std::to_string(plan.devices.size()) + " devices, " + std::to_string(plan.scanner.channels.size()) +
+                     " channels, " + std::to_string(positions) + (positions == 1 ? " position, " : " positions, ") +
+                     std::to_string(plan.profile.repeat_count) + " × " + std::to_string(plan.profile.segments.size()) +
+                     " segments; " + timing;
+  const bool soaks = std::any_of(plan.profile.segments.begin(), plan.profile.segments.end(),
+                                 [](const auto& s) { return s.kind == ats::thermal::SegmentKind::soak; });
+  if (soaks) {  // the soak criterion's rate window is not a plan key: say it
+    char note[240];
+    const double window_s = ats::thermal::RunnerConfig{}.soak_rate_window_s;
+    std::snprintf(note, sizeof note,
+                  "\nsoaks: the rate is the slope of the device temperature over the last %.0f s (rate window), so a soak "
+                  "takes at least %.0f s + stable_for_s",
+                  window_s, window_s);
+    line += note;
+  }
+  return line;
 }
 
 int run_validate(const ValidateArgs& args) {

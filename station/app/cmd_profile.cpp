@@ -55,7 +55,8 @@ nlohmann::json timeline_to_json(const ats::thermal::Timeline& timeline) {
   return {{"start_temp_c", timeline.start_temp_c},
           {"repeat_count", timeline.repeat_count},
           {"total_s", timeline.total_s},
-          {"soak_lag_allowance_s", timeline.soak_lag_allowance_s},
+          {"soak_settle_allowance_s", timeline.soak_settle_allowance_s},
+          {"soak_rate_window_s", timeline.soak_rate_window_s},
           {"segments", segments}};
 }
 

@@ -11,8 +11,12 @@
 //
 // Operator actions (documented in docs/run-engine.md):
 //   SIGINT  (Ctrl-C)   abort: chamber to its safe state, run marked aborted
-//   SIGTERM / SIGHUP   stop leaving the run resumable (marked interrupted)
+//   SIGTERM / SIGHUP   stop leaving the run resumable (marked interrupted), the
+//                      chamber left in the plan's stop hold (safe_state.on_stop)
 //   SIGUSR1 / SIGUSR2  pause / resume
+// Before it ends, the engine brings the chamber to the hold it is left in at
+// the rate limit (station/run/chamber_policy.hpp); a second SIGINT / SIGTERM
+// cuts that short (the controller's own ramp finishes it where the map has one).
 // Output: a live status line (rewritten with '\r' on a tty, one line per
 // second otherwise), or with --json one JSON object per line: "progress",
 // "message", then one "verdict" per device and a "summary".

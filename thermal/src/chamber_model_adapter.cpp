@@ -29,6 +29,7 @@ Result<ChamberReading> InProcessChamber::read() {
   r.air_temp_c = sim_.air_temp_c();
   r.setpoint_c = sim_.setpoint_c();
   r.running = sim_.running();
+  r.mode = r.running ? "run" : "stop";
   r.alarm_bits = sim_.alarm_bits();
   r.product_temp_c = sim_.product_temp_c();
   r.has_product_temp = true;

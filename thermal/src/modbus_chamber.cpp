@@ -1,17 +1,50 @@
 // modbus_chamber.cpp — Chamber over Modbus, driven by a RegisterMap.
 #include "ats/thermal/modbus_chamber.hpp"
 
+#include "ats/thermal/chamber_check.hpp"
 #include "ats/thermal/register_map_codec.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstring>
 #include <vector>
 
 namespace ats::thermal {
 
 namespace {
 constexpr int kMaxReadCount = 125;  // Modbus limit for FC 03/04
+
+std::string mode_text(const RunControl& run, std::int64_t raw) {
+  if (raw == run.run_value) return std::to_string(raw) + " (run value)";
+  if (raw == run.stop_value) return std::to_string(raw) + " (stop value)";
+  return std::to_string(raw) + " (neither run value " + std::to_string(run.run_value) + " nor stop value " +
+         std::to_string(run.stop_value) + ")";
 }
+
+const char* order_name(WordOrder o) { return o == WordOrder::big ? "\"big\" (ABCD, high word first)" : "\"little\" (CDAB, low word first)"; }
+
+/// For a 32-bit variable: the other word order's decoding when it is a plausible
+/// temperature while the map's is implausible or near zero; else "".
+std::string other_order_explanation(const RegisterSpec& spec, const std::uint16_t* w) {
+  if (spec.word_count() != 2) return {};
+  const double as_map = decode_value(spec, w);
+  RegisterSpec other = spec;
+  other.word_order = spec.word_order == WordOrder::big ? WordOrder::little : WordOrder::big;
+  const double as_other = decode_value(other, w);
+  const bool map_bad = !plausible_temp_c(as_map) || (as_map != 0.0 && std::abs(as_map) < 1e-3);
+  if (!map_bad || !plausible_temp_c(as_other) || (as_other != 0.0 && std::abs(as_other) < 1e-3)) return {};
+  char b[320];
+  std::snprintf(b, sizeof b,
+                "word order: %s words %04X %04X decode to %+.6g °C with the map's word_order %s but to %+.2f °C "
+                "with word_order %s; set word_order in the map to what the controller sends (on a Watlow F4T: its "
+                "Modbus Word Order setting, Low-High = \"little\", High-Low = \"big\")",
+                spec.name.c_str(), w[0], w[1], as_map, order_name(spec.word_order), as_other,
+                order_name(other.word_order));
+  return b;
+}
+}  // namespace
 
 std::vector<ReadBlock> plan_reads(const RegisterMap& map) {
   auto regs = map.registers();
@@ -51,20 +84,54 @@ Result<ChamberReading> ModbusChamber::read() {
       const std::uint16_t* w = words + (v->address - b.address);
       if (v == &map_.pv) {
         out.air_temp_c = decode_value(*v, w);
+        std::memcpy(pv_words_, w, sizeof(std::uint16_t) * static_cast<std::size_t>(v->word_count()));
       } else if (v == &map_.setpoint) {
         out.setpoint_c = decode_value(*v, w);
+        std::memcpy(sp_words_, w, sizeof(std::uint16_t) * static_cast<std::size_t>(v->word_count()));
       } else if (map_.product_temp && v == &*map_.product_temp) {
         out.product_temp_c = decode_value(*v, w);
         out.has_product_temp = true;
       } else if (v == &map_.run.reg) {
-        out.running = decode_raw(*v, w) == map_.run.run_value;
+        const std::int64_t raw = decode_raw(*v, w);
+        out.running = raw == map_.run.run_value;
+        out.mode = mode_text(map_.run, raw);
       } else if (map_.alarm && v == &*map_.alarm) {
         out.alarm_bits = static_cast<std::uint32_t>(decode_raw(*v, w));
       }
       // ramp_rate is read along when adjacent, but not part of ChamberReading.
     }
   }
+  have_words_ = true;
   return out;
+}
+
+Result<double> ModbusChamber::read_setpoint_c() {
+  const RegisterSpec& sp = map_.setpoint;
+  std::uint16_t w[2] = {0, 0};
+  if (auto st = link_.read_registers(sp.type, sp.address, sp.word_count(), w, "setpoint read-back"); !st)
+    return std::unexpected(st.error());
+  std::memcpy(sp_words_, w, sizeof w);
+  return decode_value(sp, w);
+}
+
+// One raw step: scale in register units → °C (degF: × 5/9). float32: 2 ulps of
+// the raw value at this magnitude (what the float can hold), times the scale.
+double ModbusChamber::setpoint_resolution_c(double setpoint_c) const {
+  const RegisterSpec& sp = map_.setpoint;
+  double step_units = sp.scale;
+  if (sp.encoding == Encoding::float32) {
+    const auto raw = static_cast<float>(from_canonical(sp.units, setpoint_c) / sp.scale);
+    const float up = std::nextafter(std::fabs(raw), INFINITY);
+    step_units = 2.0 * static_cast<double>(up - std::fabs(raw)) * sp.scale;
+  }
+  return sp.units == Units::deg_f ? step_units * 5.0 / 9.0 : step_units;
+}
+
+std::string ModbusChamber::explain_implausible_reading() const {
+  if (!have_words_) return {};
+  std::string e = other_order_explanation(map_.pv, pv_words_);
+  if (e.empty()) e = other_order_explanation(map_.setpoint, sp_words_);
+  return e;
 }
 
 Status ModbusChamber::write_value(const RegisterSpec& spec, double canonical_value) {
@@ -101,6 +168,11 @@ Result<std::unique_ptr<Chamber>> make_modbus_chamber(const ModbusEndpoint& endpo
     return fatal(endpoint.to_string() + ": " + st.error().message);
   auto chamber = std::make_unique<ModbusChamber>(endpoint, map, link);
   if (auto st = chamber->connect(); !st) return std::unexpected(st.error());
+  if (auto st = check_chamber_at_connect(*chamber); !st) {
+    const Error& e = st.error();
+    if (e.kind == OutcomeKind::retryable) return std::unexpected(e);
+    return fatal(e.message + " (register map " + (map.file.empty() ? map.name : map.file) + ")");
+  }
   return std::unique_ptr<Chamber>(std::move(chamber));
 }
 

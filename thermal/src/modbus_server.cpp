@@ -249,6 +249,16 @@ void ChamberModbusServer::clear_alarm_bits(std::uint32_t bits) {
   model_.set_alarm_bits(model_.alarm_bits() & ~bits);
 }
 
+void ChamberModbusServer::set_word_order_swapped(bool swapped) {
+  std::lock_guard lock(mutex_);
+  impl_->word_order_swapped = swapped;
+}
+
+void ChamberModbusServer::set_panel(int panel) {
+  std::lock_guard lock(mutex_);
+  impl_->set_panel(panel);
+}
+
 ServerStats ChamberModbusServer::stats() const {
   std::lock_guard lock(mutex_);
   return impl_->stats;

@@ -64,6 +64,11 @@ struct ChamberModbusServer::Impl {
   double corrupt_percent = 0.0;
   WallClock::time_point silent_until{};
   double silent_until_sim_s = 0.0;  ///< simulated-time silence of the controller map, s (0: none)
+  bool word_order_swapped = false;  ///< 32-bit values served / decoded in the other word order
+  int panel = 0;                    ///< sim_control::kPanel*
+  /// The spec as the simulated controller uses it (the other word order when swapped).
+  RegisterSpec as_served(const RegisterSpec& spec) const;
+  void set_panel(int p);
   WallClock::time_point last_tick{};
   std::mt19937_64 rng;
   ServerStats stats;

@@ -19,7 +19,8 @@ bool control_writable(int a) {
   namespace sc = sim_control;
   return a == sc::kAdvanceMs || a == sc::kAdvanceMs + 1 || a == sc::kMode || a == sc::kTimeScale ||
          a == sc::kDropPercent || a == sc::kCorruptPercent || a == sc::kSilentForS ||
-         a == sc::kAlarmBits || a == sc::kSilentUntilSimMs || a == sc::kSilentUntilSimMs + 1;
+         a == sc::kAlarmBits || a == sc::kSilentUntilSimMs || a == sc::kSilentUntilSimMs + 1 ||
+         a == sc::kWordOrderSwapped || a == sc::kPanel;
 }
 
 /// The two-register (uint32) values of the block: written only whole.
@@ -56,23 +57,35 @@ void ChamberModbusServer::Impl::advance(double dt_s) {
   }
 }
 
+RegisterSpec ChamberModbusServer::Impl::as_served(const RegisterSpec& spec) const {
+  RegisterSpec s = spec;
+  if (word_order_swapped && s.word_count() == 2)
+    s.word_order = s.word_order == WordOrder::big ? WordOrder::little : WordOrder::big;
+  return s;
+}
+
+void ChamberModbusServer::Impl::set_panel(int p) {
+  panel = p;
+  if (p != sim_control::kPanelNormal) model.set_running(false);  // switched Off at the panel
+}
+
 void ChamberModbusServer::Impl::refresh() {
   auto put = [&](const RegisterSpec& spec, const Result<std::vector<std::uint16_t>>& w) {
     if (!w) return;  // value the encoding cannot show: keep the last words
     auto* tab = spec.type == RegisterType::holding ? mapping->tab_registers : mapping->tab_input_registers;
     for (size_t k = 0; k < w.value().size(); ++k) tab[spec.address + k] = w.value()[k];
   };
-  put(map.pv, encode_value(map.pv, model.air_temp_c()));
-  put(map.setpoint, encode_value(map.setpoint, model.setpoint_c()));
-  if (map.product_temp) put(*map.product_temp, encode_value(*map.product_temp, model.product_temp_c()));
-  if (map.ramp_rate) put(*map.ramp_rate, encode_value(*map.ramp_rate, model.ramp_rate_c_per_min()));
-  put(map.run.reg, encode_raw(map.run.reg, model.running() ? map.run.run_value : map.run.stop_value));
+  put(map.pv, encode_value(as_served(map.pv), model.air_temp_c()));
+  put(map.setpoint, encode_value(as_served(map.setpoint), model.setpoint_c()));
+  if (map.product_temp) put(*map.product_temp, encode_value(as_served(*map.product_temp), model.product_temp_c()));
+  if (map.ramp_rate) put(*map.ramp_rate, encode_value(as_served(*map.ramp_rate), model.ramp_rate_c_per_min()));
+  put(map.run.reg, encode_raw(as_served(map.run.reg), model.running() ? map.run.run_value : map.run.stop_value));
   if (map.alarm) {
     std::int64_t bits = model.alarm_bits();
     if (map.alarm->word_count() == 1) bits &= 0xFFFF;
     if (map.alarm->encoding == Encoding::int16) bits = static_cast<std::int16_t>(bits);
     if (map.alarm->encoding == Encoding::int32) bits = static_cast<std::int32_t>(bits);
-    put(*map.alarm, encode_raw(*map.alarm, bits));
+    put(*map.alarm, encode_raw(as_served(*map.alarm), bits));
   }
   namespace sc = sim_control;
   std::uint16_t* hr = mapping->tab_registers;
@@ -91,6 +104,8 @@ void ChamberModbusServer::Impl::refresh() {
   const double until_s = sim_silent() ? silent_until_sim_s : 0.0;
   split_u32(static_cast<std::uint32_t>(std::llround(until_s * 1000.0) & 0xFFFFFFFF), WordOrder::big,
             hr + sc::kSilentUntilSimMs);
+  hr[sc::kWordOrderSwapped] = word_order_swapped ? 1 : 0;
+  hr[sc::kPanel] = static_cast<std::uint16_t>(panel);
 }
 
 int ChamberModbusServer::Impl::check_read(RegisterType type, int address, int count) const {
@@ -105,17 +120,19 @@ int ChamberModbusServer::Impl::check_read(RegisterType type, int address, int co
 }
 
 int ChamberModbusServer::Impl::apply_var(const RegisterSpec& spec, const std::uint16_t* w) {
+  const RegisterSpec served = as_served(spec);
   if (&spec == &map.run.reg) {
-    const auto raw = decode_raw(spec, w);
+    const auto raw = decode_raw(served, w);
     if (raw != map.run.run_value && raw != map.run.stop_value) return MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE;
+    if (panel == sim_control::kPanelOffLocked) return 0;  // panel lock: acknowledged, ignored
     model.set_running(raw == map.run.run_value);
     return 0;
   }
   if (map.alarm && &spec == &*map.alarm) {
-    model.set_alarm_bits(static_cast<std::uint32_t>(decode_raw(spec, w)));
+    model.set_alarm_bits(static_cast<std::uint32_t>(decode_raw(served, w)));
     return 0;
   }
-  const double v = decode_value(spec, w);
+  const double v = decode_value(served, w);
   if (!std::isfinite(v)) return MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE;
   if (&spec == &map.setpoint) {
     model.set_setpoint_c(v);
@@ -157,6 +174,14 @@ int ChamberModbusServer::Impl::apply_control(int a, const std::uint16_t* w) {
       return 0;
     }
     case sc::kAlarmBits: model.set_alarm_bits((model.alarm_bits() & 0xFFFF0000u) | static_cast<std::uint32_t>(v)); return 0;
+    case sc::kWordOrderSwapped:
+      if (v > 1) return MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE;
+      word_order_swapped = v == 1;
+      return 0;
+    case sc::kPanel:
+      if (v > sc::kPanelOffLocked) return MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE;
+      set_panel(v);
+      return 0;
     default: return MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS;
   }
 }

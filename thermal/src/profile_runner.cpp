@@ -1,5 +1,8 @@
 #include "ats/thermal/profile_runner.hpp"
 
+#include "ats/thermal/chamber_check.hpp"
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -13,6 +16,13 @@ std::string fmt(const char* f, double a) {
   return buf;
 }
 std::string temp(double c) { return fmt("%+.2f °C", c); }
+
+// The cascade's feed-forward looks one control period ahead unless told otherwise.
+CascadeParams control_params(const RunnerConfig& c) {
+  CascadeParams p = c.control;
+  if (!(p.ff_horizon_s > 0.0) && c.control_period_s > 0.0) p.ff_horizon_s = c.control_period_s;
+  return p;
+}
 }  // namespace
 
 const char* run_phase_name(RunPhase phase) {
@@ -21,6 +31,7 @@ const char* run_phase_name(RunPhase phase) {
     case RunPhase::preconditioning: return "preconditioning";
     case RunPhase::running: return "running";
     case RunPhase::safe_state: return "safe_state";
+    case RunPhase::exit_hold: return "exit_hold";
     case RunPhase::completed: return "completed";
     case RunPhase::stopped: return "stopped";
   }
@@ -38,7 +49,8 @@ ProfileRunner::ProfileRunner(Chamber& chamber, Clock& clock, Timeline timeline, 
       device_temp_(std::move(device_temp)),
       on_event_(std::move(on_event)),
       guard_(limits),
-      controller_(config.control, guard_) {
+      controller_(control_params(config), guard_),
+      clips_(config.clip_event_min_interval_s) {
   if (!(config_.control_period_s > 0.0)) throw std::invalid_argument("RunnerConfig: control_period_s must be > 0");
   if (config_.retries_per_call < 0) throw std::invalid_argument("RunnerConfig: retries_per_call must be >= 0");
   if (!(config_.max_outage_s >= 0.0) || !(config_.max_bad_reading_s >= 0.0) || !(config_.soak_rate_window_s > 0.0))
@@ -48,6 +60,9 @@ ProfileRunner::ProfileRunner(Chamber& chamber, Clock& clock, Timeline timeline, 
   if (timeline_.segments.empty()) throw std::invalid_argument("ProfileRunner: empty timeline");
   if (config_.precondition_rate_c_per_min <= 0.0) config_.precondition_rate_c_per_min = limits.max_rate_c_per_min;
   config_.precondition_rate_c_per_min = std::min(config_.precondition_rate_c_per_min, limits.max_rate_c_per_min);
+  // After a gap (link down, writes failing) the setpoint moves on from where
+  // the controller holds it instead of stepping by rate × gap.
+  guard_.set_max_interval_s(2.0 * config_.control_period_s);
 }
 
 bool ProfileRunner::step() {
@@ -103,7 +118,29 @@ ProfileRunner::Sample ProfileRunner::sample(double t_s) {
   }
   if (dev && std::isfinite(*dev)) s.device_c = dev;
   else s.device_bad = source_reached;
-  s.air_bad = s.link_ok && !std::isfinite(s.reading.air_temp_c);
+  if (s.link_ok) {
+    if (const std::string why = implausible_temp_reason(s.reading.air_temp_c); !why.empty())
+      s.air_bad_why = "air temperature reading " + why;
+    else if (const std::string sp_why = implausible_temp_reason(s.reading.setpoint_c); !sp_why.empty())
+      s.air_bad_why = "setpoint reading " + sp_why;
+    else if (last_good_air_ && std::abs(s.reading.air_temp_c - last_good_air_->second) >
+                                   config_.max_air_jump_c + kAirSlewCPerMin * (t_s - last_good_air_->first) / 60.0)
+      s.air_bad_why = "air temperature reading " + temp(s.reading.air_temp_c) + " jumped from " +
+                      temp(last_good_air_->second) + " in " + fmt("%.1f s", t_s - last_good_air_->first) +
+                      ": not a physical change";
+    else if (guard_.last_written_c() &&
+             !guard_.may_hold(s.reading.setpoint_c, 1.5 * chamber_.setpoint_resolution_c(s.reading.setpoint_c) + 1e-6))
+      s.air_bad_why = "setpoint reading " + temp(s.reading.setpoint_c) + " is not the " +
+                      temp(*guard_.last_written_c()) +
+                      " the controller held after ATS's last write (changed at the panel or by another master, "
+                      "or the decoding changed)";
+    if (!s.air_bad_why.empty()) {
+      const std::string cause = chamber_.explain_implausible_reading();
+      if (!cause.empty()) s.air_bad_why += "; likely cause: " + cause;
+    }
+    s.air_bad = !s.air_bad_why.empty();
+    if (!s.air_bad) last_good_air_ = {t_s, s.reading.air_temp_c};
+  }
 
   if (s.device_c && (*s.device_c < limits_.min_dut_temp_c || *s.device_c > limits_.max_dut_temp_c))
     s.out_of_band = "device temperature " + temp(*s.device_c) + " outside DUT limits [" +
@@ -113,27 +150,57 @@ ProfileRunner::Sample ProfileRunner::sample(double t_s) {
             s.reading.air_temp_c > limits_.max_air_temp_c + config_.air_reading_margin_c))
     s.out_of_band = "air temperature " + temp(s.reading.air_temp_c) + " beyond air limits by more than " +
                     fmt("%.1f °C", config_.air_reading_margin_c);
-  else if (s.link_ok && s.reading.alarm_bits != 0)
-    s.out_of_band = "chamber alarm word " + std::to_string(s.reading.alarm_bits);
 
   state_.device_temp_c = s.device_c.value_or(NAN);
-  state_.air_temp_c = s.link_ok ? s.reading.air_temp_c : NAN;
+  state_.air_temp_c = s.link_ok && !s.air_bad ? s.reading.air_temp_c : NAN;
+  state_.reading_fresh = s.link_ok && !s.air_bad;
+  state_.held_setpoint_c = state_.reading_fresh ? s.reading.setpoint_c : NAN;
+  // Every write of the run is rate limited from what the controller held at the first good reading.
+  if (state_.reading_fresh && !guard_.last_written_c()) guard_.hold(t_s, s.reading.setpoint_c);
   return s;
+}
+
+void ProfileRunner::watch(double t_s, Sample& s) {
+  const bool expected = started_ && (state_.phase == RunPhase::preconditioning || state_.phase == RunPhase::running ||
+                                     state_.phase == RunPhase::safe_state);
+  WatchInput in;
+  in.t_s = t_s;
+  in.link_ok = s.link_ok && !s.air_bad;
+  in.running = s.reading.running;
+  in.mode = s.reading.mode.empty() ? (s.reading.running ? "run" : "not running") : s.reading.mode;
+  in.alarm_bits = s.reading.alarm_bits;
+  in.loop_expected = expected;
+  in.may_restore = chamber_.may_restore_mode();
+  WatchVerdict v = watch_.observe(in);
+  for (const auto& e : v.events) emit(e.time_s, e.kind, e.message);
+  if (v.restore) {
+    auto st = with_retries([&] { return chamber_.start(); });
+    if (!st) {
+      watch_.restore_failed(st.error().message);
+      if (kind_of(st) == OutcomeKind::retryable) note_link_error(t_s, st.error());
+      emit(t_s, "mode_restore_failed", "restoring the controller loop failed: " + st.error().message);
+    }
+  }
+  s.condition = v.condition;
+  state_.loop_off_s = watch_.loop_off_s();
+  state_.alarm_s = watch_.alarm_s();
 }
 
 void ProfileRunner::control_period(double t_s) {
   state_.time_s = t_s;
   ++state_.periods;
   period_failed_ = false;
-  const Sample s = sample(t_s);
+  Sample s = sample(t_s);
+  watch(t_s, s);
 
-  if (state_.phase == RunPhase::safe_state) {
+  if (state_.phase == RunPhase::exit_hold) {
+    exit_period(t_s, s);
+  } else if (state_.phase == RunPhase::safe_state) {
     safe_period(t_s, s);
   } else if (s.fatal) {
     enter_safe(t_s, "fatal chamber error: " + *s.fatal, true);
   } else if (s.device_bad || s.air_bad) {  // checked even with the link down: a NaN is never ignored
-    const std::string why = s.device_bad ? "device temperature reading invalid (NaN, inf or missing)"
-                                         : "air temperature reading invalid (NaN or inf)";
+    const std::string why = s.device_bad ? "device temperature reading invalid (NaN, inf or missing)" : s.air_bad_why;
     if (!bad_since_s_) {
       bad_since_s_ = t_s;
       emit(t_s, "bad_reading", why);
@@ -144,20 +211,26 @@ void ProfileRunner::control_period(double t_s) {
     }
   } else if (s.link_ok) {
     bad_since_s_.reset();
-    if (!s.out_of_band.empty()) {
-      enter_safe(t_s, s.out_of_band, false);
+    if (!s.out_of_band.empty() || !s.condition.empty()) {
+      enter_safe(t_s, !s.condition.empty() ? s.condition : s.out_of_band, false);
       safe_period(t_s, s);
     } else {
       normal_period(t_s, s);
     }
   }
 
+  // The outage is measured to the end of this period's failing calls (they
+  // take time of their own on a real clock), so max_outage_s is honoured
+  // within one control period.
+  const double now_s = std::max(t_s, clock_.now_s());
   if (!period_failed_) {
     if (outage_active_) emit(t_s, "link_restored", "chamber link restored after " + fmt("%.1f s", t_s - last_good_link_s_));
     outage_active_ = false;
     last_good_link_s_ = t_s;
-  } else if (state_.phase != RunPhase::safe_state && !done() && t_s - last_good_link_s_ >= config_.max_outage_s) {
-    enter_safe(t_s, "chamber link lost for " + fmt("%.1f s", t_s - last_good_link_s_) + ": " + last_link_error_, false);
+  } else if (state_.phase != RunPhase::safe_state && state_.phase != RunPhase::exit_hold && !done() &&
+             now_s - last_good_link_s_ >= config_.max_outage_s) {
+    enter_safe(now_s, "chamber link lost for " + fmt("%.1f s", now_s - last_good_link_s_) + ": " + last_link_error_,
+               false);
   }
   update_estimates(t_s);
 }
@@ -250,6 +323,7 @@ void ProfileRunner::advance_segments(double t_s, double dev_c, double dt_s) {
                                format_duration_s(state_.segment_elapsed_s) + ", device at " + temp(dev_c));
   if (state_.segment_index + 1 >= static_cast<int>(timeline_.segments.size())) {
     state_.phase = RunPhase::completed;
+    flush_reports();
     emit(t_s, "completed", "profile completed; chamber left at " + temp(controller_.reference().target_c()));
   } else {
     enter_segment(t_s, state_.segment_index + 1);
@@ -291,38 +365,9 @@ void ProfileRunner::enter_segment(double t_s, int index) {
        "segment " + std::to_string(index + 1) + "/" + std::to_string(timeline_.segments.size()) + ": " + what);
 }
 
-bool ProfileRunner::write_setpoint(double t_s, double requested_c, std::optional<double> device_c) {
-  const GuardDecision g = guard_.limit(t_s, requested_c, device_c);
-  if (g.clipped() && !state_.last_clipped &&
-      (!last_clip_event_s_ || t_s - *last_clip_event_s_ >= config_.clip_event_min_interval_s)) {
-    last_clip_event_s_ = t_s;
-    std::string which = g.request_invalid ? "invalid request" : "";
-    if (g.clipped_air) which += std::string(which.empty() ? "" : ", ") + "air limit";
-    if (g.clipped_rate) which += std::string(which.empty() ? "" : ", ") + "rate limit";
-    if (g.clipped_diff) which += std::string(which.empty() ? "" : ", ") + "air-device difference";
-    emit(t_s, "limit_clip", "setpoint " + temp(requested_c) + " limited to " + temp(g.setpoint_c) + " (" + which + ")");
-  }
-  state_.last_clipped = g.clipped();
-  auto st = with_retries([&] { return chamber_.write_setpoint_c(g.setpoint_c); });
-  if (st.has_value()) {
-    guard_.commit(t_s, g.setpoint_c);
-    state_.air_setpoint_c = g.setpoint_c;
-    if (g.clipped()) ++state_.clipped_writes;
-    ++state_.writes;
-    return true;
-  }
-  if (kind_of(st) == OutcomeKind::fatal) {
-    if (state_.phase != RunPhase::safe_state) enter_safe(t_s, "fatal chamber error: " + st.error().message, true);
-    else safe_resumable_ = false;
-  } else {
-    note_link_error(t_s, st.error());
-  }
-  return false;
-}
-
 void ProfileRunner::update_estimates(double t_s) {
   state_.reference_c = controller_ready_ ? controller_.reference().value_c() : NAN;
-  if (done()) {
+  if (done() || state_.phase == RunPhase::exit_hold) {
     state_.remaining_s = 0.0;
     state_.eta_s = t_s;
     return;

@@ -121,6 +121,7 @@ class Parser {
     if (with_run_values) {
       allowed.insert("run_value");
       allowed.insert("stop_value");
+      allowed.insert("remote_restore");
     }
     check_keys(t, name, allowed);
     RegisterSpec s;
@@ -246,6 +247,10 @@ class Parser {
     m.run.stop_value = integer(rt, "run", "stop_value", -2147483648LL, 4294967295LL);
     if (m.run.run_value == m.run.stop_value)
       fail(rt.get("stop_value")->source(), "run.stop_value", "must differ from run.run_value");
+    if (const auto* rr = rt.get("remote_restore")) {
+      if (!rr->is_boolean()) fail(rr->source(), "run.remote_restore", "expected true | false");
+      m.run.remote_restore = rr->value<bool>().value();
+    }
     if (root.get("alarm")) {
       m.alarm = spec(root, "alarm", false);
       require(root, *m.alarm, false, false, false, true);

@@ -43,13 +43,24 @@ GuardDecision SetpointGuard::limit(double t_s, double requested_c, std::optional
   }
   // A: air limits.
   double lo = limits_.min_air_temp_c, hi = limits_.max_air_temp_c;
-  // S: rate band around the last committed setpoint.
+  // S: rate band around the last committed setpoint and every uncertain attempt since.
   if (last_c_ && last_t_s_) {
-    double dt_s = std::isfinite(t_s) ? t_s - *last_t_s_ : 0.0;
-    dt_s = std::max(0.0, dt_s);
-    const double step_c = limits_.max_rate_c_per_min * dt_s / 60.0;
-    lo = std::max(lo, *last_c_ - step_c);
-    hi = std::min(hi, *last_c_ + step_c);
+    const auto band = [&](double at_s, double value_c) {
+      double dt_s = std::isfinite(t_s) ? t_s - at_s : 0.0;
+      dt_s = std::clamp(dt_s, 0.0, max_interval_s_);
+      const double step_c = limits_.max_rate_c_per_min * dt_s / 60.0;
+      return std::pair<double, double>{value_c - step_c, value_c + step_c};
+    };
+    auto [slo, shi] = band(*last_t_s_, *last_c_);
+    for (const auto& [at_s, value_c] : attempts_) {
+      const auto [alo, ahi] = band(at_s, value_c);
+      if (std::max(slo, alo) <= std::min(shi, ahi)) {  // both can hold: stay within both
+        slo = std::max(slo, alo);
+        shi = std::min(shi, ahi);
+      }
+    }
+    lo = std::max(lo, slo);
+    hi = std::min(hi, shi);
     if (lo > hi) lo = hi = std::clamp(*last_c_, limits_.min_air_temp_c, limits_.max_air_temp_c);
   }
   const double lo_as = lo, hi_as = hi;
@@ -77,10 +88,29 @@ GuardDecision SetpointGuard::limit(double t_s, double requested_c, std::optional
   return d;
 }
 
+void SetpointGuard::set_max_interval_s(double max_interval_s) {
+  if (!(max_interval_s > 0.0)) throw std::invalid_argument("SetpointGuard: max_interval_s must be > 0");
+  max_interval_s_ = max_interval_s;
+}
+
 void SetpointGuard::commit(double t_s, double written_c) {
   if (!std::isfinite(written_c)) throw std::logic_error("SetpointGuard::commit: non-finite setpoint");
   last_c_ = written_c;
   last_t_s_ = t_s;
+  attempts_.clear();
+}
+
+bool SetpointGuard::may_hold(double setpoint_c, double tolerance_c) const {
+  if (!last_c_) return false;
+  if (std::abs(setpoint_c - *last_c_) <= tolerance_c) return true;
+  return std::any_of(attempts_.begin(), attempts_.end(),
+                     [&](const auto& a) { return std::abs(setpoint_c - a.second) <= tolerance_c; });
+}
+
+void SetpointGuard::attempted(double t_s, double value_c) {
+  if (!std::isfinite(value_c) || !last_c_) return;
+  if (attempts_.size() >= kMaxAttempts) attempts_.erase(attempts_.begin());
+  attempts_.emplace_back(t_s, value_c);
 }
 
 }  // namespace ats::thermal

@@ -77,8 +77,10 @@ Result<Timeline> build_timeline(const ProfileSpec& spec, const ThermalLimits& li
   if (auto st = validate_limits(limits); !st) return std::unexpected(st.error());
   if (spec.repeat_count < 1) return std::unexpected(bad("repeat_count " + std::to_string(spec.repeat_count) + " must be >= 1"));
   if (spec.segments.empty()) return std::unexpected(bad("profile has no segments (expected at least one)"));
-  if (!std::isfinite(options.soak_lag_allowance_s) || options.soak_lag_allowance_s < 0.0)
-    return std::unexpected(bad("soak_lag_allowance_s must be finite and >= 0"));
+  if (!std::isfinite(options.soak_settle_allowance_s) || options.soak_settle_allowance_s < 0.0)
+    return std::unexpected(bad("soak_settle_allowance_s must be finite and >= 0"));
+  if (!std::isfinite(options.soak_rate_window_s) || options.soak_rate_window_s < 0.0)
+    return std::unexpected(bad("soak_rate_window_s must be finite and >= 0"));
   if (auto e = check_temp("profile", "start_temp_c", spec.start_temp_c, limits)) return std::unexpected(*e);
   for (std::size_t i = 0; i < spec.segments.size(); ++i)
     if (auto e = check_segment(i, spec.segments[i], limits)) return std::unexpected(*e);
@@ -87,9 +89,11 @@ Result<Timeline> build_timeline(const ProfileSpec& spec, const ThermalLimits& li
   tl.start_temp_c = spec.start_temp_c;
   tl.repeat_count = spec.repeat_count;
   tl.segments_per_cycle = static_cast<int>(spec.segments.size());
-  tl.soak_lag_allowance_s = options.soak_lag_allowance_s;
+  tl.soak_settle_allowance_s = options.soak_settle_allowance_s;
+  tl.soak_rate_window_s = options.soak_rate_window_s;
   double t_s = 0.0;
   double temp_c = spec.start_temp_c;
+  bool arriving_moving = false;  // the devices reach this segment still moving (a ramp just ended)
   for (int cycle = 1; cycle <= spec.repeat_count; ++cycle) {
     for (std::size_t i = 0; i < spec.segments.size(); ++i) {
       const SegmentSpec& s = spec.segments[i];
@@ -102,18 +106,24 @@ Result<Timeline> build_timeline(const ProfileSpec& spec, const ThermalLimits& li
         case SegmentKind::hold:
           p.to_temp_c = temp_c;
           p.nominal_duration_s = s.duration_s;
+          arriving_moving = arriving_moving && s.duration_s < options.soak_settle_allowance_s;
           break;
         case SegmentKind::ramp:
           p.to_temp_c = s.target_c;
           p.nominal_duration_s = std::abs(s.target_c - temp_c) / s.rate_c_per_min * 60.0;
+          arriving_moving = true;
           break;
-        case SegmentKind::soak:
+        case SegmentKind::soak: {
           p.to_temp_c = s.target_c;
           p.duration_is_estimate = true;
+          const bool moving = arriving_moving || s.target_c != temp_c;
           p.nominal_duration_s =
               std::min(s.max_duration_s, std::abs(s.target_c - temp_c) / limits.max_rate_c_per_min * 60.0 +
-                                             s.stable_for_s + options.soak_lag_allowance_s);
+                                             options.soak_rate_window_s + s.stable_for_s +
+                                             (moving ? options.soak_settle_allowance_s : 0.0));
+          arriving_moving = false;
           break;
+        }
       }
       p.start_s = t_s;
       t_s += p.nominal_duration_s;
@@ -165,8 +175,12 @@ std::string format_timeline(const Timeline& tl) {
   os << "Total (nominal): " << format_duration_s(tl.total_s) << " (" << std::lround(tl.total_s) << " s)\n";
   os << "ETA: start + " << format_duration_s(tl.total_s)
      << " after the chamber reaches the start temperature. Estimate: holds and ramps exact (|dT| / rate);"
-        " soaks (~) = stable_for_s + lag allowance "
-     << format_duration_s(tl.soak_lag_allowance_s) << ", capped at max_duration_s.\n";
+        " soaks (~) = the "
+     << format_duration_s(tl.soak_rate_window_s)
+     << " rate window (the soak's rate is a slope over it: no soak is stable before it is full) + stable_for_s"
+        " + settle allowance "
+     << format_duration_s(tl.soak_settle_allowance_s)
+     << " when the devices arrive moving (after a ramp), capped at max_duration_s.\n";
   return os.str();
 }
 

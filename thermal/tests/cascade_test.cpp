@@ -110,9 +110,51 @@ TEST(CascadeController, ReferenceGovernorHoldsTheReferenceWhileTheDeviceCannotFo
   CascadeController c(p, guard);
   c.reset(20.0);
   c.set_target(70.0, 1.0);
-  for (double t = 0.0; t <= 1200.0; t += 5.0) guard.commit(t, c.update(t, 20.0, 20.0));
-  // Without the governor r would be at 40 °C; with it r stops about governor_lag_c ahead.
-  EXPECT_LT(c.reference().value_c() - 20.0, p.governor_lag_c + 1.0 / 12.0 + kEpsC);
+  // Budget: 5 % of the 3000 s nominal ramp = 150 s of holding r.
+  const double budget_s = p.governor_budget_fraction * 3000.0;
+  double r_at_budget_c = NAN;
+  for (double t = 0.0; t <= 1200.0; t += 5.0) {
+    guard.commit(t, c.update(t, 20.0, 20.0));
+    if (t <= budget_s) r_at_budget_c = c.reference().value_c();
+  }
+  // While the budget lasts r stops about governor_lag_c ahead of the device that cannot follow...
+  EXPECT_LT(r_at_budget_c - 20.0, p.governor_lag_c + 2.0 / 12.0 + kEpsC);
+  // ... and then moves on at the commanded rate: the ramp is late by at most the budget
+  // (one 5 s step of slack for where the governor released).
+  EXPECT_GT(c.reference().value_c(), 20.0 + (1200.0 - budget_s - 5.0) / 60.0 - kEpsC);
+}
+
+TEST(CascadeController, AReferenceAFewMillikelvinFromItsTargetAsksForNoFeedForwardKick) {
+  // The start: devices within 0.001 °C of the start temperature asked for +53 °C.
+  SetpointGuard guard(wide_limits());
+  CascadeParams p;
+  p.ff_horizon_s = 10.0;  // one control period
+  CascadeController c(p, guard);
+  c.reset(20.001);
+  c.set_target(20.0, 3.0);
+  guard.commit(0.0, 20.0);
+  c.update(0.0, 20.001, 20.0);
+  // Mean slope over the period: 0.001 °C / 10 s; lead = τ̂ · that = 0.066 °C, far below a kick.
+  constexpr double kNoKickC = 0.1;
+  EXPECT_LT(std::abs(c.terms().feedforward_c), kNoKickC);
+  EXPECT_LT(std::abs(c.terms().requested_c - 20.0), kNoKickC);
+}
+
+TEST(CascadeController, TheFeedForwardLeadComesDownBeforeTheEndOfARamp) {
+  // Landing: F ≤ B · t_end / 60 + L, B = max_rate_c_per_min of the guard.
+  ThermalLimits l = wide_limits();
+  l.max_rate_c_per_min = 3.0;
+  SetpointGuard guard(l);
+  CascadeParams p;
+  p.ff_horizon_s = 5.0;
+  CascadeController c(p, guard);
+  c.reset(20.0);
+  c.set_target(21.0, 1.0);  // one minute of ramp left
+  c.update(0.0, 20.0, 20.0);
+  const double cap_c = l.max_rate_c_per_min / 60.0 * 60.0 + p.landing_lead_c;
+  EXPECT_LE(c.terms().feedforward_c, cap_c + kEpsC);
+  EXPECT_LT(c.terms().feedforward_c, p.lag_tau_s / 60.0);  // below the steady lead τ̂ · R
+  EXPECT_GT(c.terms().feedforward_c, 0.0);
 }
 
 TEST(CascadeController, ANaNDeviceReadingGivesAFiniteGuardedSetpoint) {

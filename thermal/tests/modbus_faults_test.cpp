@@ -17,10 +17,10 @@ namespace {
 
 using testing::ServedChamber;
 using testing::Wire;
-using Clock = std::chrono::steady_clock;
+using WallClock = std::chrono::steady_clock;
 
-double elapsed_ms(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+double elapsed_ms(WallClock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(WallClock::now() - t0).count();
 }
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
@@ -29,7 +29,7 @@ TEST(ModbusExceptions, ReadingAnAddressOutsideTheMapIsFatalAndNamesRegisterUnitA
   ServedChamber served(Wire::tcp, testing::builtin_map("watlow-f4"));
   ModbusLink link(served.client_endpoint, testing::test_link(3));
   std::uint16_t w[2];
-  const auto t0 = Clock::now();
+  const auto t0 = WallClock::now();
   auto st = link.read_registers(RegisterType::holding, 101, 1, w, "probe");
   ASSERT_FALSE(st);
   EXPECT_EQ(kind_of(st), OutcomeKind::fatal);
@@ -103,7 +103,7 @@ TEST_P(SilentServer, TimesOutRetryablyWithinTimeoutTimesAttemptsPlusBackoff) {
   ASSERT_TRUE(made) << made.error().message;
   auto chamber = std::move(made).value();
   served.server->go_silent_for_s(30.0);
-  const auto t0 = Clock::now();
+  const auto t0 = WallClock::now();
   auto r = chamber->read();
   const double took_ms = elapsed_ms(t0);
   ASSERT_FALSE(r);
@@ -155,11 +155,12 @@ TEST(ModbusFaults, SomeRepliesDroppedAreRecoveredByTheConfiguredRetries) {
   LinkConfig link_cfg = testing::test_link(6);
   link_cfg.response_timeout_ms = 50;  // a dropped reply costs one timeout: keep the test fast
   auto chamber = make_modbus_chamber(served.client_endpoint, testing::builtin_map("generic"), link_cfg).value();
+  const auto before = served.server->stats();  // the connect check made its own transactions
   constexpr int kReads = 30;  // generic: 2 transactions per read → 60 requests, ~12 dropped
   for (int i = 0; i < kReads; ++i) ASSERT_TRUE(chamber->read()) << "read " << i;
   const auto s = served.server->stats();
-  EXPECT_GT(s.dropped, 0);
-  EXPECT_EQ(s.replies, 2 * kReads);
+  EXPECT_GT(s.dropped, before.dropped);
+  EXPECT_EQ(s.replies - before.replies, 2 * kReads);
 }
 
 class CorruptReplies : public ::testing::TestWithParam<Wire> {};
@@ -232,7 +233,7 @@ TEST(SimulatedTime, ScaledModeAdvancesByWallTimeTimesScale) {
   cfg.time_mode = SimTimeMode::scaled;
   cfg.time_scale = 600.0;
   ServedChamber served(Wire::tcp, testing::builtin_map("generic"), cfg);
-  const auto t0 = Clock::now();
+  const auto t0 = WallClock::now();
   const double sim0 = served.server->sim_time_s();
   constexpr auto kWallSpan = std::chrono::milliseconds(300);
   std::this_thread::sleep_for(kWallSpan);

@@ -97,13 +97,13 @@ TEST(SimTimeSilence, WritingHalfOfTheSilenceInstantIsRefusedAsAnIllegalAddress) 
   EXPECT_EQ(served.server->silent_until_sim_s(), 0.0);
 }
 
-TEST(SimTimeSilence, TheControlBlockReportsLayoutVersionTwo) {
+TEST(SimTimeSilence, TheControlBlockReportsItsLayoutVersion) {
   const auto map = testing::builtin_map("generic");
   ServedChamber served(Wire::tcp, map);
   ModbusLink control(served.client_endpoint, fast_link());
   std::uint16_t v = 0;
   ASSERT_TRUE(control.read_registers(RegisterType::holding, sim_control::kBlockVersion, 1, &v, "version"));
-  EXPECT_EQ(v, 2);
+  EXPECT_EQ(v, 3);  // 3: word-order and panel faults (9013, 9014)
 }
 
 }  // namespace

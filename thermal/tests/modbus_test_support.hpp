@@ -40,7 +40,10 @@ class FakeController final : public SimulatedController {
   int device_count() const override { return 1; }
   double setpoint_c() const override { return sp_c; }
   double working_setpoint_c() const override { return sp_c; }
-  void set_setpoint_c(double v) override { sp_c = v; }
+  void set_setpoint_c(double v) override {
+    sp_c = v;
+    ++setpoint_writes;
+  }
   double ramp_rate_c_per_min() const override { return ramp_c_per_min; }
   void set_ramp_rate_c_per_min(double v) override { ramp_c_per_min = v; }
   bool running() const override { return run; }
@@ -55,6 +58,7 @@ class FakeController final : public SimulatedController {
   bool run = false;
   std::uint32_t alarms = 0;
   int advance_calls = 0;
+  int setpoint_writes = 0;  ///< every write that reached the setpoint variable
   double largest_step_s = 0.0;
 };
 

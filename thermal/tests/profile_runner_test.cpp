@@ -21,9 +21,11 @@ namespace {
 const std::string kChamberToml = std::string(ATS_SOURCE_DIR) + "/fixtures/rig/chamber.toml";
 
 // Figure of merit (docs/thermal-control.md): least-squares slope of each
-// device's noise-free temperature over 5-min windows (stride 30 s), from 10 min
+// device's noise-free temperature over 5-min windows (stride 30 s), from 5 min
 // after the ramp starts until the reference reaches the target.
-constexpr double kSettleS = 600.0;
+constexpr double kSettleS = 300.0;
+// Requirement: after the ramp the devices pass the target by at most this much (issue #13).
+constexpr double kOvershootC = 0.3;
 constexpr double kWindowS = 300.0;
 constexpr double kStrideS = 30.0;
 // Requirement: the devices' rate stays within 3 % of nominal in cascade mode.
@@ -64,6 +66,7 @@ struct RampRun {
   double ramp_start_s = -1.0, ramp_end_s = -1.0;
   double worst_error = 0.0;  ///< max over devices of max |rate/nominal − 1|
   std::size_t windows = 0;
+  double overshoot_c = -INFINITY;  ///< max over devices of T − 70 °C after the ramp's end
   RunnerState final_state;
 };
 
@@ -93,6 +96,8 @@ RampRun run_ramp(SimRig& rig, const RunnerConfig& cfg, DeviceTempFn device = {})
     if (!u) throw std::runtime_error("no rate window fits the ramp");
     out.worst_error = std::max(out.worst_error, u->max_error_fraction);
     out.windows = u->windows;
+    for (const auto& p : trace)
+      if (p.t_s >= out.ramp_end_s) out.overshoot_c = std::max(out.overshoot_c, p.temp_c - 70.0);
   }
   return out;
 }
@@ -104,18 +109,20 @@ TEST(ProfileRunner, CascadeKeepsTheDeviceRateWithinThreePercentWhileAirFollowing
   air_cfg.control.mode = ControlMode::air_following;
   const RampRun cascade = run_ramp(cascade_rig, cascade_cfg);
   const RampRun air = run_ramp(air_rig, air_cfg);
-  std::printf("[ figure ] 1 °C/min ramp +20→+70 °C, max device-rate error after 10 min: cascade %.2f %%, "
-              "air following %.2f %% (%zu windows of 5 min)\n",
-              100 * cascade.worst_error, 100 * air.worst_error, cascade.windows);
+  std::printf("[ figure ] 1 °C/min ramp +20→+70 °C, max device-rate error after 5 min: cascade %.2f %%, "
+              "air following %.2f %% (%zu windows of 5 min); overshoot at the end %.2f °C\n",
+              100 * cascade.worst_error, 100 * air.worst_error, cascade.windows, cascade.overshoot_c);
   EXPECT_EQ(cascade.final_phase, RunPhase::completed);
   EXPECT_EQ(air.final_phase, RunPhase::completed);
-  EXPECT_GT(cascade.windows, 60u);  // ≈ (50 − 10 − 5) min / 30 s windows really evaluated
+  EXPECT_GT(cascade.windows, 70u);  // ≈ (50 − 5 − 5) min / 30 s windows really evaluated
   EXPECT_LT(cascade.worst_error, kRateTolerance);
+  EXPECT_LT(cascade.overshoot_c, kOvershootC);
   // Air following lags by the whole thermal chain: far outside the tolerance.
   EXPECT_GT(air.worst_error, 3 * kRateTolerance);
   EXPECT_EQ(cascade_rig.count("safe_state"), 0);
   EXPECT_EQ(cascade_rig.count("soak_stable"), 1);
-  // At the ramp start the feed-forward asks for an ≈ 11 °C air lead at once: the rate limit clips it.
+  // At the ramp start the feed-forward asks for an ≈ 11 °C air lead at once: the rate limit clips it
+  // (one warning; the rest of that clipping is summarised).
   ASSERT_NE(cascade_rig.first("limit_clip"), nullptr);
   EXPECT_NE(cascade_rig.first("limit_clip")->message.find("rate limit"), std::string::npos);
   EXPECT_LT(cascade_rig.first("limit_clip")->time_s, 60.0);
@@ -229,8 +236,7 @@ TEST(ProfileRunner, PreconditionsToTheStartTemperatureBeforeTheFirstSegment) {
 TEST(ProfileRunner, EtaTracksTheActualCompletionTime) {
   SimRig rig;
   const ThermalLimits lim = ramp_limits();
-  TimelineOptions opt;
-  opt.soak_lag_allowance_s = 600.0;
+  TimelineOptions opt;  // the default estimate: measured on this chamber
   auto tl = build_timeline(ramp_20_to_70(), lim, opt);
   ASSERT_TRUE(tl);
   ProfileRunner runner(rig.chamber, rig.clock, tl.value(), lim, RunnerConfig{}, {}, rig.recorder());

@@ -10,13 +10,17 @@
 
 namespace ats::thermal::testing {
 
-/// Limits with room for the air lead: the air must lead the devices by R·τ ≈ 11 °C
+/// Limits with room for the air lead: the air must lead the devices by R·τ ≈ 13 °C
 /// at the top of a 1 °C/min ramp to +70 °C; with the default +75 °C air limit
-/// the last minutes of the ramp would slow down.
+/// the last minutes of the ramp would slow down. The setpoint may move at
+/// 5 °C/min: building that lead at 3 °C/min takes 4.3 min, after which the
+/// devices cannot be at rate 5 min into the ramp (best open-loop shape on the
+/// chamber model: 2.96 % rate error; docs/thermal-control.md).
 inline ThermalLimits ramp_limits() {
   ThermalLimits l;
   l.max_air_temp_c = 90.0;
   l.max_dut_temp_c = 80.0;
+  l.max_rate_c_per_min = 5.0;
   return l;
 }
 

@@ -1,7 +1,11 @@
 // Property: whatever the profile and whatever the chamber and scanner report
 // (random values, NaN, ±inf, dropped replies, outages), no setpoint the
-// ProfileRunner writes is outside the plan's limits, none is NaN, and a NaN
-// device reading always leads to the safe state.
+// ProfileRunner writes is outside the plan's limits, none is NaN, no two
+// setpoints the controller holds one after the other differ by more than
+// max_rate_c_per_min × the time between them — the first of the run counted
+// from the setpoint the controller held before — and a NaN device reading
+// always leads to the safe state. (The same property over real Modbus, with
+// mode changes and SIGTERM-like exits: tests/chamber_safety_rig_test.cpp.)
 #include "ats/thermal/clocks.hpp"
 #include "ats/thermal/profile_runner.hpp"
 
@@ -12,7 +16,7 @@
 #include <random>
 
 namespace ats::thermal {
-namespace {
+namespace setpoint_guard_property_test {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kEpsC = 1e-9;  // rounding slack
@@ -21,6 +25,7 @@ struct Write {
   double t_s;
   double setpoint_c;
   double device_c;  ///< the device reading of that control period (may be NaN)
+  long failures_before = 0;  ///< failed chamber calls up to this write (any kind)
 };
 
 /// A chamber whose readings are random walks with random garbage mixed in.
@@ -28,6 +33,8 @@ class RandomChamber final : public Chamber {
  public:
   RandomChamber(std::mt19937_64& rng, const Clock& clock, const ThermalLimits& l) : rng_(rng), clock_(clock), l_(l) {
     air_c_ = l.min_dut_temp_c + (l.max_dut_temp_c - l.min_dut_temp_c) * u();
+    held_c_ = l.min_air_temp_c + (l.max_air_temp_c - l.min_air_temp_c) * u();  // left by a previous test
+    initial_held_c = held_c_;
   }
   Result<ChamberReading> read() override {
     if (auto e = fail()) return std::unexpected(*e);
@@ -35,13 +42,19 @@ class RandomChamber final : public Chamber {
     air_c_ = std::clamp(air_c_, l_.min_air_temp_c - 5.0, l_.max_air_temp_c + 5.0);
     ChamberReading r;
     r.air_temp_c = garbage(air_c_);
-    r.setpoint_c = air_c_;
+    r.setpoint_c = held_c_;
     r.running = true;
+    if (first_read_s < 0.0) first_read_s = clock_.now_s();
     return r;
+  }
+  Result<double> read_setpoint_c() override {
+    if (auto e = fail()) return std::unexpected(*e);
+    return held_c_;
   }
   Status write_setpoint_c(double sp) override {
     if (auto e = fail()) return std::unexpected(*e);
-    writes.push_back({clock_.now_s(), sp, current_device_c});
+    held_c_ = sp;
+    writes.push_back({clock_.now_s(), sp, current_device_c, failures_});
     return {};
   }
   bool has_ramp_rate() const override { return true; }
@@ -63,12 +76,17 @@ class RandomChamber final : public Chamber {
   std::vector<Write> writes;
   double current_device_c = 0.0;
   double drop_probability = 0.05;
+  double initial_held_c = 0.0;
+  double first_read_s = -1.0;
+  long failures_ = 0;
 
  private:
   /// Mostly retryable failures, a few fatal ones.
   std::optional<Error> fail() {
-    if (u() < drop_probability)
+    if (u() < drop_probability) {
+      ++failures_;
       return Error{u() < 0.02 ? OutcomeKind::fatal : OutcomeKind::retryable, "random failure"};
+    }
     return std::nullopt;
   }
   Status status() {
@@ -79,6 +97,7 @@ class RandomChamber final : public Chamber {
   const Clock& clock_;
   ThermalLimits l_;
   double air_c_;
+  double held_c_;
 };
 
 ProfileSpec random_profile(std::mt19937_64& rng, const ThermalLimits& l) {
@@ -170,6 +189,10 @@ TEST(SetpointGuardProperty, TheRunnerNeverWritesASetpointOutsideThePlanLimits) {
       }
     }
     const auto& w = chamber.writes;
+    if (!w.empty()) {  // the first write: from what the controller held when the run first read it
+      const double step = l.max_rate_c_per_min * (w[0].t_s - chamber.first_read_s) / 60.0;
+      ASSERT_LE(std::abs(w[0].setpoint_c - chamber.initial_held_c), step + kEpsC) << "case " << c;
+    }
     for (std::size_t i = 0; i < w.size(); ++i) {
       ASSERT_TRUE(std::isfinite(w[i].setpoint_c)) << "case " << c;
       ASSERT_GE(w[i].setpoint_c, l.min_air_temp_c) << "case " << c;
@@ -178,11 +201,19 @@ TEST(SetpointGuardProperty, TheRunnerNeverWritesASetpointOutsideThePlanLimits) {
         const double step = l.max_rate_c_per_min * (w[i].t_s - w[i - 1].t_s) / 60.0;
         ASSERT_LE(std::abs(w[i].setpoint_c - w[i - 1].setpoint_c), step + kEpsC) << "case " << c;
         const double d = w[i].device_c;
-        if (std::isfinite(d) && std::abs(w[i - 1].setpoint_c - d) <= l.max_air_dut_diff_c + step &&
-            d >= l.min_dut_temp_c && d <= l.max_dut_temp_c)
+        // (After a failed call the runner cannot tell which of two setpoints the
+        // controller holds: the rate band around both has priority over the difference band.
+        // After periods without a write (bad readings) the band grows by at most two control periods.)
+        const double reach = l.max_rate_c_per_min * std::min(w[i].t_s - w[i - 1].t_s, 2.0 * cfg.control_period_s) / 60.0;
+        const bool diff_reachable = std::isfinite(d) && w[i].failures_before == w[i - 1].failures_before &&
+                                    !(w[i - 1].t_s == w[i].t_s) &&
+                                    std::abs(w[i - 1].setpoint_c - d) <= l.max_air_dut_diff_c + reach &&
+                                    d >= l.min_dut_temp_c && d <= l.max_dut_temp_c;
+        if (diff_reachable) {
           ASSERT_LE(std::abs(w[i].setpoint_c - d), l.max_air_dut_diff_c + kEpsC)
               << "case " << c << " i " << i << " t " << w[i].t_s << " prev " << w[i - 1].setpoint_c << " at "
               << w[i - 1].t_s << " sp " << w[i].setpoint_c << " dev " << d << " step " << step;
+        }
       }
     }
     total_writes += w.size();
@@ -192,5 +223,5 @@ TEST(SetpointGuardProperty, TheRunnerNeverWritesASetpointOutsideThePlanLimits) {
   EXPECT_EQ(safe_after_nan, nan_periods_while_active);            // every one led to the safe state
 }
 
-}  // namespace
+}  // namespace setpoint_guard_property_test
 }  // namespace ats::thermal

@@ -43,14 +43,15 @@ ProfileSpec typical_plan() {  // DOMAIN.md: +20 → +70 → −40 → +20 at 1 �
 
 TEST(BuildTimeline, GivesEachSegmentItsNominalDurationAndChainsTheTimes) {
   TimelineOptions opt;
-  opt.soak_lag_allowance_s = 1200.0;
+  opt.soak_settle_allowance_s = 1200.0;
+  opt.soak_rate_window_s = 120.0;
   const auto tl = build_timeline(typical_plan(), ThermalLimits{}, opt);
   ASSERT_TRUE(tl) << tl.error().message;
   const auto& seg = tl.value().segments;
   ASSERT_EQ(seg.size(), 12u);
   EXPECT_DOUBLE_EQ(seg[0].nominal_duration_s, 600.0);
   EXPECT_DOUBLE_EQ(seg[1].nominal_duration_s, 50.0 * 60.0);   // 50 °C at 1 °C/min
-  EXPECT_DOUBLE_EQ(seg[2].nominal_duration_s, 900.0 + 1200.0);  // stable_for + allowance
+  EXPECT_DOUBLE_EQ(seg[2].nominal_duration_s, 120.0 + 900.0 + 1200.0);  // rate window + stable_for + allowance
   EXPECT_TRUE(seg[2].duration_is_estimate);
   EXPECT_DOUBLE_EQ(seg[3].nominal_duration_s, 110.0 * 60.0);
   EXPECT_DOUBLE_EQ(seg[5].nominal_duration_s, 60.0 / 2.0 * 60.0);
@@ -64,16 +65,32 @@ TEST(BuildTimeline, GivesEachSegmentItsNominalDurationAndChainsTheTimes) {
     t += s.nominal_duration_s;
     EXPECT_DOUBLE_EQ(s.end_s, t);
   }
-  const double one_cycle_s = 600 + 3000 + 2100 + 6600 + 2100 + 1800;
+  const double one_cycle_s = 600 + 3000 + 2220 + 6600 + 2220 + 1800;
   EXPECT_DOUBLE_EQ(tl.value().total_s, 2 * one_cycle_s);
+}
+
+TEST(BuildTimeline, ASoakWhereTheDevicesAlreadyAreNeedsOnlyItsRateWindowAndStableTime) {
+  // The demo's first segment: a soak at the start temperature. No settle allowance:
+  // the devices do not arrive moving; the rate window must still fill.
+  ProfileSpec p;
+  p.start_temp_c = 20.0;
+  p.segments = {soak(20, 600, 3600), ramp(30, 1.0, "up"), hold(60), soak(30, 600, 3600)};
+  TimelineOptions opt;
+  const auto tl = build_timeline(p, ThermalLimits{}, opt);
+  ASSERT_TRUE(tl) << tl.error().message;
+  EXPECT_DOUBLE_EQ(tl.value().segments[0].nominal_duration_s, opt.soak_rate_window_s + 600.0);
+  // After the ramp (a short hold does not let the devices settle): the allowance is added.
+  EXPECT_DOUBLE_EQ(tl.value().segments[3].nominal_duration_s,
+                   opt.soak_rate_window_s + 600.0 + opt.soak_settle_allowance_s);
+  EXPECT_NE(format_timeline(tl.value()).find("rate window"), std::string::npos);
 }
 
 TEST(BuildTimeline, CapsASoakEstimateAtItsMaxDuration) {
   ProfileSpec p;
-  p.segments = {soak(20, 600, 900)};
+  p.segments = {soak(20, 600, 650)};  // estimate 120 s window + 600 s stable: above the 650 s cap
   const auto tl = build_timeline(p, ThermalLimits{});
   ASSERT_TRUE(tl);
-  EXPECT_DOUBLE_EQ(tl.value().segments[0].nominal_duration_s, 900.0);
+  EXPECT_DOUBLE_EQ(tl.value().segments[0].nominal_duration_s, 650.0);
 }
 
 struct BadCase {
@@ -129,9 +146,10 @@ TEST(FormatTimeline, ShowsEverySegmentTheTotalAndHowTheEtaIsEstimated) {
   const std::string text = format_timeline(tl.value());
   EXPECT_NE(text.find("2 cycle(s) x 6 segment(s)"), std::string::npos);
   EXPECT_NE(text.find("50 min 00 s"), std::string::npos);           // the +20 → +70 ramp
-  EXPECT_NE(text.find("~45 min 00 s"), std::string::npos);          // soak: 15 min + 30 min allowance
+  EXPECT_NE(text.find("~22 min 00 s"), std::string::npos);          // soak: 2 min window + 15 min + 5 min settling
   EXPECT_NE(text.find("Total (nominal): " + format_duration_s(tl.value().total_s)), std::string::npos);
-  EXPECT_NE(text.find("lag allowance"), std::string::npos);
+  EXPECT_NE(text.find("2 min 00 s rate window"), std::string::npos);  // the soak's hidden window, said
+  EXPECT_NE(text.find("settle allowance 5 min 00 s"), std::string::npos);
   int rows = 0;
   for (std::size_t pos = 0; (pos = text.find(" -> ", pos)) != std::string::npos; ++pos) ++rows;
   EXPECT_EQ(rows, 12);

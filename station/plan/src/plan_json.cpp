@@ -108,7 +108,10 @@ json plan_to_json(const Plan& p) {
       {"action", p.safe_state.action == thermal::SafeAction::go_to_safe_temp ? "go_to_safe_temp" : "hold"},
       {"safe_temp_c", p.safe_state.safe_temp_c},
       {"safe_hold_s", p.safe_state.safe_hold_s},
-      {"resume_when_clear", p.safe_state.resume_when_clear}};
+      {"resume_when_clear", p.safe_state.resume_when_clear},
+      {"on_stop", p.safe_state.on_stop == thermal::StopHold::device_temp
+                      ? "hold_device_temp"
+                      : (p.safe_state.on_stop == thermal::StopHold::safe_temp ? "safe_temp" : "stop_chamber")}};
   j["fit"] = {{"t_ref_c", p.fit.t_ref_c},
               {"max_bias_order", p.fit.max_bias_order},
               {"max_sf_order", p.fit.max_sf_order},

@@ -162,6 +162,9 @@ bool read_safe_state(TableReader& root, Plan& plan, PlanErrorSink& sink) {
   s.safe_temp_c = r.number_or("safe_temp_c", 20.0, temperature_rule());
   s.safe_hold_s = r.number_or("safe_hold_s", 600.0, positive("a duration in s"));
   s.resume_when_clear = r.boolean_or("resume_when_clear", true);
+  if (auto h = r.choice("on_stop", {"hold_device_temp", "safe_temp", "stop_chamber"}))
+    s.on_stop = *h == 0 ? thermal::StopHold::device_temp
+                        : (*h == 1 ? thermal::StopHold::safe_temp : thermal::StopHold::stop_chamber);
   r.finish();
   return clean_since(sink, before);
 }

@@ -1,5 +1,6 @@
 #include "ats/station/run/engine.hpp"
 
+#include "ats/station/run/chamber_policy.hpp"
 #include "ats/station/run/run_clock.hpp"
 #include "ats/station/run/training_session.hpp"
 
@@ -35,7 +36,9 @@ std::string segment_label(const thermal::PlannedSegment& s) {
 
 db::EventKind event_kind_for(const std::string& runner_kind) {
   if (runner_kind == "link_error" || runner_kind == "outage_start" || runner_kind == "bad_reading" ||
-      runner_kind == "safe_state" || runner_kind == "stopped")
+      runner_kind == "safe_state" || runner_kind == "stopped" || runner_kind == "mode_lost" ||
+      runner_kind == "mode_restore_failed" || runner_kind == "alarm" || runner_kind == "stop_failed" ||
+      runner_kind == "exit_hold_failed")
     return db::EventKind::fault;
   if (runner_kind == "limit_clip" || runner_kind == "soak_timeout") return db::EventKind::warning;
   return db::EventKind::info;
@@ -56,6 +59,8 @@ struct RunEngine::Impl {
   bool have_k = false;
   std::optional<double> dut_c;       // latest device temperature used by the cascade
   std::optional<thermal::ChamberReading> chamber;  // latest good reading
+  bool chamber_fresh = false;        // `chamber` was read in the latest sample
+  bool chamber_left = false;         // the exit hold was driven (once per run)
   std::deque<std::pair<double, double>> dut_history;  // (run time, °C)
   std::optional<double> paused_at_s;
   bool pause_pending = false;        // pause asked while suspended
@@ -117,7 +122,7 @@ struct RunEngine::Impl {
     }
     p.segment_count = full.segments_per_cycle;
     p.cycle_count = full.repeat_count;
-    if (chamber) p.air_temp_c = chamber->air_temp_c;
+    if (chamber && chamber_fresh) p.air_temp_c = chamber->air_temp_c;
     p.dut_temp_c = dut_c;
     p.rate_c_per_min = rate_c_per_min();
     p.samples = samples_before + samples;
@@ -274,28 +279,33 @@ struct RunEngine::Impl {
         }
         break;
       }
+      case RunPhase::exit_hold:
       case RunPhase::not_started: break;
     }
   }
 
   // ---- operator and terminal actions ---------------------------------------
-  void apply_safe_action() {
-    const auto& safe = e.plan_.safe_state;
-    thermal::Chamber& c = *e.io_.chamber;
-    if (safe.action == thermal::SafeAction::go_to_safe_temp) {
-      if (c.has_ramp_rate()) (void)c.write_ramp_rate_c_per_min(e.plan_.limits.max_rate_c_per_min);
-      if (auto st = c.write_setpoint_c(safe.safe_temp_c); !st)
-        event(db::EventKind::fault, "safe state: setpoint not written: " + st.error().message);
-      else
-        event(db::EventKind::info, "safe state: setpoint " + fmt_c(safe.safe_temp_c));
-    }
-    if (safe.safe_hold_s <= 0.0) {
-      if (auto st = c.stop(); !st) event(db::EventKind::fault, "safe state: stop failed: " + st.error().message);
-    }
+  // Leave the chamber in the hold for `cause` (chamber_policy.hpp), once per run.
+  void leave_chamber(ExitCause cause) {
+    if (!runner || chamber_left) return;
+    chamber_left = true;
+    const double final_c = timeline.segments.empty() ? full.start_temp_c : timeline.segments.back().to_temp_c;
+    const ExitPlan exit = exit_plan_for(e.plan_, runner->state(), final_c, cause);
+    const auto wait_period = [this] {  // one control period on the engine's clock, in request-aware slices
+      const double until_s = e.clock_.now_s() + e.plan_.interval_s;
+      while (e.clock_.now_s() < until_s && !requests_pending())
+        e.clock_.wait_until_s(std::min(until_s, e.clock_.now_s() + slice_s));
+    };
+    (void)drive_exit_hold(*runner, *e.io_.chamber, e.plan_, exit, wait_period,
+                          [this] { return e.abort_.load() || e.interrupt_.load(); },
+                          [this](bool fault, const std::string& m) {
+                            event(fault ? db::EventKind::fault : db::EventKind::info, m);
+                            if (fault) message(m);
+                          });
   }
 
   void abort_run(const std::string& reason) {
-    if (runner) apply_safe_action();
+    leave_chamber(ExitCause::abort);
     go(S::aborted, reason);
   }
 
@@ -308,6 +318,7 @@ struct RunEngine::Impl {
     }
     if (e.interrupt_.exchange(false)) {
       event(db::EventKind::operator_action, "stop requested (run left resumable)");
+      leave_chamber(ExitCause::stop);
       go(S::interrupted, "operator stop; resume with ats run --resume " + e.options_.run_id);
       return;
     }
@@ -359,25 +370,34 @@ struct RunEngine::Impl {
     scan_failing = !scanned;
     update_dut(s, s.time_s);
 
+    // The chamber's values of this sample: only what was read in it (while the
+    // link is down they stay empty, never the last good ones), and the
+    // setpoint as the controller holds it (read back), not as requested.
     const S st = e.machine_.state();
+    chamber_fresh = false;
     if (st == S::paused) {
-      if (auto r = e.io_.chamber->read()) chamber = r.value();
+      if (auto r = e.io_.chamber->read()) {
+        chamber = r.value();
+        chamber_fresh = true;
+      }
     } else {
       runner->step();
       const auto& rs = runner->state();
-      if (std::isfinite(rs.air_temp_c)) {
+      if (rs.reading_fresh) {
         thermal::ChamberReading cr = chamber.value_or(thermal::ChamberReading{});
         cr.air_temp_c = rs.air_temp_c;
-        if (std::isfinite(rs.air_setpoint_c)) cr.setpoint_c = rs.air_setpoint_c;
+        cr.setpoint_c = rs.held_setpoint_c;
         chamber = cr;
+        chamber_fresh = true;
       }
     }
     s.state = std::string(to_string(e.machine_.state()));
-    if (chamber) {
+    if (chamber && chamber_fresh) {
       s.air_temp_c = chamber->air_temp_c;
-      s.setpoint_c = chamber->setpoint_c;
-      if (!s.fixture_temp_c && chamber->has_product_temp) s.fixture_temp_c = chamber->product_temp_c;
+      if (std::isfinite(chamber->setpoint_c)) s.setpoint_c = chamber->setpoint_c;
     }
+    if (chamber && !s.fixture_temp_c && chamber->has_product_temp && chamber_fresh)
+      s.fixture_temp_c = chamber->product_temp_c;
     const int seg = runner->state().segment_index;
     if (seg >= 0) {
       const auto& planned = full.segments.at(static_cast<std::size_t>(origin.at(static_cast<std::size_t>(seg))));
@@ -426,7 +446,7 @@ struct RunEngine::Impl {
     event(db::EventKind::training, what, cycle_outcome_json(o, cfg));
     message(what);
     if (o.stop && !profile_done && cycle < full.repeat_count && e.machine_.state() == S::running) {
-      apply_safe_action();
+      leave_chamber(ExitCause::abort);
       go(S::finishing, "thermal training: " + o.reason + "; profile ended after cycle " + std::to_string(cycle) +
                            " of " + std::to_string(full.repeat_count));
       return true;
@@ -441,6 +461,10 @@ struct RunEngine::Impl {
     for (std::size_t i = 0; i < devices.size(); ++i) {
       devices[i].expected_readings = grid * e.plan_.devices[i].positions_deg.size();
       out.push_back(evaluate_device(devices[i], vo));
+      if (runner) {  // a verdict never passes over a period with the controller's loop off or in alarm
+        out.back().checks.push_back(chamber_control_check(runner->state()));
+        out.back().overall = overall_of(out.back().checks);
+      }
       if (training) {
         out.back().checks.push_back(training->verdict_check(i));
         out.back().overall = overall_of(out.back().checks);
@@ -471,6 +495,7 @@ RunSummary RunEngine::run() {
       if (is_terminal(machine_.state())) break;
       if (machine_.state() == S::finishing) {
         if (m.training && m.training->pending_cycle() > 0) (void)m.end_training_cycle(m.training->pending_cycle(), true);
+        m.leave_chamber(ExitCause::end);
         if (auto st = recorder_.flush(); !st) m.event(db::EventKind::fault, "store flush: " + st.error().message);
         verdicts = m.verdicts();
         for (const auto& v : verdicts)

@@ -225,17 +225,26 @@ TEST(RunEngine, AbortSendsTheChamberToItsSafeTemperatureAndEndsAborted) {
   EXPECT_TRUE(sum.verdicts.empty());
 }
 
-TEST(RunEngine, InterruptLeavesTheChamberAloneAndTheRunResumable) {
+TEST(RunEngine, InterruptLeavesTheChamberHoldingTheDeviceTemperatureAndTheRunResumable) {
+  // SIGTERM mid-ramp: the cascade's setpoint leads the devices; the stop hold takes that lead
+  // back at the rate limit and leaves the setpoint at the device temperature (safe_state.on_stop default).
   Bench b;
   std::size_t writes = 0;
+  double device_c = NAN;
   const RunSummary sum = b.run({}, [&](RunEngine& e, std::uint64_t k) {
-    if (k == 20) {
+    if (k == 40) {
       writes = b.chamber->written_setpoints_c().size();
+      device_c = b.model->true_fixture_temp_c();  // what the fixture channel read in this sample
       e.request_interrupt();
     }
   });
   EXPECT_EQ(sum.final_state, RunState::interrupted);
-  EXPECT_EQ(b.chamber->written_setpoints_c().size(), writes);
+  const auto& w = b.chamber->written_setpoints_c();
+  ASSERT_GT(w.size(), writes + 1) << "the hold was reached by rate-limited writes";
+  EXPECT_NEAR(w.back(), device_c, 1e-6);
+  const double step_c = b.plan.limits.max_rate_c_per_min * b.plan.interval_s / 60.0;
+  for (std::size_t i = writes; i < w.size(); ++i) EXPECT_LE(std::abs(w[i] - w[i - 1]), step_c + 1e-9) << i;
+  EXPECT_TRUE(b.recorder.has("station stopping"));
 }
 
 thermal::ChamberFaults outage(double from_s, double to_s) {

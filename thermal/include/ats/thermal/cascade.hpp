@@ -14,7 +14,19 @@
 // Cascade (ControlMode::cascade), outer loop on the device temperature T_dev
 // over the chamber's own air loop:
 //     e(t) = r(t) − T_dev(t)
-//     u(t) = r(t) + τ̂·ṙ(t) + Kp·e(t) + I(t)                     requested air setpoint
+//     u(t) = r(t) + F(t) + Kp·e(t) + I(t)                        requested air setpoint
+//     F(t) = sgn(ṙ) · min(τ̂·|r(t+h) − r(t)| / h,  B·t_end/60 + L)  feed-forward
+// with h the feed-forward horizon (one control period), t_end = |target − r| / |ṙ|
+// the time left until r reaches its target, B the guard's max_rate_c_per_min
+// and L = landing_lead_c:
+//   · the lead is the mean slope over the coming period, never more travel than
+//     remains: a reference 0.001 °C from its target asks for 0.001·τ̂/h, not
+//     for τ̂·R (no kick at a start, a resume or a soak at the temperature the
+//     devices already have);
+//   · before the end of a ramp the lead comes down at the rate the setpoint
+//     can move (B) to L at the end, so the air stops leading in time and the
+//     devices land on the target without overshoot while the rate stays
+//     uniform until the last minutes.
 //     u_sat = SetpointGuard::limit(u)                              air / rate / diff limits
 //     dI/dt = (Kp / Ti) · e   only when not saturated in the direction of e
 //             (conditional integration: no integration while u_sat ≠ u and e
@@ -29,7 +41,8 @@
 // direction of the ramp and the device already lags r by more than
 // governor_lag_c, r does not advance — the devices then ramp as fast as the
 // limits allow instead of falling behind and catching up with a rate
-// overshoot; the ramp takes a little longer than nominal.
+// overshoot. It holds r at most governor_budget_fraction of the ramp's
+// nominal duration, so a ramp takes at most that much longer than planned.
 #pragma once
 
 #include "ats/thermal/profile_spec.hpp"
@@ -53,12 +66,20 @@ class RampReference {
   double rate_c_per_min() const { return rate_c_per_min_; }
   /// Commanded dr/dt at the current instant, °C/s (0 at target).
   double slope_c_per_s() const;
+  /// Mean dr/dt over the next horizon_s (> 0): what remains of the travel, at
+  /// most the rate, divided by the horizon, °C/s (0 at target).
+  double mean_slope_c_per_s(double horizon_s) const;
+  /// Time until r reaches the target at the commanded rate, s (0 at target, inf without a rate).
+  double time_to_target_s() const;
+  /// |target − r| / rate at the last set_target(), s: the planned duration of this move.
+  double nominal_duration_s() const { return nominal_s_; }
   bool at_target() const { return r_c_ == target_c_; }
 
  private:
   double r_c_ = 0.0;
   double target_c_ = 0.0;
   double rate_c_per_min_ = 0.0;
+  double nominal_s_ = 0.0;
   std::optional<double> last_t_s_;
 };
 
@@ -71,6 +92,9 @@ struct CascadeParams {
   double air_tracking_band_c = 5.0;  ///< air further than this from the setpoint = inner loop saturated, °C
   bool reference_governor = true;
   double governor_lag_c = 0.5;     ///< device lag behind r that arms the governor, °C
+  double governor_budget_fraction = 0.05;  ///< the governor holds r at most this share of a ramp's nominal duration
+  double ff_horizon_s = 0.0;       ///< h of the feed-forward, s; 0: the time since the previous update (the runner sets its control period)
+  double landing_lead_c = 4.0;     ///< L: feed-forward lead left when r reaches its target, °C (tuned on fixtures/rig/chamber.toml)
 };
 
 /// What the last update() computed (for state display and tests).
@@ -78,7 +102,7 @@ struct CascadeTerms {
   double reference_c = 0.0;
   double reference_slope_c_per_s = 0.0;
   double error_c = 0.0;
-  double feedforward_c = 0.0;      ///< τ̂·ṙ
+  double feedforward_c = 0.0;      ///< F (see above)
   double proportional_c = 0.0;
   double integral_c = 0.0;
   double requested_c = 0.0;        ///< u before the guard
@@ -118,6 +142,7 @@ class CascadeController {
   std::optional<double> last_t_s_;
   std::optional<double> last_setpoint_c_;
   bool last_clipped_along_ramp_ = false;
+  double governor_used_s_ = 0.0;
   CascadeTerms terms_;
 };
 

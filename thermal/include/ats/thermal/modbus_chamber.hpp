@@ -42,10 +42,21 @@ class ModbusChamber final : public Chamber {
 
   [[nodiscard]] Result<ChamberReading> read() override;
   [[nodiscard]] Status write_setpoint_c(double setpoint_c) override;
+  /// Reads only the setpoint register (one transaction).
+  [[nodiscard]] Result<double> read_setpoint_c() override;
+  /// One raw step of the setpoint encoding (scale, in °C), or two float32 ulps at that magnitude.
+  double setpoint_resolution_c(double setpoint_c) const override;
   bool has_ramp_rate() const override;
   [[nodiscard]] Status write_ramp_rate_c_per_min(double rate_c_per_min) override;
   [[nodiscard]] Status start() override;
   [[nodiscard]] Status stop() override;
+  /// The map's run.remote_restore.
+  bool may_restore_mode() const override { return map_.run.remote_restore; }
+  /// From the raw words of the last PV / SP read: a 32-bit value that decodes
+  /// to a plausible temperature with the other word order while the map's
+  /// order gives an implausible or near-zero one names the word order (and
+  /// the setting to change); else "".
+  std::string explain_implausible_reading() const override;
   std::string endpoint() const override { return link_.endpoint().to_string(); }
 
   const RegisterMap& map() const { return map_; }
@@ -58,12 +69,19 @@ class ModbusChamber final : public Chamber {
   RegisterMap map_;
   ModbusLink link_;
   std::vector<ReadBlock> blocks_;
+  std::uint16_t pv_words_[2] = {0, 0};  ///< raw words of the last PV read (for explain_implausible_reading)
+  std::uint16_t sp_words_[2] = {0, 0};  ///< raw words of the last SP read
+  bool have_words_ = false;
 };
 
-/// Validate endpoint, map and link configuration, create the driver and
-/// connect it. Fatal on configuration errors (bad unit id, LinkConfig field,
-/// missing serial device); retryable when the TCP peer is not reachable yet.
-/// On success the chamber is connected; nothing has been written to it.
+/// Validate endpoint, map and link configuration, create the driver, connect
+/// it and check the map against the controller (check_chamber_at_connect:
+/// plausible PV/SP, then a test write of the setpoint it already holds).
+/// Fatal on configuration errors (bad unit id, LinkConfig field, missing
+/// serial device, a map that does not match the controller — the message
+/// names the likely cause, e.g. the word order); retryable when the TCP peer
+/// is not reachable yet. On success the chamber is connected and holds the
+/// setpoint it held before; nothing else has been written to it.
 [[nodiscard]] Result<std::unique_ptr<Chamber>> make_modbus_chamber(const ModbusEndpoint& endpoint, const RegisterMap& map,
                                                                    const LinkConfig& link);
 

@@ -110,6 +110,12 @@ class ChamberModbusServer {
   /// OR / clear bits of the model's alarm word.
   void raise_alarm_bits(std::uint32_t bits);
   void clear_alarm_bits(std::uint32_t bits);
+  /// The controller uses the other word order than its map (sim_control::kWordOrderSwapped).
+  void set_word_order_swapped(bool swapped);
+  /// Front panel (sim_control::kPanel): kPanelOff stops the loop now (a remote
+  /// run write restarts it); kPanelOffLocked also ignores remote run writes;
+  /// kPanelNormal lifts the lock (the loop stays as it is).
+  void set_panel(int panel);
 
   ServerStats stats() const;
 

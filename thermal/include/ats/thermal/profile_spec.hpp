@@ -54,12 +54,22 @@ enum class SafeAction {
   go_to_safe_temp ///< command safe_temp_c, then stop after safe_hold_s
 };
 
+/// The hold the chamber is left in when the station stops leaving the run
+/// resumable (SIGTERM / SIGHUP). Every choice is reached through the setpoint
+/// guard (at most max_rate_c_per_min); none can take the devices past their limits.
+enum class StopHold {
+  device_temp,  ///< setpoint = the device temperature at the stop, clamped into the DUT limits (default)
+  safe_temp,    ///< setpoint = safe_temp_c
+  stop_chamber  ///< stop the controller's loop (heater and cooler off)
+};
+
 /// What to do when the chamber link is lost or a reading is out of band.
 struct SafeStateSpec {
   SafeAction action = SafeAction::go_to_safe_temp;
   double safe_temp_c = 20.0;     ///< inside the limits, °C
   double safe_hold_s = 600.0;    ///< after this long in safe state, stop the chamber, s
   bool resume_when_clear = true; ///< resume the profile when the link / reading recovers
+  StopHold on_stop = StopHold::device_temp;  ///< the hold left behind by a resumable stop
 };
 
 }  // namespace ats::thermal

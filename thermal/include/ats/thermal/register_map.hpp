@@ -55,11 +55,16 @@ struct RegisterSpec {
 };
 
 /// The run/stop (or mode) register: writing run_value starts the controller's
-/// loop, stop_value stops it; reading run_value back means "running".
+/// loop, stop_value stops it; reading run_value back means "running" (any
+/// other value, e.g. a manual mode, means "not running").
 struct RunControl {
   RegisterSpec reg;
   std::int64_t run_value = 1;
   std::int64_t stop_value = 0;
+  /// The station may write run_value once by itself when it finds the loop
+  /// not running during a run (TOML `remote_restore`, default true). false for
+  /// controllers where a remote mode change is not wanted (front-panel lock).
+  bool remote_restore = true;
 };
 
 struct RegisterMap {

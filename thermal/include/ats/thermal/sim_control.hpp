@@ -1,6 +1,6 @@
 // sim_control.hpp — the chamber simulator's control register block.
 //
-// Holding registers at 9000..9012, outside every controller map (the map
+// Holding registers at 9000..9014, outside every controller map (the map
 // loader refuses maps that overlap them), served by ChamberModbusServer next
 // to the controller's registers, on the same unit id. A real controller does
 // not have them: only the virtual rig answers here. 32-bit values are two
@@ -34,15 +34,28 @@ constexpr int kCorruptPercent = 9007;
 constexpr int kSilentForS = 9008;
 /// R/W: the controller's alarm word, low 16 bits (write sets it: fault injection).
 constexpr int kAlarmBits = 9009;
-/// R: version of this block's layout (2; version 1 had no kSilentUntilSimMs).
+/// R: version of this block's layout (3; version 1 had no kSilentUntilSimMs,
+/// version 2 no kWordOrderSwapped / kPanel).
 constexpr int kBlockVersion = 9010;
 /// R/W: ignore every controller-map request while simulated time < this, ms
 /// (uint32, 2 registers, FC16; 0 or a past time = not silent). The control
 /// block keeps answering, so a stepped-time client advances through the
 /// outage. Reads back the value last set (0 once simulated time reaches it).
 constexpr int kSilentUntilSimMs = 9011;
-constexpr int kCount = 13;  ///< registers in the block: kBase .. kBase + kCount − 1
-constexpr int kVersion = 2;
+/// R/W: 1 = the controller is set to the other word order than its map says
+/// (every 32-bit value of the map served and decoded with the other order:
+/// a Watlow F4T set to High-Low under a Low-High map); 0 = as the map says.
+constexpr int kWordOrderSwapped = 9013;
+/// R/W: the front panel: 0 = normal; 1 = loop switched Off at the panel (the
+/// loop stops; a remote run write starts it again); 2 = Off and remote mode
+/// writes locked out (acknowledged but ignored, as a panel lock does).
+constexpr int kPanel = 9014;
+constexpr int kCount = 15;  ///< registers in the block: kBase .. kBase + kCount − 1
+constexpr int kVersion = 3;
+
+constexpr int kPanelNormal = 0;
+constexpr int kPanelOff = 1;
+constexpr int kPanelOffLocked = 2;
 
 constexpr int kModeStepped = 0;
 constexpr int kModeScaled = 1;

@@ -10,12 +10,20 @@
 //   hold:  duration_s
 //   ramp:  |target − from| / rate · 60          (the reference reaches target)
 //   soak:  |target − from| / max_rate · 60      (reference step, usually 0)
-//          + stable_for_s + soak_lag_allowance_s (device settling after a ramp),
+//          + soak_rate_window_s                 (the rate is a slope over this
+//                                                window: no soak is stable before
+//                                                it is full — the "hidden" window)
+//          + stable_for_s
+//          + soak_settle_allowance_s            only when the devices arrive moving
+//                                                (the segment before moved the
+//                                                temperature: a ramp, or a soak or
+//                                                the start at another temperature)
 //          capped at max_duration_s
-// Total = Σ nominal durations. The soak lag allowance is an estimate of how
-// long the device takes to stop moving once the reference stops (a few
-// fixture time constants; TimelineOptions, default 30 min *illustrative*).
-// During a run ProfileRunner re-estimates the remaining time from progress.
+// Total = Σ nominal durations. The settle allowance is how long the devices
+// take to stop moving once a ramp's reference stops (TimelineOptions; default
+// measured on fixtures/rig/chamber.toml with the default cascade, see
+// docs/thermal-control.md). During a run ProfileRunner re-estimates the
+// remaining time from progress.
 #pragma once
 
 #include "ats/thermal/error.hpp"
@@ -44,13 +52,17 @@ struct Timeline {
   int segments_per_cycle = 0;
   std::vector<PlannedSegment> segments;  ///< all cycles, in execution order
   double total_s = 0.0;                  ///< Σ nominal durations, s
-  double soak_lag_allowance_s = 0.0;     ///< as used for the soak estimates
+  double soak_settle_allowance_s = 0.0;  ///< as used for the soak estimates
+  double soak_rate_window_s = 0.0;       ///< as used for the soak estimates
 };
 
 struct TimelineOptions {
-  /// Added to each soak's stable_for_s for the ETA, s (*illustrative* ≈ 3 × a
-  /// 10 min fixture time constant).
-  double soak_lag_allowance_s = 1800.0;
+  /// Added to a soak that follows a temperature change, s: how long the
+  /// devices take to stop moving after a 1 °C/min ramp with the default
+  /// cascade on fixtures/rig/chamber.toml (docs/thermal-control.md).
+  double soak_settle_allowance_s = 300.0;
+  /// The window the soak's rate is fitted over, s (RunnerConfig::soak_rate_window_s).
+  double soak_rate_window_s = 120.0;
 };
 
 /// Check `spec` against `limits` and unroll it. Fails (fatal) with one line
