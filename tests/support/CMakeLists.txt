@@ -1,10 +1,10 @@
 # ats_test_support — what every test binary shares: temporary folders, files and
 # paths, child processes (build/bin/ats) with a time limit, the JSON lines of
 # `ats run --json`, the virtual rig started for a plan, a throw-away PostgreSQL
-# server (pg_cluster.hpp). Used by tests only (it is not a product library: see
-# docs/architecture.md).
+# server (pg_cluster.hpp), the pymodbus F4T-like chamber peer (foreign_peer.hpp).
+# Used by tests only (it is not a product library: see docs/architecture.md).
 add_library(ats_test_support STATIC src/temp_dir.cpp src/files.cpp src/child.cpp src/json_lines.cpp src/rig.cpp
-            src/pg_cluster.cpp)
+            src/pg_cluster.cpp src/foreign_peer.cpp)
 target_include_directories(ats_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ats_test_support PUBLIC nlohmann_json::nlohmann_json ats_station_rig GTest::gtest
                       PRIVATE PkgConfig::PQ)
