@@ -11,11 +11,6 @@
 namespace ats::thermal {
 
 namespace {
-std::string temp(double c) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%+.2f °C", c);
-  return b;
-}
 std::string which(const GuardDecision& g) {
   std::string w = g.request_invalid ? "invalid request" : "";
   if (g.clipped_air) w += std::string(w.empty() ? "" : ", ") + "air limit";
@@ -40,8 +35,8 @@ std::optional<ThermalEvent> ClipReport::on_setpoint(double t_s, const GuardDecis
   if (episode_start && (!last_report_s_ || t_s - *last_report_s_ >= min_interval_s_) && pending_ == 0) {
     last_report_s_ = t_s;
     return ThermalEvent{t_s, "limit_clip",
-                        "setpoint " + (g.request_invalid ? std::string("(invalid)") : temp(g.requested_c)) +
-                            " limited to " + temp(g.setpoint_c) + " (" + which(g) + ")"};
+                        "setpoint " + (g.request_invalid ? std::string("(invalid)") : format_temp_c(g.requested_c)) +
+                            " limited to " + format_temp_c(g.setpoint_c) + " (" + which(g) + ")"};
   }
   if (pending_ == 0) pending_since_s_ = t_s;
   ++pending_;

@@ -15,7 +15,6 @@ std::string fmt(const char* f, double a) {
   std::snprintf(buf, sizeof buf, f, a);
   return buf;
 }
-std::string temp(double c) { return fmt("%+.2f °C", c); }
 
 // The cascade's feed-forward looks one control period ahead unless told otherwise.
 CascadeParams control_params(const RunnerConfig& c) {
@@ -125,13 +124,13 @@ ProfileRunner::Sample ProfileRunner::sample(double t_s) {
       s.air_bad_why = "setpoint reading " + sp_why;
     else if (last_good_air_ && std::abs(s.reading.air_temp_c - last_good_air_->second) >
                                    config_.max_air_jump_c + kAirSlewCPerMin * (t_s - last_good_air_->first) / 60.0)
-      s.air_bad_why = "air temperature reading " + temp(s.reading.air_temp_c) + " jumped from " +
-                      temp(last_good_air_->second) + " in " + fmt("%.1f s", t_s - last_good_air_->first) +
+      s.air_bad_why = "air temperature reading " + format_temp_c(s.reading.air_temp_c) + " jumped from " +
+                      format_temp_c(last_good_air_->second) + " in " + fmt("%.1f s", t_s - last_good_air_->first) +
                       ": not a physical change";
     else if (guard_.last_written_c() &&
              !guard_.may_hold(s.reading.setpoint_c, 1.5 * chamber_.setpoint_resolution_c(s.reading.setpoint_c) + 1e-6))
-      s.air_bad_why = "setpoint reading " + temp(s.reading.setpoint_c) + " is not the " +
-                      temp(*guard_.last_written_c()) +
+      s.air_bad_why = "setpoint reading " + format_temp_c(s.reading.setpoint_c) + " is not the " +
+                      format_temp_c(*guard_.last_written_c()) +
                       " the controller held after ATS's last write (changed at the panel or by another master, "
                       "or the decoding changed)";
     if (!s.air_bad_why.empty()) {
@@ -143,12 +142,12 @@ ProfileRunner::Sample ProfileRunner::sample(double t_s) {
   }
 
   if (s.device_c && (*s.device_c < limits_.min_dut_temp_c || *s.device_c > limits_.max_dut_temp_c))
-    s.out_of_band = "device temperature " + temp(*s.device_c) + " outside DUT limits [" +
-                    temp(limits_.min_dut_temp_c) + ", " + temp(limits_.max_dut_temp_c) + "]";
+    s.out_of_band = "device temperature " + format_temp_c(*s.device_c) + " outside DUT limits [" +
+                    format_temp_c(limits_.min_dut_temp_c) + ", " + format_temp_c(limits_.max_dut_temp_c) + "]";
   else if (s.link_ok && !s.air_bad &&
            (s.reading.air_temp_c < limits_.min_air_temp_c - config_.air_reading_margin_c ||
             s.reading.air_temp_c > limits_.max_air_temp_c + config_.air_reading_margin_c))
-    s.out_of_band = "air temperature " + temp(s.reading.air_temp_c) + " beyond air limits by more than " +
+    s.out_of_band = "air temperature " + format_temp_c(s.reading.air_temp_c) + " beyond air limits by more than " +
                     fmt("%.1f °C", config_.air_reading_margin_c);
 
   state_.device_temp_c = s.device_c.value_or(NAN);
@@ -269,7 +268,7 @@ void ProfileRunner::run_control(double t_s, const Sample& s) {
     emit(t_s, "run_start",
          std::string("profile started (") +
              (config_.control.mode == ControlMode::cascade ? "cascade" : "air following") + "), device at " +
-             temp(dev_c) + ", bringing it to " + temp(timeline_.start_temp_c));
+             format_temp_c(dev_c) + ", bringing it to " + format_temp_c(timeline_.start_temp_c));
   }
   const double dt_s = last_run_t_s_ ? std::max(0.0, t_s - *last_run_t_s_) : 0.0;
   last_run_t_s_ = t_s;
@@ -287,7 +286,7 @@ void ProfileRunner::advance_segments(double t_s, double dev_c, double dt_s) {
                        std::abs(dev_c - timeline_.start_temp_c) <= config_.start_tolerance_c;
     if (there || precondition_elapsed_s_ >= config_.precondition_max_s) {
       emit(t_s, there ? "precondition_done" : "precondition_timeout",
-           "device at " + temp(dev_c) + " after " + format_duration_s(precondition_elapsed_s_) +
+           "device at " + format_temp_c(dev_c) + " after " + format_duration_s(precondition_elapsed_s_) +
                (there ? "" : ", not within tolerance; starting the profile anyway"));
       state_.phase = RunPhase::running;
       enter_segment(t_s, 0);
@@ -308,23 +307,23 @@ void ProfileRunner::advance_segments(double t_s, double dev_c, double dt_s) {
     case SegmentKind::soak:
       soak_->update(t_s, dev_c);
       if (controller_.reference().at_target() && soak_->is_stable()) {
-        emit(t_s, "soak_stable", "device stable at " + temp(dev_c) + " (rate " +
+        emit(t_s, "soak_stable", "device stable at " + format_temp_c(dev_c) + " (rate " +
                                      fmt("%.3f °C/min", soak_->rate_c_per_min().value_or(NAN)) + ")");
         finished = true;
       } else if (state_.segment_elapsed_s >= seg.spec.max_duration_s) {
         emit(t_s, "soak_timeout", "not stable after " + format_duration_s(seg.spec.max_duration_s) +
-                                      ", device at " + temp(dev_c) + "; continuing");
+                                      ", device at " + format_temp_c(dev_c) + "; continuing");
         finished = true;
       }
       break;
   }
   if (!finished) return;
   emit(t_s, "segment_end", "segment " + std::to_string(state_.segment_index + 1) + " done after " +
-                               format_duration_s(state_.segment_elapsed_s) + ", device at " + temp(dev_c));
+                               format_duration_s(state_.segment_elapsed_s) + ", device at " + format_temp_c(dev_c));
   if (state_.segment_index + 1 >= static_cast<int>(timeline_.segments.size())) {
     state_.phase = RunPhase::completed;
     flush_reports();
-    emit(t_s, "completed", "profile completed; chamber left at " + temp(controller_.reference().target_c()));
+    emit(t_s, "completed", "profile completed; chamber left at " + format_temp_c(controller_.reference().target_c()));
   } else {
     enter_segment(t_s, state_.segment_index + 1);
   }
@@ -342,13 +341,13 @@ void ProfileRunner::enter_segment(double t_s, int index) {
     case SegmentKind::hold:
       segment_target_c_ = controller_.reference().target_c();
       segment_rate_c_per_min_ = limits_.max_rate_c_per_min;
-      what += " at " + temp(segment_target_c_) + " for " + format_duration_s(seg.spec.duration_s);
+      what += " at " + format_temp_c(segment_target_c_) + " for " + format_duration_s(seg.spec.duration_s);
       break;
     case SegmentKind::ramp:
       segment_target_c_ = seg.spec.target_c;
       segment_rate_c_per_min_ = seg.spec.rate_c_per_min;
       controller_.set_target(segment_target_c_, segment_rate_c_per_min_);
-      what += " to " + temp(segment_target_c_) + " at " + fmt("%.2f °C/min", segment_rate_c_per_min_);
+      what += " to " + format_temp_c(segment_target_c_) + " at " + fmt("%.2f °C/min", segment_rate_c_per_min_);
       break;
     case SegmentKind::soak:
       segment_target_c_ = seg.spec.target_c;
@@ -356,7 +355,7 @@ void ProfileRunner::enter_segment(double t_s, int index) {
       controller_.set_target(segment_target_c_, segment_rate_c_per_min_);
       soak_ = std::make_unique<SoakDetector>(seg.spec.stable_rate_c_per_min, seg.spec.stable_for_s,
                                              config_.soak_rate_window_s);
-      what += " at " + temp(segment_target_c_) + " until |rate| < " +
+      what += " at " + format_temp_c(segment_target_c_) + " until |rate| < " +
               fmt("%.3f °C/min", seg.spec.stable_rate_c_per_min) + " for " + format_duration_s(seg.spec.stable_for_s);
       break;
   }

@@ -7,15 +7,6 @@
 
 namespace ats::thermal {
 
-namespace {
-std::string fmt(const char* f, double a) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, f, a);
-  return buf;
-}
-std::string temp(double c) { return fmt("%+.2f °C", c); }
-}  // namespace
-
 void ProfileRunner::enter_safe(double t_s, const std::string& reason, bool fatal) {
   if (state_.phase == RunPhase::safe_state || state_.phase == RunPhase::exit_hold || done()) return;
   phase_before_safe_ = state_.phase;
@@ -26,7 +17,7 @@ void ProfileRunner::enter_safe(double t_s, const std::string& reason, bool fatal
   safe_resumable_ = !fatal && config_.safe.resume_when_clear;
   clear_since_s_.reset();
   const std::string action = config_.safe.action == SafeAction::go_to_safe_temp
-                                 ? "going to " + temp(config_.safe.safe_temp_c)
+                                 ? "going to " + format_temp_c(config_.safe.safe_temp_c)
                                  : std::string("holding the last setpoint");
   emit(t_s, "safe_state", "safe state: " + reason + "; " + action + ", chamber stop after " +
                               format_duration_s(config_.safe.safe_hold_s) +

@@ -8,14 +8,6 @@
 
 namespace ats::thermal {
 
-namespace {
-std::string temp(double c) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%+.2f °C", c);
-  return b;
-}
-}  // namespace
-
 // setpoint = SetpointGuard::limit(request); held = Chamber::apply_setpoint_c(setpoint)
 // (write + read back); the guard commits what the controller holds.
 bool ProfileRunner::write_setpoint(double t_s, double requested_c, std::optional<double> device_c) {
@@ -72,7 +64,7 @@ void ProfileRunner::begin_exit_hold(double target_c, const std::string& reason) 
   const double from_c = *guard_.last_written_c();
   char rate[48];
   std::snprintf(rate, sizeof rate, "%.2f °C/min", limits_.max_rate_c_per_min);
-  emit(t_s, "exit_hold", reason + ": setpoint " + temp(from_c) + " → " + temp(target) + " at most at " + rate +
+  emit(t_s, "exit_hold", reason + ": setpoint " + format_temp_c(from_c) + " → " + format_temp_c(target) + " at most at " + rate +
                              " (about " + format_duration_s(std::abs(target - from_c) / limits_.max_rate_c_per_min * 60.0) +
                              "), then held there");
 }
@@ -92,7 +84,7 @@ void ProfileRunner::exit_period(double t_s, const Sample& s) {
   if (std::abs(held_c - *exit_target_c_) <= chamber_.setpoint_resolution_c(*exit_target_c_)) {
     exit_written_ = true;
     flush_reports();
-    emit(t_s, "exit_hold_reached", "controller holds " + temp(held_c) + "; the chamber is left there");
+    emit(t_s, "exit_hold_reached", "controller holds " + format_temp_c(held_c) + "; the chamber is left there");
   }
 }
 

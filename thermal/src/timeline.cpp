@@ -136,6 +136,12 @@ Result<Timeline> build_timeline(const ProfileSpec& spec, const ThermalLimits& li
   return tl;
 }
 
+std::string format_temp_c(double temp_c) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%+.2f °C", temp_c);
+  return b;
+}
+
 std::string format_duration_s(double seconds) {
   if (!std::isfinite(seconds)) return "?";
   const long total = std::lround(std::max(0.0, seconds));

@@ -10,11 +10,6 @@
 namespace ats::station {
 
 namespace {
-std::string temp(double c) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%+.2f °C", c);
-  return b;
-}
 double clamp_dut(const Plan& plan, double c) {
   return std::clamp(c, plan.limits.min_dut_temp_c, plan.limits.max_dut_temp_c);
 }
@@ -79,7 +74,7 @@ bool drive_exit_hold(thermal::ProfileRunner& runner, thermal::Chamber& chamber, 
       const double held_c = runner.state().air_setpoint_c;
       std::string msg = std::string(cut ? "exit hold cut short by the operator" : "exit hold not reached in " +
                                                                                      thermal::format_duration_s(bound_s)) +
-                        ": the controller holds " + temp(held_c) + " on its way to " + temp(exit.target_c);
+                        ": the controller holds " + thermal::format_temp_c(held_c) + " on its way to " + thermal::format_temp_c(exit.target_c);
       if (chamber.has_ramp_rate()) {
         // The controller finishes the ramp by itself, at the plan's rate.
         const auto r = chamber.write_ramp_rate_c_per_min(plan.limits.max_rate_c_per_min);

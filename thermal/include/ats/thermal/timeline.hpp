@@ -84,6 +84,9 @@ std::string format_timeline(const Timeline& timeline);
 /// "2 h 05 min", "12 min 30 s", "45 s" — the duration style used above.
 std::string format_duration_s(double seconds);
 
+/// "+20.00 °C", "-40.05 °C" — the temperature style of every thermal message.
+std::string format_temp_c(double temp_c);
+
 /// "hold" / "ramp" / "soak".
 const char* segment_kind_name(SegmentKind kind);
 
