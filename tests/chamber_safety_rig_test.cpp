@@ -4,6 +4,7 @@
 // order changed mid-run, stops); and `ats run` against the in-process rig:
 // a word-order mismatch refused at connect, SIGTERM leaving a safe hold, an
 // honest chamber_log while the link is down.
+#include "../thermal/tests/logged_model.hpp"
 #include "ats/db/database.hpp"
 #include "ats/db/readers.hpp"
 #include "ats/db/repository.hpp"
@@ -38,34 +39,9 @@ namespace chamber_safety_rig_test {
 namespace fs = std::filesystem;
 using namespace ats;
 
-constexpr double kEpsC = 1e-4;  // float32 on the wire at these magnitudes
+using thermal::testing::LoggedModel;
 
-/// The rig's chamber physics, logging every setpoint that reaches it with its simulated time.
-struct LoggedModel final : thermal::SimulatedController {
-  explicit LoggedModel(const thermal::ChamberParams& p) : m(p) {}
-  /// When set, writes are logged at this clock's time (the model's own time moves in 0.5 s steps).
-  const thermal::Clock* clock = nullptr;
-  void advance_s(double dt) override { m.advance_s(dt); }
-  double sim_time_s() const override { return m.sim_time_s(); }
-  double air_temp_c() const override { return m.air_temp_c(); }
-  double product_temp_c() const override { return m.product_temp_c(); }
-  double device_temp_c(int i) const override { return m.device_temp_c(i); }
-  int device_count() const override { return m.device_count(); }
-  double setpoint_c() const override { return m.setpoint_c(); }
-  double working_setpoint_c() const override { return m.working_setpoint_c(); }
-  void set_setpoint_c(double v) override {
-    m.set_setpoint_c(v);
-    writes.push_back({clock ? clock->now_s() : m.sim_time_s(), v});
-  }
-  double ramp_rate_c_per_min() const override { return m.ramp_rate_c_per_min(); }
-  void set_ramp_rate_c_per_min(double r) override { m.set_ramp_rate_c_per_min(r); }
-  bool running() const override { return m.running(); }
-  void set_running(bool r) override { m.set_running(r); }
-  std::uint32_t alarm_bits() const override { return m.alarm_bits(); }
-  void set_alarm_bits(std::uint32_t b) override { m.set_alarm_bits(b); }
-  thermal::ChamberModel m;
-  std::vector<std::pair<double, double>> writes;
-};
+constexpr double kEpsC = 1e-4;  // float32 on the wire at these magnitudes
 
 thermal::RegisterMap map_named(const std::string& name) {
   return thermal::load_register_map(thermal::builtin_register_map_dir() + "/" + name + ".toml").value();

@@ -4,6 +4,7 @@
 // controller's mode watched (panel Off → one restore → suspension), implausible
 // readings — in process and over Modbus TCP against the project's server.
 #include "modbus_test_support.hpp"
+#include "logged_model.hpp"
 #include "ramp_scenario.hpp"
 #include "ats/thermal/chamber_model.hpp"
 #include "ats/thermal/chamber_model_adapter.hpp"
@@ -20,6 +21,7 @@
 namespace ats::thermal {
 namespace runner_safety_test {
 
+using ::ats::thermal::testing::LoggedModel;
 using ::ats::thermal::testing::ramp_20_to_70;
 using ::ats::thermal::testing::ramp_limits;
 
@@ -55,31 +57,6 @@ Timeline hold_timeline(double temp_c, double duration_s, const ThermalLimits& li
   p.segments = {h};
   return build_timeline(p, lim).value();
 }
-
-/// Every setpoint that reached the model, with the simulated time it arrived.
-struct LoggedModel final : SimulatedController {
-  explicit LoggedModel(const ChamberParams& p) : m(p) {}
-  void advance_s(double dt) override { m.advance_s(dt); }
-  double sim_time_s() const override { return m.sim_time_s(); }
-  double air_temp_c() const override { return m.air_temp_c(); }
-  double product_temp_c() const override { return m.product_temp_c(); }
-  double device_temp_c(int i) const override { return m.device_temp_c(i); }
-  int device_count() const override { return m.device_count(); }
-  double setpoint_c() const override { return m.setpoint_c(); }
-  double working_setpoint_c() const override { return m.working_setpoint_c(); }
-  void set_setpoint_c(double v) override {
-    m.set_setpoint_c(v);
-    writes.push_back({m.sim_time_s(), v});
-  }
-  double ramp_rate_c_per_min() const override { return m.ramp_rate_c_per_min(); }
-  void set_ramp_rate_c_per_min(double r) override { m.set_ramp_rate_c_per_min(r); }
-  bool running() const override { return m.running(); }
-  void set_running(bool r) override { m.set_running(r); }
-  std::uint32_t alarm_bits() const override { return m.alarm_bits(); }
-  void set_alarm_bits(std::uint32_t b) override { m.set_alarm_bits(b); }
-  ChamberModel m;
-  std::vector<std::pair<double, double>> writes;  ///< (sim s, °C)
-};
 
 /// |Δ setpoint| ≤ rate · Δt between every two setpoints the controller held one after the other.
 void expect_rate_limited(const std::vector<std::pair<double, double>>& w, double first_held_c, double rate_c_per_min) {
