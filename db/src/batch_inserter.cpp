@@ -160,7 +160,7 @@ Result<BatchInserter> BatchInserter::create(Database& db) {
                                             kColumns + " FROM " + kModuleName);
   if (!samples) return std::unexpected(samples.error());
   auto chamber = Statement::prepare(
-      db, "INSERT OR REPLACE INTO chamber_log(run_id, time_s, setpoint_c, air_temp_c, product_temp_c) "
+      db, "INSERT INTO chamber_log(run_id, time_s, setpoint_c, air_temp_c, product_temp_c) "
           "VALUES (?, ?, ?, ?, ?)");
   if (!chamber) return std::unexpected(chamber.error());
   // Foreign keys on run_devices make this fail with not_found for an unknown run or device.

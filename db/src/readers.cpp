@@ -1,6 +1,8 @@
 // readers.cpp — samples and chamber log readers (see ats/db/readers.hpp).
 #include "ats/db/readers.hpp"
 
+#include <algorithm>
+
 #include "sql_util.hpp"
 
 namespace ats::db {
@@ -76,6 +78,34 @@ Result<std::optional<SamplePosition>> last_sample(Database& db, RowId run_id) {
     return std::optional<SamplePosition>{};
   }
   return std::optional<SamplePosition>{SamplePosition{st.value().column_int(0), st.value().column_double(1)}};
+}
+
+Result<RunExtent> run_extent(Database& db, RowId run_id) {
+  auto st = Statement::prepare(
+      db, "SELECT (SELECT max(time_s) FROM samples WHERE run_id = ?1), "
+          "(SELECT max(time_s) FROM chamber_log WHERE run_id = ?1), "
+          "(SELECT max(time_s) FROM events WHERE run_id = ?1), "
+          "(SELECT count(*) FROM chamber_log WHERE run_id = ?1)");
+  if (!st) return std::unexpected(st.error());
+  st.value().bind(1, run_id);
+  if (!st.value().step_row()) return std::unexpected(in_file(db, "run extent", st.value().status().error()));
+  RunExtent e;
+  e.last_sample_time_s = st.value().column_optional_double(0);
+  e.last_chamber_log_s = st.value().column_optional_double(1);
+  e.last_event_s = st.value().column_optional_double(2);
+  e.chamber_log_rows = st.value().column_int(3);
+  st.value().reset();
+  auto last = last_sample(db, run_id);
+  if (!last) return std::unexpected(last.error());
+  e.last_sample = last.value();
+  return e;
+}
+
+double RunExtent::last_time_s() const {
+  double t = 0.0;
+  for (const auto& v : {last_sample_time_s, last_chamber_log_s, last_event_s})
+    if (v) t = std::max(t, *v);
+  return t;
 }
 
 Result<std::vector<ChamberLogEntry>> read_chamber_log(Database& db, RowId run_id) {

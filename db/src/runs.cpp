@@ -1,6 +1,7 @@
 // runs.cpp — runs and the devices taking part in them.
 #include "ats/version.h"
 #include "ats/db/repository.hpp"
+#include "ats/db/leases.hpp"
 
 #include "sql_util.hpp"
 
@@ -101,12 +102,24 @@ Status set_run_status(Database& db, RowId run_id, RunStatus status, std::string_
 }
 
 Result<int> mark_interrupted_runs(Database& db, std::string_view station) {
+  // A run whose lease a live process holds is running, not interrupted.
+  auto live = active_leases(db);
+  if (!live) return std::unexpected(live.error());
+  const double now = unix_now_s();
+  std::vector<RowId> keep;
+  for (const auto& l : live.value())
+    if (!lease_is_stale(l, now)) keep.push_back(l.run_id);
   auto st = Statement::prepare(
       db, "UPDATE runs SET status = 'interrupted', ended_at = ?1 WHERE status = 'running' AND "
-          "(?2 = '' OR station_id = (SELECT id FROM stations WHERE name = ?2))");
+          "(?2 = '' OR station_id = (SELECT id FROM stations WHERE name = ?2)) AND "
+          "id NOT IN (SELECT value FROM json_each(?3))");
   if (!st) return std::unexpected(st.error());
+  std::string ids = "[";
+  for (std::size_t i = 0; i < keep.size(); ++i) ids += (i ? "," : "") + std::to_string(keep[i]);
+  ids += "]";
   st.value().bind(1, utc_now_iso8601());
   st.value().bind(2, station);
+  st.value().bind(3, ids);
   if (auto s = st.value().run(); !s) return std::unexpected(in_file(db, "mark interrupted runs", s.error()));
   return db.changes();
 }

@@ -172,7 +172,7 @@ TEST(SampleWriter, ABatchReachingMaxBatchSamplesIsCommittedWithoutWaitingForTheI
   EXPECT_EQ(w->stats().max_batch_samples, 100u);
 }
 
-TEST(SampleWriter, ChamberLogEntriesAreStoredAndALaterEntryAtTheSameTimeReplacesTheFirst) {
+TEST(SampleWriter, ChamberLogEntriesAreStoredAndASecondEntryAtTheSameTimeIsRefusedNotARewrite) {
   TempDir dir;
   const auto path = dir / "ats.db";
   const RunFixture f = testing::make_run(path, 1);
@@ -180,16 +180,19 @@ TEST(SampleWriter, ChamberLogEntriesAreStoredAndALaterEntryAtTheSameTimeReplaces
     auto w = SampleWriter::open(path).value();
     w->push(ChamberLogEntry{f.run_id, 10.0, 20.0, 19.5, std::nullopt});
     w->push(ChamberLogEntry{f.run_id, 0.0, 20.0, 20.1, 20.0});
-    w->push(ChamberLogEntry{f.run_id, 10.0, 21.0, 19.8, 19.0});
-    ASSERT_TRUE(w->close());
-    EXPECT_EQ(w->stats().committed_chamber, 3u);
+    ASSERT_TRUE(w->flush());
+    w->push(ChamberLogEntry{f.run_id, 10.0, 21.0, 19.8, 19.0});  // same time: a later session rewriting history
+    const Status closed = w->close();
+    ASSERT_FALSE(closed.has_value()) << "a duplicate chamber_log time must be an error";
+    EXPECT_EQ(closed.error().code, ErrorCode::constraint) << closed.error().message;
+    EXPECT_EQ(w->stats().committed_chamber, 2u);
   }
   auto db = Database::open(path).value();
   auto log = read_chamber_log(db, f.run_id).value();
   ASSERT_EQ(log.size(), 2u);
   EXPECT_EQ(log[0].time_s, 0.0);
-  EXPECT_EQ(log[1].setpoint_c.value_or(0.0), 21.0);
-  EXPECT_EQ(log[1].product_temp_c.value_or(0.0), 19.0);
+  EXPECT_EQ(log[1].setpoint_c.value_or(0.0), 20.0) << "the stored row is kept as it was";
+  EXPECT_FALSE(log[1].product_temp_c.has_value());
 }
 
 TEST(SampleWriter, PushesFromSeveralThreadsAreAllCommitted) {

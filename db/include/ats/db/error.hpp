@@ -20,6 +20,7 @@ enum class ErrorCode {
   not_found,       ///< the run, device, fit … asked for does not exist
   invalid_argument,///< the caller passed a value outside what the schema accepts
   busy,            ///< another connection held the write lock longer than the busy timeout
+  held,            ///< a run is leased by another live process (the message names pid and host)
   internal,        ///< any other SQLite failure (message carries SQLite's text)
 };
 

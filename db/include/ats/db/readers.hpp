@@ -31,6 +31,20 @@ namespace ats::db {
 /// nullopt when the run has no samples. A resumed run continues at seq + 1.
 [[nodiscard]] Result<std::optional<SamplePosition>> last_sample(Database& db, RowId run_id);
 
+/// How far a run's stored rows reach (for resuming without meeting any of them again).
+struct RunExtent {
+  std::optional<double> last_sample_time_s;  ///< latest samples.time_s
+  std::optional<double> last_chamber_log_s;  ///< latest chamber_log.time_s
+  std::optional<double> last_event_s;        ///< latest events.time_s
+  std::int64_t chamber_log_rows = 0;         ///< one per sample the station took
+  std::optional<SamplePosition> last_sample; ///< largest seq and its time_s
+  /// The latest of the three times (0 when nothing is stored), s.
+  double last_time_s() const;
+};
+
+/// The extent of run `run_id`'s samples, chamber log and events (empty for an unknown run).
+[[nodiscard]] Result<RunExtent> run_extent(Database& db, RowId run_id);
+
 /// Chamber log of a run ordered by time_s.
 [[nodiscard]] Result<std::vector<ChamberLogEntry>> read_chamber_log(Database& db, RowId run_id);
 

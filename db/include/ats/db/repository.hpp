@@ -52,8 +52,9 @@ std::string generate_guid_v4();
                                     std::string_view ended_at_utc = "");
 
 /// Mark every run still `running` (optionally only of `station`) as
-/// `interrupted` with ended_at = now (the crash time is not known). Call at
-/// station start-up, before starting a new run. Returns how many runs changed.
+/// `interrupted` with ended_at = now (the crash time is not known), except
+/// runs whose lease a live process holds (leases.hpp): those are running.
+/// Call at station start-up, before starting a new run. Returns how many runs changed.
 [[nodiscard]] Result<int> mark_interrupted_runs(Database& db, std::string_view station = "");
 
 [[nodiscard]] Result<RunRecord> find_run(Database& db, RowId run_id);            ///< not_found if none

@@ -32,8 +32,8 @@
 // later push is dropped (counted in stats().dropped_samples), and flush(),
 // close() and status() return it. The caller should then abort the run.
 //
-// Integrity rules checked by the writer: (run_id, seq) must be unique (primary
-// key); the first sample of each (run_id, device_id) pair checks that both exist
+// Integrity rules checked by the writer: (run_id, seq) and chamber_log's
+// (run_id, time_s) must be unique (primary keys; nothing stored is replaced); the first sample of each (run_id, device_id) pair checks that both exist
 // and registers the pair in run_devices (so list_runs_for_device() sees it).
 #pragma once
 
@@ -107,8 +107,9 @@ class SampleWriter {
   void push(const Sample& sample);
   /// Queue several readings at once (one lock). Thread-safe.
   void push(std::span<const Sample> samples);
-  /// Queue one chamber-log entry (a later entry with the same run and time_s
-  /// replaces the earlier one). Thread-safe.
+  /// Queue one chamber-log entry. (run_id, time_s) must be new: a second
+  /// entry at the same time is a writer error (constraint), like a duplicate
+  /// seq — a stored row is never rewritten. Thread-safe.
   void push(const ChamberLogEntry& entry);
 
   /// Wait until everything pushed before this call is committed (or dropped
