@@ -109,6 +109,12 @@ json plan_to_json(const Plan& p) {
       {"safe_temp_c", p.safe_state.safe_temp_c},
       {"safe_hold_s", p.safe_state.safe_hold_s},
       {"resume_when_clear", p.safe_state.resume_when_clear}};
+  j["recovery"] = {{"clear_for_s", p.recovery.clear_for_s},
+                   {"max_suspensions_per_hour", p.recovery.max_suspensions_per_hour},
+                   {"recover_within_s", p.recovery.recover_within_s},
+                   {"reconnect_min_s", p.recovery.reconnect_min_s},
+                   {"reconnect_max_s", p.recovery.reconnect_max_s},
+                   {"channel_retries", p.recovery.channel_retries}};
   j["fit"] = {{"t_ref_c", p.fit.t_ref_c},
               {"max_bias_order", p.fit.max_bias_order},
               {"max_sf_order", p.fit.max_sf_order},

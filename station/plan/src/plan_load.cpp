@@ -146,6 +146,7 @@ PlanLoadResult load_plan_text(const std::string& text, const std::filesystem::pa
   ok.limits = detail::read_limits(root, plan, sink);
   ok.control = detail::read_control(root, plan, sink);
   ok.safe_state = detail::read_safe_state(root, plan, sink);
+  detail::read_recovery(root, plan, sink);
   ok.fit = detail::read_analysis_sections(root, plan, sink);
   root.finish();
   detail::check_plan(plan, ok, sink);

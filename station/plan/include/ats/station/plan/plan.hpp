@@ -82,6 +82,24 @@ struct DeviceSpec {
   std::vector<double> positions_deg;  ///< angles of the input axis at which it is read, degrees
 };
 
+/// How a run heals and when it gives up (section [recovery], docs/plan.md).
+struct RecoveryConfig {
+  /// A suspended run resumes only after every condition held clear this long, s.
+  double clear_for_s = 60.0;
+  /// More suspensions than this within any hour of run time abort the run.
+  int max_suspensions_per_hour = 5;
+  /// A suspension that has not cleared after this long aborts the run, s
+  /// (default: safe_state.safe_hold_s, when the chamber is stopped anyway).
+  double recover_within_s = 600.0;
+  /// Reconnect attempts of a lost instrument link: the first at once, then
+  /// after reconnect_min_s, doubling up to reconnect_max_s between attempts, s.
+  double reconnect_min_s = 2.0;
+  double reconnect_max_s = 60.0;
+  /// A channel whose reading is faulted (overload, out of range) is read again
+  /// on its own this many times before it is recorded as missing.
+  int channel_retries = 1;
+};
+
 /// Compensation-fit settings (section [fit]).
 struct FitConfig {
   double t_ref_c = 25.0;       ///< reference temperature T_ref of the polynomials, °C
@@ -138,6 +156,7 @@ struct Plan {
   thermal::ThermalLimits limits;
   thermal::ControlMode control_mode = thermal::ControlMode::cascade;
   thermal::SafeStateSpec safe_state;
+  RecoveryConfig recovery;
   FitConfig fit;
   std::optional<TrainingConfig> training;
   std::optional<AcceptanceLimits> acceptance;

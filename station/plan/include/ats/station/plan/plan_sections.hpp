@@ -38,6 +38,8 @@ bool read_sampling(TableReader& root, Plan& plan, PlanErrorSink& sink);
 bool read_limits(TableReader& root, Plan& plan, PlanErrorSink& sink);
 bool read_control(TableReader& root, Plan& plan, PlanErrorSink& sink);
 bool read_safe_state(TableReader& root, Plan& plan, PlanErrorSink& sink);
+/// Needs [safe_state] already read (recover_within_s defaults to safe_hold_s).
+bool read_recovery(TableReader& root, Plan& plan, PlanErrorSink& sink);
 /// [fit], [training], [acceptance], [check].
 bool read_analysis_sections(TableReader& root, Plan& plan, PlanErrorSink& sink);
 
