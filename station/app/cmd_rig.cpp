@@ -1,4 +1,4 @@
-// cmd_rig.cpp — `ats rig [--params DIR] [--time-scale N | --stepped] [--plan PLAN] [--port N]`.
+// cmd_rig.cpp — `ats rig [--params DIR] [--time-scale N | --stepped] [--plan PLAN] [--port N] [--state FILE]`.
 //
 // Starts the virtual rig (station/include/ats/station/rig/rig.hpp) in this
 // process: chamber simulator on Modbus TCP 127.0.0.1, simulated scanner and
@@ -10,6 +10,9 @@
 // then serves until SIGINT or SIGTERM (exit 0). Stepped time (default) moves
 // only when the station advances it (`ats run` does so by itself); with
 // --time-scale N simulated time runs N × wall time.
+// With --state FILE the chamber's state is saved while serving and restored
+// when the rig starts again (station/rig rig_state.hpp): kill it, start it
+// again with the same --port and --state, and the station sees a link outage.
 // Exit 1 on a bad plan or parameter file, 3 when a server cannot start.
 #include "command_registry.hpp"
 
@@ -28,6 +31,7 @@ struct RigArgs {
   bool stepped = false;
   std::string plan_path;
   int port = -1;
+  std::string state_file;
 };
 
 int run_rig(const RigArgs& a) {
@@ -37,6 +41,7 @@ int run_rig(const RigArgs& a) {
   o.stepped = a.time_scale <= 0.0;
   if (a.time_scale > 0.0) o.time_scale = a.time_scale;
   if (a.port >= 0) o.port = a.port;
+  o.state_file = a.state_file;
   if (!a.plan_path.empty()) {
     auto loaded = load_plan(a.plan_path);
     if (!loaded.ok()) {
@@ -78,5 +83,7 @@ ATS_REGISTER_COMMAND("rig", 40, [](CLI::App& app) {
   sub->add_option("--plan", args->plan_path, "plan whose devices, channels and endpoints the rig serves");
   sub->add_option("--port", args->port, "Modbus TCP port (0 = any free port; default: the plan's, else free)")
       ->check(CLI::Range(0, 65535));
+  sub->add_option("--state", args->state_file,
+                  "state file: saved while serving, restored at start when it exists (a rig killed and started again)");
   ats::app::set_run(sub, [args] { return run_rig(*args); });
 });

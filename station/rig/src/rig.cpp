@@ -1,5 +1,7 @@
 #include "ats/station/rig/rig.hpp"
 
+#include "ats/station/rig/rig_state.hpp"
+
 #include "ats/station/sim/sim_accelerometer_config.hpp"
 #include "ats/station/sim/sim_thermal_cycles.hpp"
 #include "ats/thermal/chamber_params.hpp"
@@ -10,7 +12,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <numeric>
 #include <map>
 #include <mutex>
 #include <system_error>
@@ -18,6 +22,14 @@
 namespace ats::station {
 
 namespace {
+// Longest stretch of simulated time a restored rig catches up on (the chamber
+// going on while the rig was away): a day covers any restart a test makes.
+constexpr double kMaxCatchUp_s = 86400.0;
+
+double unix_now_s() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
 // Seed shift for a devices.toml entry reused by a plan with more devices.
 constexpr std::uint64_t kReuseSeedStride = 7919;
 // Simulated table: slews 180° in a quarter second so a two-position plan fits
@@ -100,9 +112,34 @@ VirtualRig::VirtualRig() = default;
 VirtualRig::~VirtualRig() { stop(); }
 
 void VirtualRig::stop() {
+  {
+    std::lock_guard lock(saver_mutex_);
+    saver_stop_ = true;
+  }
+  saver_wake_.notify_all();
+  if (state_saver_.joinable()) {
+    state_saver_.join();
+    save_state();
+  }
   if (scanner_) scanner_->stop();
   if (positioner_) positioner_->stop();
   if (server_) server_->stop();
+}
+
+void VirtualRig::save_state() {
+  RigState st = server_->with_model([](thermal::SimulatedController& m) {
+    RigState s;
+    s.sim_time_s = m.sim_time_s();
+    s.air_temp_c = m.air_temp_c();
+    s.fixture_temp_c = m.product_temp_c();
+    for (int i = 0; i < m.device_count(); ++i) s.device_temps_c.push_back(m.device_temp_c(i));
+    s.setpoint_c = m.setpoint_c();
+    s.ramp_rate_c_per_min = m.ramp_rate_c_per_min();
+    s.running = m.running();
+    return s;
+  });
+  st.saved_unix_s = unix_now_s();
+  (void)save_rig_state(state_file_, st);  // best effort: the next save tries again
 }
 
 thermal::Result<std::unique_ptr<VirtualRig>> VirtualRig::start(const RigOptions& o) {
@@ -115,6 +152,17 @@ thermal::Result<std::unique_ptr<VirtualRig>> VirtualRig::start(const RigOptions&
   if (!params) return std::unexpected(params.error());
   p.chamber_params = params.value();
   if (std::isfinite(o.initial_temp_c)) p.chamber_params.initial_temp_c = o.initial_temp_c;
+
+  // A rig started again after a kill: the chamber as it was.
+  std::optional<RigState> restored;
+  if (!o.state_file.empty() && std::filesystem::exists(o.state_file)) {
+    auto st = load_rig_state(o.state_file);
+    if (!st) return std::unexpected(st.error());
+    restored = st.value();
+    const auto& d = restored->device_temps_c;
+    p.chamber_params.initial_temp_c =
+        d.empty() ? restored->fixture_temp_c : std::accumulate(d.begin(), d.end(), 0.0) / static_cast<double>(d.size());
+  }
 
   auto devs = load_devices_toml((o.params_dir / "devices.toml").string());
   if (!devs) return std::unexpected(devs.error());
@@ -151,6 +199,13 @@ thermal::Result<std::unique_ptr<VirtualRig>> VirtualRig::start(const RigOptions&
   p.last_time_s.assign(chosen.size(), 0.0);
   p.cycles.assign(chosen.size(), o.plan ? cycle_counter_for(o.plan->profile) : std::nullopt);
   p.model = std::make_unique<thermal::ChamberModel>(p.chamber_params, static_cast<int>(chosen.size()));
+  if (restored) {
+    p.model->set_setpoint_c(restored->setpoint_c);
+    p.model->set_ramp_rate_c_per_min(restored->ramp_rate_c_per_min);
+    p.model->set_running(restored->running);
+    // On scaled time the chamber went on while the rig was away.
+    if (!o.stepped) p.model->advance_s(std::clamp((unix_now_s() - restored->saved_unix_s) * o.time_scale, 0.0, kMaxCatchUp_s));
+  }
 
   // ---- chamber server ---------------------------------------------------------
   std::string map_path;
@@ -214,6 +269,19 @@ thermal::Result<std::unique_ptr<VirtualRig>> VirtualRig::start(const RigOptions&
   e.stepped = o.stepped;
   e.time_scale = o.stepped ? 1.0 : o.time_scale;
   e.devices = static_cast<int>(chosen.size());
+  e.restored = restored.has_value();
+  if (!o.state_file.empty()) {
+    rig->state_file_ = o.state_file;
+    VirtualRig* self = rig.get();
+    rig->state_saver_ = std::thread([self] {
+      std::unique_lock lock(self->saver_mutex_);
+      while (!self->saver_wake_.wait_for(lock, std::chrono::duration<double>(kStateSave_s), [self] { return self->saver_stop_; })) {
+        lock.unlock();
+        self->save_state();
+        lock.lock();
+      }
+    });
+  }
   return rig;
 }
 
@@ -227,6 +295,7 @@ std::string VirtualRig::endpoints_json() const {
                    {"time_mode", e.stepped ? "stepped" : "scaled"},
                    {"time_scale", e.time_scale},
                    {"devices", e.devices},
+                   {"restored", e.restored},
                    {"pid", static_cast<long>(::getpid())}};
   return j.dump();
 }

@@ -39,6 +39,12 @@ void SimScannerServer::inject_fault(ScannerFault fault, int channel) {
   faults_.push_back({fault, channel});
 }
 
+void SimScannerServer::set_open_channel(int channel, int reads) {
+  std::lock_guard lock(mutex_);
+  if (reads == 0) open_channels_.erase(channel);
+  else open_channels_[channel] = reads;
+}
+
 void SimScannerServer::push_error(int code, const std::string& text) {
   std::lock_guard lock(mutex_);
   error(code, text);
@@ -225,6 +231,10 @@ void SimScannerServer::handle_read() {
       double v = source_.value(ch, setup.kind, t_s);
       const int fault_channel = fault && fault->channel != 0 ? fault->channel : scan_list_.front();
       if (fault && fault->fault == ScannerFault::out_of_range && ch == fault_channel) v = scpi::kOverloadValue;
+      if (auto open = open_channels_.find(ch); open != open_channels_.end()) {
+        v = scpi::kOverloadValue;
+        if (open->second > 0 && --open->second == 0) open_channels_.erase(open);
+      }
       if (i > 0) reply += ',';
       reply += scpi::format_reading(v);
     }

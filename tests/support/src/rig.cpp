@@ -3,7 +3,11 @@
 #include "ats/station/plan/plan.hpp"
 #include "ats/test/files.hpp"
 
+#include "ats/test/json_lines.hpp"
+
 #include <gtest/gtest.h>
+
+#include <thread>
 
 namespace ats::test {
 
@@ -37,6 +41,24 @@ std::unique_ptr<station::VirtualRig> start_rig(const std::filesystem::path& plan
     return nullptr;
   }
   return std::move(rig).value();
+}
+
+std::optional<RigProcess> spawn_rig(const std::filesystem::path& plan_path, const std::vector<std::string>& args,
+                                    std::chrono::milliseconds limit) {
+  std::vector<std::string> all{"rig", "--plan", plan_path.string()};
+  all.insert(all.end(), args.begin(), args.end());
+  RigProcess rig{Child::spawn_ats(all), {}};
+  const auto until = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < until) {
+    if (auto ready = last_json_line_where(rig.child.stdout_text(), "type", "rig_ready")) {
+      rig.ready = *ready;
+      return rig;
+    }
+    if (!rig.child.running()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ADD_FAILURE() << "ats rig did not get ready: " << rig.child.stdout_text() << rig.child.stderr_text();
+  return std::nullopt;
 }
 
 }  // namespace ats::test

@@ -3,8 +3,14 @@
 #pragma once
 
 #include "ats/station/rig/rig.hpp"
+#include "ats/test/child.hpp"
 
+#include <nlohmann/json.hpp>
+
+#include <chrono>
 #include <filesystem>
+#include <optional>
+#include <vector>
 #include <functional>
 #include <memory>
 #include <string>
@@ -32,5 +38,19 @@ struct RigStart {
 /// the parameters in fixtures/rig. On failure records a GoogleTest failure
 /// with the plan's or the rig's message and returns null.
 std::unique_ptr<station::VirtualRig> start_rig(const std::filesystem::path& plan_path, RigStart options = {});
+
+/// `ats rig` as a child process (a rig a test can kill and start again).
+struct RigProcess {
+  Child child;
+  nlohmann::json ready;  ///< its {"type":"rig_ready",…} line
+  std::string chamber() const { return ready.value("chamber", ""); }
+  int port() const { return ready.value("chamber_port", 0); }
+};
+
+/// Starts `ats rig --plan PLAN ARGS…` and waits for its rig_ready line (at
+/// most `limit`). Records a GoogleTest failure (with the rig's output) and
+/// returns nullopt when it does not come.
+std::optional<RigProcess> spawn_rig(const std::filesystem::path& plan_path, const std::vector<std::string>& args,
+                                    std::chrono::milliseconds limit = std::chrono::seconds(30));
 
 }  // namespace ats::test

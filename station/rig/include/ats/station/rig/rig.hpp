@@ -20,6 +20,9 @@
 //                when the station writes the sim-control advance register) or
 //                scaled (time_scale × wall time). Every simulator reads it.
 //
+// With a state file (rig_state.hpp) the rig saves its chamber's state while it
+// serves and comes back with it when started again after a kill.
+//
 // With a plan, device i of the plan is wired to devices.toml entry
 // i mod N (its serial, channels and load from the plan; seed shifted per
 // reuse so reused parameters still give distinct noise).
@@ -34,8 +37,11 @@
 #include "ats/thermal/modbus_chamber.hpp"
 #include "ats/thermal/modbus_server.hpp"
 
+#include <condition_variable>
 #include <filesystem>
 #include <memory>
+#include <mutex>
+#include <thread>
 #include <optional>
 #include <string>
 
@@ -49,6 +55,9 @@ struct RigOptions {
   std::optional<int> port;             ///< overrides the plan's TCP port (0 = free port)
   std::string link_dir = "/tmp/ats-rig";  ///< where pty links go without a plan
   double initial_temp_c = NAN;         ///< overrides chamber.toml's initial temperature when finite
+  /// State file (rig_state.hpp): saved every kStateSave_s while serving,
+  /// restored at start when it exists (a rig killed and started again). "" = none.
+  std::filesystem::path state_file;
 };
 
 struct RigEndpoints {
@@ -59,6 +68,7 @@ struct RigEndpoints {
   bool stepped = true;
   double time_scale = 1.0;
   int devices = 0;
+  bool restored = false;      ///< started from its state file
 };
 
 /// Default parameter directory: <repo>/fixtures/rig.
@@ -83,7 +93,7 @@ class VirtualRig {
   SimPositionerServer* positioner_server() { return positioner_.get(); }
   /// Simulated time, s.
   double sim_time_s() const { return server_->sim_time_s(); }
-  /// Stop every server (idempotent).
+  /// Stop every server (idempotent); saves the state file one last time.
   void stop();
 
   struct Parts;  // models and the scan source (rig.cpp)
@@ -96,6 +106,12 @@ class VirtualRig {
   std::unique_ptr<SimScannerServer> scanner_;
   std::unique_ptr<SimPositionerServer> positioner_;
   RigEndpoints endpoints_;
+  std::filesystem::path state_file_;
+  std::thread state_saver_;
+  std::mutex saver_mutex_;
+  std::condition_variable saver_wake_;
+  bool saver_stop_ = false;
+  void save_state();
 };
 
 }  // namespace ats::station

@@ -79,6 +79,10 @@ class SimScannerServer {
   /// Make the next READ? suffer `fault`; `channel` picks the channel for
   /// out_of_range (0 = first channel of the scan). Faults queue up in order.
   void inject_fault(ScannerFault fault, int channel = 0);
+  /// A loose cable on `channel`: its next `reads` readings (every READ? that
+  /// includes it, a whole scan or one channel) read +9.900000E+37 (overload);
+  /// reads < 0: until cleared with reads = 0.
+  void set_open_channel(int channel, int reads);
   /// Put an error in the SCPI error queue, as if the instrument had raised it.
   void push_error(int code, const std::string& text);
   /// Refuse the next setting command (not a query and not a common '*' command,
@@ -116,6 +120,7 @@ class SimScannerServer {
   std::vector<int> scan_list_;  ///< ascending
   std::deque<scpi::QueueError> errors_;
   std::deque<PendingFault> faults_;
+  std::map<int, int> open_channels_;  ///< channel -> overload readings left (< 0: forever)
   std::optional<scpi::QueueError> fail_next_command_;
   double last_duration_s_ = 0;
   std::vector<double> last_times_s_;
