@@ -52,9 +52,13 @@ std::string SerialPositioner::endpoint() const { return "scpi:" + options_.devic
 Status SerialPositioner::connect() {
   if (auto s = port_.open(options_.device, options_.serial); !s) return s;
   auto id = query("*IDN?");
-  if (!id) return std::unexpected(id.error());
+  if (!id) {
+    port_.close();
+    return std::unexpected(id.error());
+  }
   const auto& r = id.value();
   if (std::count(r.begin(), r.end(), ',') != 3) {
+    port_.close();
     return fatal("positioner " + endpoint() + ": *IDN? reply \"" + scpi::printable(r) +
                      "\" is not \"maker,model,serial,firmware\"");
   }
@@ -121,5 +125,10 @@ Result<bool> SerialPositioner::settled() {
 }
 
 Status SerialPositioner::stop() { return send_checked("POS:STOP"); }
+
+Status SerialPositioner::reconnect() {
+  port_.close();
+  return connect();
+}
 
 }  // namespace ats::station

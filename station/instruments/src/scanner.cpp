@@ -34,9 +34,28 @@ std::string fmt(double v) {
 
 std::optional<double> Scan::value(int channel) const {
   for (const auto& r : readings) {
-    if (r.channel == channel) return r.value;
+    if (r.channel == channel) return r.fault.empty() ? std::optional<double>(r.value) : std::nullopt;
   }
   return std::nullopt;
+}
+
+std::optional<std::string> Scan::fault(int channel) const {
+  for (const auto& r : readings) {
+    if (r.channel == channel) return r.fault.empty() ? std::nullopt : std::optional<std::string>(r.fault);
+  }
+  return std::nullopt;
+}
+
+std::vector<int> Scan::faulted_channels() const {
+  std::vector<int> out;
+  for (const auto& r : readings)
+    if (!r.fault.empty()) out.push_back(r.channel);
+  return out;
+}
+
+void Scan::replace(const ScanReading& reading) {
+  for (auto& r : readings)
+    if (r.channel == reading.channel) r = reading;
 }
 
 double scan_duration_s(std::size_t channels, double nplc, double mains_hz, double settle_s) {
@@ -76,9 +95,19 @@ std::string ScpiScanner::endpoint() const { return "scpi:" + options_.device + "
 Status ScpiScanner::connect() {
   if (auto s = port_.open(options_.device, options_.serial); !s) return s;
   auto id = identify();
-  if (!id) return std::unexpected(id.error());
+  if (!id) {
+    port_.close();
+    return std::unexpected(id.error());
+  }
   identity_ = id.value();
   return {};
+}
+
+Status ScpiScanner::reconnect() {
+  port_.close();
+  config_.reset();
+  layout_.clear();
+  return connect();
 }
 
 Status ScpiScanner::send(const std::string& command) {
@@ -162,6 +191,22 @@ Status ScpiScanner::configure(const ScanConfig& config) {
   return {};
 }
 
+std::string ScpiScanner::range_fault(const ScanReading& r, const std::string& raw) const {
+  const double v = r.value;
+  const double volts_limit = config_->over_range_fraction * config_->volts_range_v;
+  std::string why;
+  if (std::abs(v) >= scpi::kOverloadValue * 0.999) {
+    why = "overload";
+  } else if (r.kind == ChannelKind::volts_dc && std::abs(v) > volts_limit) {
+    why = "expected |V| <= " + fmt(volts_limit) + " on the " + fmt(config_->volts_range_v) + " V range";
+  } else if (r.kind == ChannelKind::temp_c && (v < config_->temp_min_c || v > config_->temp_max_c)) {
+    why = "expected " + fmt(config_->temp_min_c) + " to " + fmt(config_->temp_max_c) + " degC";
+  }
+  if (why.empty()) return "";
+  return "channel " + std::to_string(r.channel) + " reading " + scpi::format_reading(v) + " is out of range (" + why +
+         "); raw reply \"" + scpi::printable(raw) + "\"";
+}
+
 Result<Scan> ScpiScanner::scan() {
   if (!config_) return fatal("scanner " + endpoint() + ": scan() before a successful configure()");
   const double duration_s = scan_duration_s(layout_.size(), config_->nplc, options_.mains_hz, options_.settle_s);
@@ -175,26 +220,35 @@ Result<Scan> ScpiScanner::scan() {
   Scan scan;
   scan.raw_reply = raw;
   scan.readings = layout_;
-  const double volts_limit = config_->over_range_fraction * config_->volts_range_v;
   for (std::size_t i = 0; i < layout_.size(); ++i) {
-    const double v = values.value()[i];
-    auto& r = scan.readings[i];
-    r.value = v;
-    std::string why;
-    if (std::abs(v) >= scpi::kOverloadValue * 0.999) {
-      why = "overload";
-    } else if (r.kind == ChannelKind::volts_dc && std::abs(v) > volts_limit) {
-      why = "expected |V| <= " + fmt(volts_limit) + " on the " + fmt(config_->volts_range_v) + " V range";
-    } else if (r.kind == ChannelKind::temp_c && (v < config_->temp_min_c || v > config_->temp_max_c)) {
-      why = "expected " + fmt(config_->temp_min_c) + " to " + fmt(config_->temp_max_c) + " degC";
-    }
-    if (!why.empty()) {
-      return retryable("scanner " + endpoint() + ": READ?: channel " + std::to_string(r.channel) +
-                           " reading " + scpi::format_reading(v) + " is out of range (" + why +
-                           "); raw reply \"" + scpi::printable(raw) + "\"");
-    }
+    scan.readings[i].value = values.value()[i];
+    scan.readings[i].fault = range_fault(scan.readings[i], raw);
   }
   return scan;
+}
+
+Result<ScanReading> ScpiScanner::read_channel(int channel) {
+  if (!config_) return fatal("scanner " + endpoint() + ": read_channel() before a successful configure()");
+  const auto at = std::find_if(layout_.begin(), layout_.end(), [&](const ScanReading& r) { return r.channel == channel; });
+  if (at == layout_.end())
+    return fatal("scanner " + endpoint() + ": channel " + std::to_string(channel) + " is not in the scan list");
+  std::vector<int> all;
+  for (const auto& r : layout_) all.push_back(r.channel);
+  if (auto s = send("ROUT:SCAN " + scpi::format_channel_list({channel})); !s) return std::unexpected(s.error());
+  const double duration_s = scan_duration_s(1, config_->nplc, options_.mains_hz, options_.settle_s);
+  const int timeout_ms = static_cast<int>(std::ceil(duration_s * 1000.0)) + options_.reply_timeout_ms;
+  auto reply = query("READ?", timeout_ms);
+  // Restore the full list whatever the read gave, so the next scan() reads every channel.
+  if (auto s = send("ROUT:SCAN " + scpi::format_channel_list(all)); !s) return std::unexpected(s.error());
+  if (!reply) return std::unexpected(reply.error());
+  auto values = scpi::parse_readings(reply.value(), 1);
+  if (!values)
+    return std::unexpected(Error{values.error().kind, "scanner " + endpoint() + ": READ? of channel " +
+                                                          std::to_string(channel) + ": " + values.error().message});
+  ScanReading r = *at;
+  r.value = values.value()[0];
+  r.fault = range_fault(r, reply.value());
+  return r;
 }
 
 }  // namespace ats::station

@@ -7,8 +7,14 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <fstream>
+#include <sstream>
+
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -41,6 +47,32 @@ bool baud_to_speed(int baud, speed_t& speed) {
 int remaining_ms(std::chrono::steady_clock::time_point deadline) {
   auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
   return left.count() < 0 ? 0 : static_cast<int>(left.count());
+}
+
+/// "pid 1234 (ats run plan.toml)" of the process holding a flock on `fd`'s
+/// file, from /proc/locks; "another process" when it cannot be told.
+std::string lock_holder(int fd) {
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) return "another process";
+  std::ifstream locks("/proc/locks");
+  std::string line;
+  while (std::getline(locks, line)) {
+    // "1: FLOCK  ADVISORY  WRITE 1234 00:19:5 0 EOF"; waiters carry "->" and are skipped.
+    std::istringstream in(line);
+    std::string id, type, mode, access, pid, where;
+    if (!(in >> id >> type >> mode >> access >> pid >> where) || type != "FLOCK") continue;
+    unsigned maj = 0, min = 0;
+    unsigned long ino = 0;
+    if (std::sscanf(where.c_str(), "%x:%x:%lu", &maj, &min, &ino) != 3) continue;
+    if (maj != major(st.st_dev) || min != minor(st.st_dev) || ino != st.st_ino) continue;
+    std::ifstream cmd("/proc/" + pid + "/cmdline");
+    std::string args((std::istreambuf_iterator<char>(cmd)), std::istreambuf_iterator<char>());
+    for (char& c : args)
+      if (c == '\0') c = ' ';
+    while (!args.empty() && args.back() == ' ') args.pop_back();
+    return "pid " + pid + (args.empty() ? "" : " (" + args + ")");
+  }
+  return "another process";
 }
 
 }  // namespace
@@ -95,6 +127,14 @@ Status SerialPort::open(const std::string& device, const SerialSettings& setting
   const int fd = ::open(device.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) return std::unexpected(sys_error(OutcomeKind::fatal, "cannot open", errno));
   fd_ = fd;
+  // One instrument, one owner: an advisory lock that every ATS process takes.
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    const std::string holder = err == EWOULDBLOCK ? lock_holder(fd_) : "";
+    close();
+    if (err == EWOULDBLOCK) return fatal("serial " + device + ": in use by " + holder + " (it holds the device lock)");
+    return std::unexpected(sys_error(OutcomeKind::fatal, "cannot lock", err));
+  }
   termios tio{};
   if (::tcgetattr(fd_, &tio) != 0) {
     const int err = errno;

@@ -1,6 +1,7 @@
 // positioner_test.cpp — SerialPositioner ↔ SimPositionerServer over a pty, in stepped sim time.
 #include "ats/station/instruments/positioner.hpp"
 #include "ats/station/rig/sim_positioner_server.hpp"
+#include "ats/test/temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
@@ -45,6 +46,25 @@ class PositionerOverPty : public ::testing::Test {
   std::unique_ptr<SimPositionerServer> sim_;
   std::unique_ptr<SerialPositioner> positioner_;
 };
+
+TEST_F(PositionerOverPty, APositionerWhoseServerWentAwayAndCameBackIsReopenedByReconnect) {
+  test::TempDir dir("ats-positioner");
+  SimPositionerOptions o;
+  o.link_path = (dir / "positioner").string();
+  start(o);
+  sim_->stop();  // the table's controller is gone (the rig was killed)
+  auto lost = positioner_->angle_deg();
+  ASSERT_FALSE(lost);
+  EXPECT_EQ(kind_of(lost), OutcomeKind::fatal) << lost.error().message;
+  auto early = positioner_->reconnect();
+  EXPECT_FALSE(early) << "nothing behind the link yet";
+  sim_ = std::make_unique<SimPositionerServer>(clock_, o);  // the same link, a new pty behind it
+  ASSERT_TRUE(sim_->start());
+  auto back = positioner_->reconnect();
+  ASSERT_TRUE(back) << back.error().message;
+  ASSERT_TRUE(positioner_->move_to_deg(90));
+  EXPECT_TRUE(positioner_->angle_deg().has_value());
+}
 
 TEST_F(PositionerOverPty, ConnectAsksForTheIdentity) {
   start();

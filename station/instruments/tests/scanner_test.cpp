@@ -2,6 +2,7 @@
 #include "ats/station/instruments/scanner.hpp"
 #include "ats/station/instruments/scpi.hpp"
 #include "ats/station/rig/sim_scanner_server.hpp"
+#include "ats/test/temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,6 +10,8 @@
 #include <chrono>
 #include <cmath>
 #include <thread>
+
+#include <unistd.h>
 
 namespace ats::station {
 namespace scanner_test {
@@ -188,35 +191,96 @@ TEST_F(ScannerOverPty, LateReplyTimesOutAndIsNotMistakenForTheNextScan) {
   expect_matches_source(next.value());
 }
 
-TEST_F(ScannerOverPty, OverloadReadingIsAnErrorNamingTheChannelAndRawReply) {
+TEST_F(ScannerOverPty, AnOverloadedChannelCarriesItsFaultAndTheOtherChannelsAreKept) {
   start();
   configure(six_channels());
   sim_->inject_fault(ScannerFault::out_of_range, 103);
-  auto bad = scanner_->scan();
-  ASSERT_FALSE(bad);
-  EXPECT_EQ(kind_of(bad), OutcomeKind::retryable);
-  EXPECT_NE(bad.error().message.find("channel 103"), std::string::npos) << bad.error().message;
-  EXPECT_NE(bad.error().message.find("+9.900000E+37"), std::string::npos) << bad.error().message;
+  auto partial = scanner_->scan();
+  ASSERT_TRUE(partial) << "one loose cable must not lose the whole scan: " << partial.error().message;
+  EXPECT_EQ(partial.value().faulted_channels(), std::vector<int>{103});
+  const std::string why = partial.value().fault(103).value_or("");
+  EXPECT_NE(why.find("channel 103"), std::string::npos) << why;
+  EXPECT_NE(why.find("+9.900000E+37"), std::string::npos) << why;
+  EXPECT_FALSE(partial.value().value(103).has_value()) << "a faulted reading has no value";
+  for (int ch : {101, 102, 104, 109, 110}) EXPECT_TRUE(partial.value().value(ch).has_value()) << ch;
 }
 
-TEST_F(ScannerOverPty, TemperatureBeyondTheLimitsIsAnError) {
+TEST_F(ScannerOverPty, AFaultedChannelReadAgainOnItsOwnGivesItsValueAndTheFullListIsRestored) {
+  start();
+  configure(six_channels());
+  sim_->set_open_channel(103, 1);  // the next reading of 103 only
+  auto first = scanner_->scan();
+  ASSERT_TRUE(first);
+  ASSERT_TRUE(first.value().fault(103));
+  auto retry = scanner_->read_channel(103);
+  ASSERT_TRUE(retry) << retry.error().message;
+  EXPECT_TRUE(retry.value().fault.empty()) << retry.value().fault;
+  const double expected = source_.value(103, ChannelKind::volts_dc, sim_->last_sample_times_s().at(0));
+  EXPECT_NEAR(retry.value().value, expected, resolution(expected));
+  auto next = scanner_->scan();
+  ASSERT_TRUE(next) << next.error().message;
+  EXPECT_EQ(next.value().readings.size(), 6u) << "the scan list is whole again after the retry";
+  EXPECT_TRUE(next.value().faulted_channels().empty());
+  EXPECT_FALSE(scanner_->read_channel(150)) << "a channel outside the configuration";
+}
+
+TEST_F(ScannerOverPty, TemperatureBeyondTheLimitsIsAFaultOfThatChannel) {
   start();
   configure(six_channels());
   source_.temp_override_c = 450.0;
-  auto bad = scanner_->scan();
-  ASSERT_FALSE(bad);
-  EXPECT_NE(bad.error().message.find("channel 109"), std::string::npos) << bad.error().message;
-  EXPECT_NE(bad.error().message.find("out of range"), std::string::npos);
+  auto scan = scanner_->scan();
+  ASSERT_TRUE(scan);
+  EXPECT_EQ(scan.value().faulted_channels(), (std::vector<int>{109, 110}));
+  EXPECT_NE(scan.value().fault(109).value_or("").find("out of range"), std::string::npos);
 }
 
-TEST_F(ScannerOverPty, VoltsBeyondTheRangeAreAnError) {
+TEST_F(ScannerOverPty, VoltsBeyondTheRangeAreAFaultOfEachChannel) {
   start();
   ScanConfig c = six_channels();
   c.volts_range_v = 1;  // the source gives ~1.24 V: beyond 120 % of 1 V
   configure(c);
-  auto bad = scanner_->scan();
-  ASSERT_FALSE(bad);
-  EXPECT_NE(bad.error().message.find("channel 101"), std::string::npos) << bad.error().message;
+  auto scan = scanner_->scan();
+  ASSERT_TRUE(scan);
+  EXPECT_EQ(scan.value().faulted_channels(), (std::vector<int>{101, 102, 103, 104}));
+  EXPECT_NE(scan.value().fault(101).value_or("").find("channel 101"), std::string::npos);
+}
+
+TEST_F(ScannerOverPty, ASecondOwnerOfTheSameScannerIsRefusedNamingTheProcessThatHoldsIt) {
+  start();
+  ScpiScannerOptions o;
+  o.device = sim_->client_path();
+  ScpiScanner second(o);
+  auto s = second.connect();
+  ASSERT_FALSE(s);
+  EXPECT_EQ(kind_of(s), OutcomeKind::fatal);
+  EXPECT_NE(s.error().message.find("in use by pid " + std::to_string(::getpid())), std::string::npos)
+      << s.error().message;
+}
+
+TEST_F(ScannerOverPty, AScannerWhoseServerWentAwayAndCameBackIsReopenedByReconnect) {
+  test::TempDir dir("ats-scanner");
+  const std::string link = (dir / "scanner").string();
+  SimScannerOptions first;
+  first.link_path = link;
+  start(kReplyTimeoutMs, first);
+  configure(six_channels());
+  sim_->stop();  // the instrument's side of the line is gone
+  auto lost = scanner_->scan();
+  ASSERT_FALSE(lost);
+  EXPECT_EQ(kind_of(lost), OutcomeKind::fatal) << lost.error().message;
+  // The same symlink, a new pty behind it (the rig restarted).
+  SimScannerOptions so;
+  so.link_path = link;
+  sim_ = std::make_unique<SimScannerServer>(source_, clock_, so);
+  ASSERT_TRUE(sim_->start());
+  auto back = scanner_->reconnect();
+  ASSERT_TRUE(back) << back.error().message;
+  auto unconfigured = scanner_->scan();
+  EXPECT_EQ(kind_of(unconfigured), OutcomeKind::fatal) << "reconnect leaves configuration to the caller";
+  configure(six_channels());
+  auto scan = scanner_->scan();
+  ASSERT_TRUE(scan) << scan.error().message;
+  expect_matches_source(scan.value());
 }
 
 TEST_F(ScannerOverPty, InstrumentErrorAfterConfigurationFailsConfigure) {

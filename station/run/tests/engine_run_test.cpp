@@ -87,6 +87,13 @@ class ModelScanner final : public Scanner {
     return s;
   }
   std::string endpoint() const override { return "model-scanner"; }
+  thermal::Result<ScanReading> read_channel(int channel) override {
+    auto s = scan();
+    for (const auto& r : s.value().readings)
+      if (r.channel == channel) return r;
+    return thermal::fatal("model-scanner: no channel " + std::to_string(channel));
+  }
+  thermal::Status reconnect() override { return {}; }
   int scans = 0;
 
  private:

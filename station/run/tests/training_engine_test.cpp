@@ -73,6 +73,7 @@ class InstantPositioner final : public Positioner {
   thermal::Result<double> angle_deg() override { return angle_deg_; }
   thermal::Result<bool> settled() override { return true; }
   thermal::Status stop() override { return {}; }
+  thermal::Status reconnect() override { return {}; }
   std::string endpoint() const override { return "instant-positioner"; }
   double angle_deg_ = 0.0;
 };
@@ -103,6 +104,13 @@ class UnitScanner final : public Scanner {
     std::sort(s.readings.begin(), s.readings.end(), [](auto& a, auto& b) { return a.channel < b.channel; });
     return s;
   }
+  thermal::Result<ScanReading> read_channel(int channel) override {
+    auto s = scan();
+    for (const auto& r : s.value().readings)
+      if (r.channel == channel) return r;
+    return thermal::fatal("unit-scanner: no channel " + std::to_string(channel));
+  }
+  thermal::Status reconnect() override { return {}; }
   std::string endpoint() const override { return "unit-scanner"; }
 
  private:

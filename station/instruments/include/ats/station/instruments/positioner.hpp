@@ -48,6 +48,10 @@ class Positioner {
   [[nodiscard]] virtual thermal::Result<bool> settled() = 0;
   /// Stop the motion where it is.
   [[nodiscard]] virtual thermal::Status stop() = 0;
+  /// Close the link and open it again at the same endpoint, then identify
+  /// (`*IDN?`). Fails like connecting did (the link is left closed).
+  /// Transport-neutral: the caller does not know what the link is.
+  [[nodiscard]] virtual thermal::Status reconnect() = 0;
   virtual std::string endpoint() const = 0;
 };
 
@@ -79,6 +83,7 @@ class SerialPositioner final : public Positioner {
   [[nodiscard]] thermal::Result<double> angle_deg() override;
   [[nodiscard]] thermal::Result<bool> settled() override;
   [[nodiscard]] thermal::Status stop() override;
+  [[nodiscard]] thermal::Status reconnect() override;
   std::string endpoint() const override;
 
  private:

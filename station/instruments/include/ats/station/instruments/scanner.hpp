@@ -10,9 +10,11 @@
 // `CONF:TEMP RTD,85,(@…)` (85 = α 0.00385, the IEC 60751 PT100 curve); the
 // instrument linearises and returns °C. See docs/instruments.md.
 //
-// Outcomes are values: a reply that does not parse, that arrives late (after
-// the timeout) or that is out of range is an Error whose message keeps the raw
-// reply text — never a silent zero.
+// Outcomes are values: a reply that does not parse or arrives late (after the
+// timeout) is an Error whose message keeps the raw reply text — never a silent
+// zero. A reply that parses but holds an out-of-range reading (a loose cable:
+// overload 9.9E37) is a Scan in which THAT channel carries a fault and no
+// value, so the other channels' readings are kept (partial scan).
 #pragma once
 
 #include "ats/station/instruments/serial_port.hpp"
@@ -42,14 +44,21 @@ struct ScanConfig {
 struct ScanReading {
   int channel = 0;
   ChannelKind kind = ChannelKind::volts_dc;
-  double value = 0;  ///< volts for volts_dc, °C for temp_c
+  double value = 0;   ///< volts for volts_dc, °C for temp_c (as received, also when faulted)
+  std::string fault;  ///< empty: valid; else why the reading is unusable (e.g. "overload")
 };
 
 struct Scan {
   std::vector<ScanReading> readings;  ///< ascending channel order
   std::string raw_reply;              ///< the READ? line exactly as received
-  /// Value of `channel` in this scan, nullopt when it was not scanned.
+  /// Value of `channel` in this scan; nullopt when it was not scanned or its reading is faulted.
   std::optional<double> value(int channel) const;
+  /// The fault of `channel`'s reading; nullopt when valid or not scanned.
+  std::optional<std::string> fault(int channel) const;
+  /// Channels whose reading is faulted, ascending.
+  std::vector<int> faulted_channels() const;
+  /// Replace `channel`'s reading (a retry of one channel); no-op when not scanned.
+  void replace(const ScanReading& reading);
 };
 
 /// Time one scan takes: channels × (nplc / mains_hz + settle_s), seconds.
@@ -75,10 +84,24 @@ class Scanner {
   [[nodiscard]] virtual thermal::Status configure(const ScanConfig& config) = 0;
 
   /// One scan (`READ?`) of the configured list. Fails retryable when no reply
-  /// arrives in time, the reply does not parse or has the wrong count, or a
-  /// reading is out of range (overload 9.9E37, |V| beyond the range, °C beyond
-  /// the limits); the message keeps the raw reply. Fails fatal when not configured.
+  /// arrives in time or the reply does not parse or has the wrong count (the
+  /// message keeps the raw reply); fatal when not configured or the link is
+  /// gone (device hung up, closed). A reading out of range (overload 9.9E37,
+  /// |V| beyond the range, °C beyond the limits) is not a failure of the scan:
+  /// that reading carries the fault (with the raw reply), the others are kept.
   [[nodiscard]] virtual thermal::Result<Scan> scan() = 0;
+
+  /// Read one configured channel on its own (a retry of a faulted reading):
+  /// the scan list is narrowed to `channel`, read, and restored. The reading
+  /// carries a fault when out of range; fails like scan(), and fatal when the
+  /// channel is not in the configuration.
+  [[nodiscard]] virtual thermal::Result<ScanReading> read_channel(int channel) = 0;
+
+  /// Close the link and open it again at the same endpoint, then identify
+  /// (`*IDN?`). The configuration is gone afterwards: configure() again.
+  /// Fails like connecting did (the link is left closed). Transport-neutral:
+  /// whatever the link is (serial line, TCP), the caller only asks for this.
+  [[nodiscard]] virtual thermal::Status reconnect() = 0;
 
   /// Human-readable endpoint, e.g. "scpi:/dev/pts/7@9600 8N1".
   virtual std::string endpoint() const = 0;
@@ -107,6 +130,8 @@ class ScpiScanner final : public Scanner {
   [[nodiscard]] thermal::Result<std::string> identify() override;
   [[nodiscard]] thermal::Status configure(const ScanConfig& config) override;
   [[nodiscard]] thermal::Result<Scan> scan() override;
+  [[nodiscard]] thermal::Result<ScanReading> read_channel(int channel) override;
+  [[nodiscard]] thermal::Status reconnect() override;
   std::string endpoint() const override;
 
   const std::string& identity() const { return identity_; }
@@ -117,6 +142,8 @@ class ScpiScanner final : public Scanner {
   [[nodiscard]] thermal::Status send(const std::string& command);
   [[nodiscard]] thermal::Result<std::string> query(const std::string& command, int timeout_ms);
   [[nodiscard]] thermal::Status check_error_queue(const std::string& context);
+  /// Range check of one reading: "" when valid, else why not (with the raw reply).
+  std::string range_fault(const ScanReading& r, const std::string& raw) const;
 
   ScpiScannerOptions options_;
   SerialPort port_;

@@ -10,6 +10,10 @@
 // device path and, for system calls, the errno text. Timeouts are `retryable`;
 // a missing device, an unsupported baud rate or a closed port are `fatal`.
 //
+// One owner per instrument: open() takes an exclusive advisory lock (flock) on
+// the device and refuses it when another process holds it, naming that
+// process; the lock goes with close().
+//
 // A SerialPort owns an open file descriptor: it is not copyable (two owners
 // would close the same descriptor twice); it is movable. Not thread-safe: one
 // thread talks to one port.
@@ -45,9 +49,12 @@ class SerialPort {
   SerialPort& operator=(SerialPort&& other) noexcept;
 
   /// Open `device` (e.g. "/dev/ttyUSB0", "/dev/pts/7", or a symlink such as
-  /// "/tmp/ats-rig/scanner") and configure it. Closes a previously open device
-  /// first. Fails fatal when the device cannot be opened, is not a tty, or the
-  /// settings are not supported; the message carries the path and errno text.
+  /// "/tmp/ats-rig/scanner"), take its advisory lock (flock, exclusive, held
+  /// until close) and configure it. Closes a previously open device first.
+  /// Fails fatal when the device cannot be opened, is not a tty, the settings
+  /// are not supported, or another process holds the lock (the message names
+  /// its pid and command line, from /proc/locks); messages carry the path and
+  /// errno text.
   [[nodiscard]] thermal::Status open(const std::string& device, const SerialSettings& settings);
 
   /// Close the descriptor (idempotent).
