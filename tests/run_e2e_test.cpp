@@ -10,6 +10,7 @@
 #include "ats/test/child.hpp"
 #include "ats/test/files.hpp"
 #include "ats/test/rig.hpp"
+#include "ats/test/run_store.hpp"
 #include "ats/test/temp_dir.hpp"
 
 #include <gtest/gtest.h>
@@ -63,53 +64,21 @@ std::vector<std::string> run_args(const fs::path& plan, const fs::path& db, cons
   return {"run", plan.string(), "--db", db.string(), "--json", "--chamber", rig.endpoints().chamber};
 }
 
-struct Stored {
-  db::RunRecord run;
-  std::vector<db::Sample> samples;
-  std::vector<db::EventRecord> events;
-  std::string integrity;
-};
+using Stored = test::StoredRun;
 
 Stored read_store(const fs::path& db_path) {
-  Stored s;
-  auto d = db::Database::open(db_path);
-  EXPECT_TRUE(d.has_value());
-  if (!d) return s;
-  auto runs = db::Statement::prepare(d.value(), "SELECT id FROM runs");
-  std::vector<db::RowId> ids;
-  while (runs.value().step_row()) ids.push_back(runs.value().column_int(0));
-  EXPECT_EQ(ids.size(), 1u) << "one run in the store, resumed or not";
-  if (ids.empty()) return s;
-  s.run = db::find_run(d.value(), ids[0]).value();
-  s.samples = db::read_samples(d.value(), ids[0]).value();
-  s.events = db::events_for_run(d.value(), ids[0]).value();
-  auto ic = db::Statement::prepare(d.value(), "PRAGMA integrity_check");
-  if (ic.value().step_row()) s.integrity = ic.value().column_text(0);
+  Stored s = test::read_stored_run(db_path);
+  EXPECT_EQ(s.run_count, 1u) << "one run in the store, resumed or not";
   return s;
 }
 
-/// Sample indices k = seq / R with their reading counts.
-std::map<std::int64_t, int> readings_per_tick(const std::vector<db::Sample>& samples) {
-  std::map<std::int64_t, int> ticks;
-  for (const auto& s : samples) ++ticks[s.seq / kReadingsPerSample];
-  return ticks;
-}
+bool has_event(const Stored& s, db::EventKind kind, const std::string& prefix) { return s.has_event(kind, prefix); }
 
-bool has_event(const Stored& s, db::EventKind kind, const std::string& prefix) {
-  for (const auto& e : s.events)
-    if (e.kind == kind && e.message.rfind(prefix, 0) == 0) return true;
-  return false;
-}
-
-std::string event_dump(const Stored& s) {
-  std::string out;
-  for (const auto& e : s.events) out += std::to_string(e.time_s) + " " + std::string(db::to_string(e.kind)) + " " + e.message + "\n";
-  return out;
-}
+std::string event_dump(const Stored& s) { return s.event_dump(); }
 
 /// Every sample index from 0 to the last is present with all its readings.
 void expect_complete_grid(const Stored& s) {
-  const auto ticks = readings_per_tick(s.samples);
+  const auto ticks = s.readings_per_tick(kReadingsPerSample);
   ASSERT_FALSE(ticks.empty());
   EXPECT_EQ(ticks.begin()->first, 0);
   EXPECT_EQ(static_cast<std::int64_t>(ticks.size()), ticks.rbegin()->first + 1) << "no sample index is missing";
@@ -141,7 +110,7 @@ TEST(RunEndToEnd, AShortPlanRunsToCompletionAndTheStoreHoldsItsSamplesEventsAndS
   EXPECT_NE(out.find("\"status\":\"completed\""), std::string::npos) << out;
 }
 
-TEST(RunEndToEnd, AKilledRunResumesWithTheSameGuidAndNeitherDuplicatesNorLosesSamples) {
+TEST(RunEndToEnd, AKilledRunResumesWithTheSameGuidOnOneTimeAxisAndStoresNothingTwice) {
   test::TempDir dir("ats-e2e");
   // A longer hold, so the run lasts several wall seconds and the writer has
   // committed (every second) before the kill.
@@ -154,17 +123,9 @@ TEST(RunEndToEnd, AKilledRunResumesWithTheSameGuidAndNeitherDuplicatesNorLosesSa
   test::Child station = spawn_ats(run_args(plan, db, *rig), dir / "out1.txt");
   // Kill once some samples are durable (simulated time stands still while no station runs).
   constexpr std::int64_t kKillAfterReadings = 200;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(kRunTimeout_s);
-  std::int64_t committed = 0;
-  while (committed < kKillAfterReadings && std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    if (!fs::exists(db)) continue;
-    auto watch = db::Database::open(db, db::OpenOptions{.migrate = false, .read_only = true});
-    if (!watch) continue;
-    auto n = db::count_samples(watch.value(), 1);
-    if (n) committed = n.value();
-  }
-  ASSERT_GE(committed, kKillAfterReadings) << read_file(dir / "out1.txt");
+  const bool committed = test::wait_for_count(db, "SELECT count(*) FROM samples", kKillAfterReadings,
+                                              std::chrono::seconds(kRunTimeout_s));
+  ASSERT_TRUE(committed) << read_file(dir / "out1.txt");
   station.signal(SIGKILL);
   ASSERT_EQ(wait_exit(std::move(station)), -SIGKILL);
 
@@ -182,14 +143,36 @@ TEST(RunEndToEnd, AKilledRunResumesWithTheSameGuidAndNeitherDuplicatesNorLosesSa
   EXPECT_EQ(after.run.guid, before.run.guid);
   EXPECT_EQ(after.run.status, db::RunStatus::completed);
   EXPECT_EQ(after.integrity, "ok");
-  expect_complete_grid(after);  // the grid continues right after the last stored sample
-  EXPECT_GT(after.samples.back().seq / kReadingsPerSample, last_k_before);
+  // The grid is whole on both sides of the interruption; between them only
+  // the samples the killed process took but had not committed (its last
+  // second), which the resumed session's row counts as left out: the rig's
+  // clock went on while they were taken, and so does the run's time axis.
+  ASSERT_EQ(after.sessions.size(), 2u);
+  const std::int64_t skipped = after.sessions[1].skipped_samples;
+  const auto ticks = after.readings_per_tick(kReadingsPerSample);
+  EXPECT_EQ(static_cast<std::int64_t>(ticks.size()) + skipped, ticks.rbegin()->first + 1)
+      << "no sample index is missing but those the interruption left out";
+  for (const auto& [k, n] : ticks) EXPECT_EQ(n, kReadingsPerSample) << "sample " << k;
+  EXPECT_EQ(ticks.upper_bound(last_k_before)->first, last_k_before + 1 + skipped);
+  for (const auto& smp : after.samples)
+    ASSERT_DOUBLE_EQ(smp.time_s, static_cast<double>(smp.seq / kReadingsPerSample) * kInterval_s) << "seq " << smp.seq;
   EXPECT_TRUE(has_event(after, db::EventKind::info, "resumed")) << event_dump(after);
-  // The hold went on with what remained of it (restarting it would add the
-  // time already held, ~the kill time, on top).
-  constexpr double kLongProfile_s = 150.0 + 3600.0;
-  EXPECT_GE(after.samples.back().time_s, kLongProfile_s);
-  EXPECT_LE(after.samples.back().time_s, kLongProfile_s + kProfileSlack_s);
+  // The hold went on with what remained of it: its readings in both sessions
+  // together span the planned hour (restarting it would add what was held
+  // before the kill on top). One interval per session boundary of slack.
+  constexpr int kHoldSegment = 1;  // 0-based: ramp, hold
+  double held_s = 0.0;
+  for (const auto& session : {std::pair{0.0, after.sessions[1].first_time_s.value_or(0.0)},
+                              std::pair{after.sessions[1].first_time_s.value_or(0.0), 1e18}}) {
+    std::optional<double> first, last;
+    for (const auto& smp : after.samples)
+      if (smp.segment == kHoldSegment && smp.time_s >= session.first && smp.time_s < session.second) {
+        if (!first) first = smp.time_s;
+        last = smp.time_s;
+      }
+    if (first) held_s += *last - *first + kInterval_s;
+  }
+  EXPECT_NEAR(held_s, 3600.0, 2 * kInterval_s) << event_dump(after);
   // The samples stored before the kill are unchanged.
   for (std::size_t i = 0; i < before.samples.size(); ++i) {
     ASSERT_EQ(after.samples[i].seq, before.samples[i].seq);

@@ -6,15 +6,21 @@
 // checks the sampling interval against one sample's duration, connects the
 // chamber, scanner and positioner, creates the run (GUID) and runs the engine
 // (station/include/ats/station/run/engine.hpp) to its end, then prints a verdict
-// per device. --resume continues an interrupted run from where its data ends,
-// with the same GUID and the plan snapshot stored with it.
+// per device. --resume continues an interrupted run with the same GUID and
+// the plan snapshot stored with it, on the chamber endpoint the run used
+// (stored in run_sessions; --chamber overrides it), on the run's one time axis.
+//
+// One process per run: the run's lease (db/leases.hpp, station RunLease) is
+// taken before a resume opens any link — refused, naming pid and host, while a
+// live process holds it; taken over (with an event) when that process is gone.
 //
 // Operator actions (documented in docs/run-engine.md):
 //   SIGINT  (Ctrl-C)   abort: chamber to its safe state, run marked aborted
 //   SIGTERM / SIGHUP   stop leaving the run resumable (marked interrupted)
 //   SIGUSR1 / SIGUSR2  pause / resume
 // Output: a live status line (rewritten with '\r' on a tty, one line per
-// second otherwise), or with --json one JSON object per line: "progress",
+// second otherwise), or with --json one JSON object per line: "run" first
+// (GUID, session, pid, host), "state" at every state change, "progress",
 // "message", then one "verdict" per device and a "summary".
 // Exit codes: 0 completed and no device failed; 1 bad plan / infeasible
 // sampling / a device failed its verdict; 3 connection or store failure,
@@ -29,7 +35,9 @@
 #include "ats/station/run/engine.hpp"
 #include "ats/station/plan/plan.hpp"
 #include "ats/station/run/progress.hpp"
+#include "ats/db/leases.hpp"
 #include "ats/station/run/run_db.hpp"
+#include "ats/station/run/run_lease.hpp"
 #include "ats/station/run/run_session.hpp"
 #include "ats/station/run/version.hpp"
 
@@ -153,19 +161,57 @@ int run_command(const RunArgs& a) {
     return fail(app::kExitBadInput, b);
   }
 
+  // ---- the lease: one process per run (db/leases.hpp) ---------------------------
+  // A resume takes it before any link is opened, so a run still driven by a
+  // live process is refused without touching its instruments.
+  std::unique_ptr<station::RunLease> lease;
+  auto take_lease = [&](db::RowId id) -> std::optional<int> {
+    db::NewSession ns;
+    ns.run_id = id;
+    ns.holder = db::this_process();
+    auto got = station::RunLease::acquire(dbh, db_path, ns);
+    if (!got) {
+      const std::string what = a.resume_guid.empty() ? "run" : "--resume " + a.resume_guid;
+      return fail(app::kExitRuntime, what + ": " + got.error().message +
+                                         (got.error().code == db::ErrorCode::held ? "; not started" : ""));
+    }
+    lease = std::move(got).value();
+    return std::nullopt;
+  };
+  if (resumed) {
+    if (auto code = take_lease(resumed->id)) return *code;
+  }
+
   // ---- links and clock ------------------------------------------------------
   station::ClockChoice clock = station::ClockChoice::automatic;
   if (a.clock == "real") clock = station::ClockChoice::real;
   else if (a.clock == "rig") clock = station::ClockChoice::rig;
   std::optional<thermal::ModbusEndpoint> chamber_override;
+  std::string chamber_source = "the plan's chamber endpoint; --chamber ENDPOINT overrides it";
   if (!a.chamber.empty()) {
     auto ep = thermal::parse_modbus_endpoint(a.chamber);
     if (!ep) return fail(app::kExitUsage, "--chamber: " + ep.error().message);
     chamber_override = ep.value();
+    chamber_source = "given with --chamber";
+  } else if (resumed) {
+    // Resume where the run was: the endpoint its last session used.
+    auto stored = station::stored_chamber_endpoint(dbh, resumed->id);
+    if (!stored) return fail(app::kExitRuntime, stored.error().message);
+    if (!stored.value().empty()) {
+      auto ep = thermal::parse_modbus_endpoint(stored.value());
+      if (ep) {
+        chamber_override = ep.value();
+        chamber_source = "the endpoint the run used, stored with it; --chamber ENDPOINT overrides it";
+      }
+    }
   }
+  const std::string chamber_used = chamber_override.value_or(station::chamber_endpoint(plan)).to_string();
   station::StationLinks links;
-  if (auto st = station::open_station_links(plan, clock, chamber_override, links); !st)
-    return fail(app::kExitRuntime, st.error().message);
+  if (auto st = station::open_station_links(plan, clock, chamber_override, links); !st) {
+    if (lease) (void)lease->end(dbh, "links not opened: " + st.error().message);
+    const bool chamber_failed = st.error().message.find(chamber_used) != std::string::npos;
+    return fail(app::kExitRuntime, st.error().message + (chamber_failed ? " (" + chamber_source + ")" : ""));
+  }
 
   // ---- the run record ---------------------------------------------------------
   db::RowId run_id = 0;
@@ -187,44 +233,105 @@ int run_command(const RunArgs& a) {
     if (!ref) return fail(app::kExitRuntime, ref.error().message);
     run_id = ref.value().id;
     guid = ref.value().guid;
+    if (auto code = take_lease(run_id)) return *code;
   }
   auto device_ids = station::register_run_devices(dbh, run_id, plan);
   if (!device_ids) return fail(app::kExitRuntime, device_ids.error().message);
   auto writer = db::SampleWriter::open(db_path);
   if (!writer) return fail(app::kExitRuntime, writer.error().message);
 
+  // ---- the time axis: one for the whole run, with the interruption on it ------
   station::EngineOptions eo;
   eo.run_id = guid;
   eo.wait_slice_s = links.wait_slice_s;
+  const double unix_now = db::unix_now_s();
+  double t_now_s = 0.0;
+  nlohmann::json start_detail{{"clock", links.clock_name}, {"session", lease->session()},
+                              {"pid", db::this_process().pid}, {"host", db::this_process().host},
+                              {"chamber", chamber_used}};
+  db::SessionTimeAxis axis;
   if (resumed) {
-    auto rp = station::load_resume_point(dbh, run_id, plan, device_ids.value());
+    auto rp = station::plan_resume(dbh, run_id, plan, device_ids.value(), lease->session(), links.clock_name,
+                                   links.clock->now_s(), unix_now);
     if (!rp) return fail(app::kExitRuntime, rp.error().message);
-    eo.resume = rp.value();
-    // The grid continues at once: the run-time axis leaves out the interruption.
-    eo.epoch_s = links.clock->now_s() - static_cast<double>(eo.resume->next_sample) * plan.interval_s;
+    eo.resume = rp.value().point;
+    eo.epoch_s = rp.value().axis.epoch_s;
+    t_now_s = rp.value().axis.t_now_s;
+    axis.skipped_samples = static_cast<std::int64_t>(rp.value().axis.skipped);
+    start_detail["time_axis"] = rp.value().axis.how;
+    start_detail["next_sample"] = rp.value().axis.next_k;
+    start_detail["skipped_samples"] = rp.value().axis.skipped;
+    start_detail["paused"] = eo.resume->paused;
   } else {
     eo.epoch_s = links.clock->now_s();
   }
+  start_detail["epoch_s"] = eo.epoch_s;
+  axis.chamber_endpoint = chamber_used;
+  axis.clock = links.clock_name;
+  axis.epoch_clock_s = eo.epoch_s;
+  if (links.clock_name == "real") axis.epoch_unix_s = unix_now - t_now_s;
+  axis.first_time_s = t_now_s;
+  if (auto st = db::record_session_time_axis(dbh, run_id, lease->session(), axis); !st)
+    return fail(app::kExitRuntime, st.error().message);
+  lease->set_run_time_s(t_now_s);
 
   station::ProgressPrinter printer(std::cout, station::choose_progress_mode(a.json, ::isatty(STDOUT_FILENO) != 0), 1.0);
-  eo.on_progress = [&](const station::ProgressSnapshot& p) { printer.update(p, wall_s()); };
+  eo.on_progress = [&](const station::ProgressSnapshot& p) {
+    lease->set_run_time_s(p.time_s);
+    printer.update(p, wall_s());
+  };
   eo.on_message = [&](const std::string& m) { printer.message(m); };
+  if (a.json) {
+    // What a supervisor (ats serve) needs: the run, then every state change.
+    eo.on_state = [&](const station::Transition& t) {
+      std::cout << nlohmann::json{{"type", "state"}, {"run_id", guid}, {"from", station::to_string(t.from)},
+                                  {"state", station::to_string(t.to)}, {"reason", t.reason}, {"time_s", t.time_s}}
+                       .dump()
+                << std::endl;
+    };
+    std::cout << nlohmann::json{{"type", "run"}, {"run_id", guid}, {"resumed", resumed.has_value()},
+                                {"session", lease->session()}, {"pid", db::this_process().pid},
+                                {"host", db::this_process().host}, {"db", db_path.string()},
+                                {"plan", plan.path.string()}, {"chamber", chamber_used}, {"clock", links.clock_name},
+                                {"time_s", t_now_s}}
+                     .dump()
+              << std::endl;
+  }
 
   station::DbRunRecorder recorder(plan, dbh, *writer.value(), run_id, device_ids.value());
-  recorder.record_event(0.0, db::EventKind::info,
+  if (const auto& old = lease->taken_over()) {
+    const std::string line = "lease of " + db::describe_holder(*old, unix_now) +
+                             " taken over: that process is gone";
+    recorder.record_event(t_now_s, db::EventKind::warning, line,
+                          nlohmann::json{{"taken_over_session", old->session}, {"pid", old->holder.pid},
+                                         {"host", old->holder.host}}.dump());
+    printer.message(line);
+  }
+  recorder.record_event(t_now_s, db::EventKind::info,
                         std::string(resumed ? "resumed" : "started") + " by ats " + station::software_version() +
-                            ", clock " + links.clock_name,
-                        nlohmann::json{{"clock", links.clock_name}, {"epoch_s", eo.epoch_s}}.dump());
+                            ", clock " + links.clock_name + ", session " + std::to_string(lease->session()) +
+                            (resumed ? ", " + start_detail["time_axis"].get<std::string>() + ", " +
+                                           std::to_string(eo.resume->next_sample) + " is the next sample (" +
+                                           std::to_string(axis.skipped_samples) + " left out by the interruption)"
+                                     : ""),
+                        start_detail.dump());
   if (!a.json) printer.message("run " + guid + (resumed ? " (resumed)" : "") + ", clock " + links.clock_name);
 
   station::EngineInstruments io{links.chamber.get(), links.scanner.get(), links.positioner.get()};
   station::RunEngine engine(plan, io, *links.clock, recorder, eo);
   g_engine.store(&engine);
+  // Another process took the run over (it believed this one gone): stop driving it.
+  lease->on_lost([] {
+    if (station::RunEngine* e = g_engine.load()) e->request_interrupt();
+  });
   install_signals();
   const station::RunSummary sum = engine.run();
   g_engine.store(nullptr);
   printer.finish();
   const auto closed = writer.value()->close();
+  if (lease->lost()) std::cerr << "ats run: the run's lease was taken over by another process; stopped\n";
+  if (auto st = lease->end(dbh, station::to_string(sum.final_state)); !st)
+    std::cerr << "ats run: store: " << st.error().message << "\n";
 
   bool any_fail = false;
   for (const auto& v : sum.verdicts) {
@@ -243,7 +350,8 @@ int run_command(const RunArgs& a) {
   const std::string status(station::to_string(sum.final_state));
   if (a.json)
     std::cout << nlohmann::json{{"type", "summary"}, {"run_id", guid}, {"status", status}, {"reason", sum.reason},
-                                {"samples", sum.samples}, {"missed_deadlines", sum.missed_deadlines},
+                                {"samples", sum.samples}, {"session_samples", sum.session_samples},
+                                {"session", lease->session()}, {"missed_deadlines", sum.missed_deadlines},
                                 {"suspensions", sum.suspensions}, {"run_time_s", sum.run_time_s}}.dump() << std::endl;
   else
     std::cout << "run " << guid << " " << status << " (" << sum.reason << "): " << sum.samples << " samples, "

@@ -1,7 +1,12 @@
 #include "ats/station/run/engine.hpp"
 
+#include "ats/station/run/channel_watch.hpp"
+#include "ats/station/run/link_supervisor.hpp"
 #include "ats/station/run/run_clock.hpp"
+#include "ats/station/run/suspension_policy.hpp"
 #include "ats/station/run/training_session.hpp"
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -51,6 +56,9 @@ struct RunEngine::Impl {
   std::unique_ptr<thermal::ProfileRunner> runner;
   std::unique_ptr<DeadlineScheduler> scheduler;
   std::unique_ptr<Sampler> sampler;
+  std::unique_ptr<LinkSupervisor> links;     // lost instrument links and their reconnects
+  std::unique_ptr<ChannelWatch> channels;    // faulted-channel streaks
+  SuspensionPolicy policy;
   std::vector<DeviceData> devices;
   std::uint64_t samples = 0, samples_before = 0, suspensions = 0, last_k = 0;
   bool have_k = false;
@@ -63,7 +71,10 @@ struct RunEngine::Impl {
   double slice_s = 0.0;
   std::unique_ptr<TrainingSession> training;  // plans with [training] only
 
-  explicit Impl(RunEngine& engine) : e(engine), profile_clock(engine.clock_) {}
+  explicit Impl(RunEngine& engine)
+      : e(engine),
+        profile_clock(engine.clock_),
+        policy(SuspensionLimits{engine.plan_.recovery.max_suspensions_per_hour, engine.plan_.recovery.recover_within_s}) {}
 
   double now_s() const { return e.clock_.now_s() - e.options_.epoch_s; }
 
@@ -74,23 +85,31 @@ struct RunEngine::Impl {
     e.recorder_.record_event(now_s(), kind, msg, detail);
   }
 
-  void go(S to, const std::string& reason) {
-    e.machine_.transition(to, reason, now_s());
-    e.state_.store(to);
-    event(db::EventKind::state, std::string(to_string(to)) + ": " + reason);
-    message(std::string(to_string(to)) + ": " + reason);
-    if (to != S::completed && to != S::aborted && to != S::interrupted) {
-      if (auto st = e.recorder_.record_status(to, reason); !st) message("store: " + st.error().message);
+  // The event, message and callback of the transition just made.
+  void announce(const std::string& reason) {
+    const Transition& t = e.machine_.history().back();
+    e.state_.store(t.to);
+    // In force while paused, asked for while suspended, and at the stop of a paused run.
+    const bool operator_pause = t.to == S::paused || pause_pending || (is_terminal(t.to) && t.from == S::paused);
+    event(db::EventKind::state, std::string(to_string(t.to)) + ": " + reason,
+          nlohmann::json{{"from", to_string(t.from)}, {"to", to_string(t.to)}, {"operator_pause", operator_pause}}.dump());
+    message(std::string(to_string(t.to)) + ": " + reason);
+    if (!is_terminal(t.to)) {
+      if (auto st = e.recorder_.record_status(t.to, reason); !st) message("store: " + st.error().message);
     }
+    if (e.options_.on_state) e.options_.on_state(t);
     publish_progress();
   }
 
+  void go(S to, const std::string& reason) {
+    e.machine_.transition(to, reason, now_s());
+    announce(reason);
+  }
+
+  // Back to the state the run was in before the pause / suspension.
   void resume_active(const std::string& reason) {
     e.machine_.resume(reason, now_s());
-    e.state_.store(e.machine_.state());
-    event(db::EventKind::state, std::string(to_string(e.machine_.state())) + ": " + reason);
-    message(std::string(to_string(e.machine_.state())) + ": " + reason);
-    publish_progress();
+    announce(reason);
   }
 
   std::optional<double> rate_c_per_min() const {
@@ -178,6 +197,10 @@ struct RunEngine::Impl {
       }
     }
     sampler = std::make_unique<Sampler>(e.plan_, *e.io_.scanner, e.io_.positioner, e.clock_);
+    links = std::make_unique<LinkSupervisor>(
+        *e.io_.scanner, e.io_.positioner, Sampler::scan_config(e.plan_),
+        BackoffPolicy{e.plan_.recovery.reconnect_min_s, e.plan_.recovery.reconnect_max_s});
+    channels = std::make_unique<ChannelWatch>(ChannelWatch::uses_of(e.plan_));
     return true;
   }
 
@@ -207,17 +230,24 @@ struct RunEngine::Impl {
     profile_clock.add_offset_s(e.options_.epoch_s);
     runner = std::make_unique<thermal::ProfileRunner>(
         *e.io_.chamber, profile_clock, timeline, e.plan_.limits, runner_config_for(e.plan_),
-        [this]() -> std::optional<double> { return dut_c; },
+        // While an instrument link is lost the device temperature is not known:
+        // the runner holds the profile (safe state) until it is back.
+        [this]() -> std::optional<double> { return links->all_up() ? dut_c : std::nullopt; },
         [this](const thermal::ThermalEvent& ev) {
           event(event_kind_for(ev.kind), ev.message, nlohmann_detail(ev.kind));
           if (event_kind_for(ev.kind) != db::EventKind::info) message(ev.kind + ": " + ev.message);
         });
     const std::uint64_t first = e.options_.resume ? e.options_.resume->next_sample : 0;
     scheduler = std::make_unique<DeadlineScheduler>(e.clock_, e.options_.epoch_s, e.plan_.interval_s, first);
-    if (e.options_.resume)
+    if (e.options_.resume) {
       go(S::running, "continuing at sample " + std::to_string(first) + ", devices at " + fmt_c(start_temp_c));
-    else
+      if (e.options_.resume->paused) {
+        go(S::paused, "operator pause in force when the run stopped; chamber holds its setpoint");
+        paused_at_s = now_s();
+      }
+    } else {
       go(S::preconditioning, "bringing the devices to " + fmt_c(full.start_temp_c));
+    }
     return true;
   }
 
@@ -249,11 +279,17 @@ struct RunEngine::Impl {
       case RunPhase::safe_state:
         if (st != S::suspended) {
           ++suspensions;
-          go(S::suspended, rs.safe_reason);
+          const std::string lost = links->down_reason();
+          go(S::suspended, lost.empty() ? rs.safe_reason : lost + " (" + rs.safe_reason + ")");
           const bool fatal = rs.safe_reason.rfind("fatal", 0) == 0;
+          const auto too_many = policy.on_suspended(now_s());
           if (fatal || !e.plan_.safe_state.resume_when_clear)
             abort_run(fatal ? "fatal chamber fault, no resume: " + rs.safe_reason
                             : "safe_state.resume_when_clear = false: " + rs.safe_reason);
+          else if (too_many)
+            abort_run(*too_many);
+        } else if (auto too_long = policy.check(now_s())) {
+          abort_run(*too_long + ": " + (links->all_up() ? rs.safe_reason : links->down_reason()));
         }
         break;
       case RunPhase::stopped: abort_run("chamber stopped in safe state: " + rs.safe_reason); break;
@@ -262,12 +298,16 @@ struct RunEngine::Impl {
       case RunPhase::preconditioning: {
         const S want = rs.phase == RunPhase::running ? S::running : S::preconditioning;
         if (st == S::suspended) {
+          const std::string cleared = "condition cleared" + suspension_length();
+          policy.on_cleared(now_s());
           if (pause_pending) {
             pause_pending = false;
-            go(S::paused, "condition cleared; operator pause still in force");
+            go(S::paused, cleared + "; operator pause still in force");
             paused_at_s = now_s();
           } else {
-            resume_active("condition cleared: " + std::string(thermal::run_phase_name(rs.phase)));
+            resume_active(cleared);  // the state the run was in
+            if (e.machine_.state() == S::preconditioning && want == S::running)
+              go(S::running, "devices at the start temperature");
           }
         } else if (st == S::preconditioning && want == S::running) {
           go(S::running, "devices at the start temperature");
@@ -276,6 +316,14 @@ struct RunEngine::Impl {
       }
       case RunPhase::not_started: break;
     }
+  }
+
+  std::string suspension_length() const {
+    const auto since = policy.suspended_since_s();
+    if (!since) return "";
+    char b[96];
+    std::snprintf(b, sizeof b, " after %.1f s (suspended at %.1f s)", now_s() - *since, *since);
+    return b;
   }
 
   // ---- operator and terminal actions ---------------------------------------
@@ -349,14 +397,19 @@ struct RunEngine::Impl {
     if (tick.skipped > 0)
       event(db::EventKind::warning, std::to_string(tick.skipped) + " sampling deadline(s) missed before sample " +
                                          std::to_string(tick.index));
-    const thermal::Status scanned = sampler->take(s);
-    if (!scanned && !scan_failing) {
-      event(db::EventKind::fault, "sample " + std::to_string(tick.index) + ": " + s.errors.front());
-      message("instrument fault: " + s.errors.front());
-    } else if (scanned && scan_failing) {
-      event(db::EventKind::info, "instruments answering again at sample " + std::to_string(tick.index));
+    heal_links(s.time_s);
+    const LinksUp up{links->up(Instrument::scanner), links->up(Instrument::positioner)};
+    const thermal::Status scanned = sampler->take(s, up);
+    watch_links(s, up);
+    if (up.scanner && up.positioner) {  // a lost link says so itself (watch_links)
+      if (!scanned && !scan_failing) {
+        event(db::EventKind::fault, "sample " + std::to_string(tick.index) + ": " + s.errors.front());
+        message("instrument fault: " + s.errors.front());
+      } else if (scanned && scan_failing) {
+        event(db::EventKind::info, "instruments answering again at sample " + std::to_string(tick.index));
+      }
+      scan_failing = !scanned;
     }
-    scan_failing = !scanned;
     update_dut(s, s.time_s);
 
     const S st = e.machine_.state();
@@ -402,6 +455,32 @@ struct RunEngine::Impl {
     if (e.options_.after_sample) e.options_.after_sample(s.time_s, tick.index);
   }
 
+  // ---- instrument links and channels (link_supervisor.hpp, channel_watch.hpp) --
+  void heal_links(double t_s) {
+    for (const LinkChange& c : links->heal(t_s)) {
+      event(db::EventKind::info, c.message,
+            nlohmann::json{{"instrument", instrument_name(c.which)}, {"down_for_s", c.down_for_s},
+                           {"attempts", c.attempts}, {"restored_at_s", c.time_s}}.dump());
+      message(c.message);
+    }
+  }
+
+  void watch_links(const RunSample& s, LinksUp asked) {
+    for (auto [which, outcome] : {std::pair{Instrument::scanner, &s.scanner_status},
+                                  std::pair{Instrument::positioner, &s.positioner_status}}) {
+      if (auto c = links->report(which, *outcome, s.time_s)) {
+        event(db::EventKind::fault, c->message,
+              nlohmann::json{{"instrument", instrument_name(which)}, {"lost_at_s", c->time_s}}.dump());
+        message(c->message);
+      }
+    }
+    const bool scanned = asked.scanner && asked.positioner && s.scanner_status.has_value();
+    for (const ChannelNotice& n : channels->update(s.seq, s.channel_faults, scanned)) {
+      event(n.faulted ? db::EventKind::fault : db::EventKind::info, n.message, n.detail_json);
+      message(n.message);
+    }
+  }
+
   // ---- thermal training (training_session.hpp) --------------------------------
   // Hook at every sample: a sample of a later cycle completes the one held.
   bool training_after_sample(const RunSample& s) {
@@ -437,7 +516,11 @@ struct RunEngine::Impl {
   std::vector<DeviceVerdict> verdicts() {
     const VerdictOptions vo = verdict_options_from_plan(e.plan_);
     std::vector<DeviceVerdict> out;
-    const std::uint64_t grid = have_k ? last_k + 1 : 0;
+    // The grid the devices were asked for: every sample index up to the last,
+    // less those interruptions left out (the station was not running then).
+    const std::uint64_t grid_end = have_k ? last_k + 1 : (e.options_.resume ? e.options_.resume->next_sample : 0);
+    const std::uint64_t gap = e.options_.resume ? e.options_.resume->gap_samples : 0;
+    const std::uint64_t grid = grid_end > gap ? grid_end - gap : 0;
     for (std::size_t i = 0; i < devices.size(); ++i) {
       devices[i].expected_readings = grid * e.plan_.devices[i].positions_deg.size();
       out.push_back(evaluate_device(devices[i], vo));
@@ -487,7 +570,8 @@ RunSummary RunEngine::run() {
   RunSummary sum;
   sum.final_state = machine_.state();
   sum.reason = machine_.history().empty() ? "" : machine_.history().back().reason;
-  sum.samples = m.samples;
+  sum.samples = m.samples_before + m.samples;
+  sum.session_samples = m.samples;
   sum.missed_deadlines = m.scheduler ? m.scheduler->missed_count() : 0;
   sum.suspensions = m.suspensions;
   sum.run_time_s = m.now_s();

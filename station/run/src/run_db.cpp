@@ -1,7 +1,10 @@
 #include "ats/station/run/run_db.hpp"
 
+#include "ats/db/leases.hpp"
 #include "ats/db/readers.hpp"
 #include "ats/db/repository.hpp"
+
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <map>
@@ -132,12 +135,85 @@ db::Result<ResumePoint> load_resume_point(db::Database& db, db::RowId run_id, co
     return true;
   });
   if (!st) return std::unexpected(st.error());
+
+  // Samples taken without readings (a lost scanner) still wrote their
+  // chamber_log row: the grid continues after the later of the two.
+  auto extent = db::run_extent(db, run_id);
+  if (!extent) return std::unexpected(extent.error());
+  std::optional<std::int64_t> last_k;
+  if (last) last_k = last->seq / static_cast<std::int64_t>(per_sample);
+  if (extent.value().last_chamber_log_s)
+    last_k = std::max(last_k.value_or(0), static_cast<std::int64_t>(std::llround(*extent.value().last_chamber_log_s / plan.interval_s)));
+  if (last_k) p.next_sample = static_cast<std::uint64_t>(*last_k) + 1;
+  p.samples_before = std::max<std::uint64_t>(ticks, static_cast<std::uint64_t>(extent.value().chamber_log_rows));
+
+  auto sessions = db::run_sessions(db, run_id);
+  if (!sessions) return std::unexpected(sessions.error());
+  for (const auto& s : sessions.value()) p.gap_samples += static_cast<std::uint64_t>(std::max<std::int64_t>(0, s.skipped_samples));
+
+  // Was an operator pause in force? The last state event says (engine.hpp).
+  auto events = db::events_for_run(db, run_id);
+  if (!events) return std::unexpected(events.error());
+  for (auto it = events.value().rbegin(); it != events.value().rend(); ++it) {
+    if (it->kind != db::EventKind::state || it->detail_json.empty()) continue;
+    const auto j = nlohmann::json::parse(it->detail_json, nullptr, false);
+    if (j.is_object() && j.contains("operator_pause") && j["operator_pause"].is_boolean()) {
+      p.paused = j["operator_pause"].get<bool>();
+      break;
+    }
+  }
+
   if (!last) return p;
-  p.next_sample = static_cast<std::uint64_t>(last->seq / static_cast<std::int64_t>(per_sample)) + 1;
   p.segment_index = last->cycle * per_cycle + last->segment;
   p.segment_elapsed_s = last->time_s - segment_first_s;
-  p.samples_before = ticks;
   return p;
+}
+
+db::Result<std::string> stored_chamber_endpoint(db::Database& db, db::RowId run_id) {
+  auto sessions = db::run_sessions(db, run_id);
+  if (!sessions) return std::unexpected(sessions.error());
+  for (auto it = sessions.value().rbegin(); it != sessions.value().rend(); ++it)
+    if (!it->chamber_endpoint.empty()) return it->chamber_endpoint;
+  return std::string();
+}
+
+db::Result<ResumePlan> plan_resume(db::Database& db, db::RowId run_id, const Plan& plan,
+                                   const std::vector<db::RowId>& device_ids, int this_session, const std::string& clock,
+                                   double clock_now_s, double unix_now_s) {
+  ResumePlan out;
+  auto point = load_resume_point(db, run_id, plan, device_ids);
+  if (!point) return std::unexpected(point.error());
+  out.point = std::move(point).value();
+  auto extent = db::run_extent(db, run_id);
+  if (!extent) return std::unexpected(extent.error());
+  auto sessions = db::run_sessions(db, run_id);
+  if (!sessions) return std::unexpected(sessions.error());
+
+  TimeAxisInput in;
+  const db::RunSession* last = nullptr;  // the session before this one
+  for (const auto& s : sessions.value())
+    if (s.session < this_session) last = &s;
+  if (last) {
+    const db::RunSession& s = *last;
+    out.last_session = s;
+    PriorSession prior;
+    prior.clock = s.clock;
+    prior.epoch_clock_s = s.epoch_clock_s;
+    prior.epoch_unix_s = s.epoch_unix_s;
+    prior.heartbeat_time_s = s.heartbeat_time_s;
+    prior.heartbeat_unix_s = db::parse_utc_iso8601(s.heartbeat_at_utc);
+    in.last = prior;
+  }
+  in.last_stored_s = extent.value().last_time_s();
+  if (out.point.next_sample > 0) in.last_k = static_cast<std::int64_t>(out.point.next_sample) - 1;
+  in.interval_s = plan.interval_s;
+  in.clock = clock;
+  in.clock_now_s = clock_now_s;
+  in.unix_now_s = unix_now_s;
+  out.axis = continue_time_axis(in);
+  out.point.next_sample = out.axis.next_k;
+  out.point.gap_samples += out.axis.skipped;
+  return out;
 }
 
 }  // namespace ats::station

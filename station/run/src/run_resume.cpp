@@ -14,6 +14,7 @@ thermal::RunnerConfig runner_config_for(const Plan& plan) {
   c.retries_per_call = 0;
   c.max_outage_s = plan.chamber.outage_to_safe_s;
   c.safe = plan.safe_state;
+  c.resume_after_clear_s = plan.recovery.clear_for_s;
   return c;
 }
 

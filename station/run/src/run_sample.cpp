@@ -25,13 +25,35 @@ thermal::Status worse(const thermal::Status& a, const thermal::Status& b) {
 }
 }  // namespace
 
+void Sampler::retry_faulted(Scan& scan, RunSample& sample, thermal::Status& worst) {
+  for (int ch : scan.faulted_channels()) {
+    if (std::find(used_channels_.begin(), used_channels_.end(), ch) == used_channels_.end()) continue;
+    for (int attempt = 0; attempt < plan_.recovery.channel_retries && scan.fault(ch); ++attempt) {
+      auto again = scanner_.read_channel(ch);
+      if (again) {
+        scan.replace(again.value());
+      } else {
+        sample.errors.push_back("channel " + std::to_string(ch) + " retry: " + again.error().message);
+        worst = worse(worst, thermal::status_of(again));
+        sample.scanner_status = worse(sample.scanner_status, thermal::status_of(again));
+        break;
+      }
+    }
+    if (auto why = scan.fault(ch)) sample.channel_faults.push_back({ch, *why});
+  }
+}
+
 std::vector<double> sample_angles_deg(const Plan& plan) {
   if (plan.positioner) return plan.positioner->positions_deg;
   return {std::nan("")};  // one pass; each device at its own fixed orientation
 }
 
 Sampler::Sampler(const Plan& plan, Scanner& scanner, Positioner* positioner, thermal::Clock& clock)
-    : plan_(plan), scanner_(scanner), positioner_(positioner), clock_(clock), angles_deg_(sample_angles_deg(plan)) {}
+    : plan_(plan), scanner_(scanner), positioner_(positioner), clock_(clock), angles_deg_(sample_angles_deg(plan)) {
+  const ScanConfig c = scan_config(plan);
+  used_channels_ = c.volts_channels;
+  used_channels_.insert(used_channels_.end(), c.temp_channels.begin(), c.temp_channels.end());
+}
 
 ScanConfig Sampler::scan_config(const Plan& plan) {
   ScanConfig c;
@@ -47,12 +69,12 @@ ScanConfig Sampler::scan_config(const Plan& plan) {
   return c;
 }
 
-thermal::Status Sampler::take(RunSample& sample) {
+thermal::Status Sampler::take(RunSample& sample, LinksUp up) {
   thermal::Status worst;
   for (double angle : angles_deg_) {
     const bool fixed = std::isnan(angle);
-    bool position_ok = true;
-    if (!fixed && positioner_ != nullptr) {
+    bool position_ok = up.scanner && (up.positioner || fixed || positioner_ == nullptr);
+    if (position_ok && !fixed && positioner_ != nullptr) {
       thermal::Status moved = positioner_->move_to_deg(angle);
       if (moved) {
         const double settle_s = plan_.positioner->settle_s;
@@ -63,6 +85,7 @@ thermal::Status Sampler::take(RunSample& sample) {
       if (!moved) {
         sample.errors.push_back("positioner at " + std::to_string(angle) + "°: " + moved.error().message);
         worst = worse(worst, moved);
+        sample.positioner_status = worse(sample.positioner_status, moved);
         position_ok = false;
       }
     }
@@ -74,8 +97,10 @@ thermal::Status Sampler::take(RunSample& sample) {
       } else {
         sample.errors.push_back("scan: " + r.error().message);
         worst = worse(worst, thermal::status_of(r));
+        sample.scanner_status = worse(sample.scanner_status, thermal::status_of(r));
       }
     }
+    if (scan) retry_faulted(*scan, sample, worst);
     if (scan && plan_.fixture_channel && !sample.fixture_temp_c)
       sample.fixture_temp_c = scan->value(*plan_.fixture_channel);
     for (std::size_t i = 0; i < plan_.devices.size(); ++i) {

@@ -179,9 +179,12 @@ DeviceVerdict evaluate_device(const DeviceData& data, const VerdictOptions& o) {
   {
     const double fraction =
         data.expected_readings > 0 ? static_cast<double>(valid) / static_cast<double>(data.expected_readings) : 0.0;
-    VerdictCheck c{"completeness", fraction >= o.min_completeness ? CheckStatus::pass : CheckStatus::fail,
+    // Too few readings do not show the unit is bad (a loose cable, a lost
+    // link): the device cannot be judged — inconclusive, not fail.
+    VerdictCheck c{"completeness", fraction >= o.min_completeness ? CheckStatus::pass : CheckStatus::not_evaluated,
                    fraction, o.min_completeness, "fraction", ""};
     c.detail = std::to_string(valid) + " of " + std::to_string(data.expected_readings) + " readings valid";
+    if (c.status != CheckStatus::pass) c.detail += ": too many missing to judge the device";
     v.checks.push_back(c);
   }
   {

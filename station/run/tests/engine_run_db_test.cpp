@@ -181,6 +181,36 @@ TEST(LoadResumePoint, ContinuesAfterTheLastStoredSampleInItsSegment) {
   EXPECT_DOUBLE_EQ(p.prior[1].readings[0].a_i_g, 1.0);
 }
 
+TEST(LoadResumePoint, SamplesThatStoredOnlyTheirChamberLogStillCountAndTheGridContinuesAfterThem) {
+  Store st;
+  DbRunRecorder rec(st.plan, *st.db, *st.writer, st.run_id, st.device_ids);
+  for (std::uint64_t k = 0; k < 10; ++k) rec.record_sample(sample(k, 1));
+  for (std::uint64_t k = 10; k < 25; ++k) {  // the scanner lost: no readings, the chamber log goes on
+    RunSample s = sample(k, 1);
+    for (auto& r : s.readings) r.volts.reset();
+    rec.record_sample(s);
+  }
+  ASSERT_TRUE(rec.flush().has_value());
+  const auto p = load_resume_point(*st.db, st.run_id, st.plan, st.device_ids).value();
+  EXPECT_EQ(p.next_sample, 25u) << "after the last chamber_log row (t = 48 s), not the last sample (t = 18 s)";
+  EXPECT_EQ(p.samples_before, 25u);
+  EXPECT_EQ(p.prior[0].readings.size(), 20u);
+}
+
+TEST(LoadResumePoint, AnOperatorPauseInForceAtTheLastStateEventIsResumed) {
+  Store st;
+  DbRunRecorder rec(st.plan, *st.db, *st.writer, st.run_id, st.device_ids);
+  rec.record_event(10.0, db::EventKind::state, "paused: operator pause",
+                   R"({"from":"running","to":"paused","operator_pause":true})");
+  rec.record_event(12.0, db::EventKind::operator_action, "stop requested (run left resumable)");
+  rec.record_event(12.0, db::EventKind::state, "interrupted: operator stop",
+                   R"({"from":"paused","to":"interrupted","operator_pause":true})");
+  EXPECT_TRUE(load_resume_point(*st.db, st.run_id, st.plan, st.device_ids).value().paused);
+  rec.record_event(20.0, db::EventKind::state, "running: operator resume",
+                   R"({"from":"paused","to":"running","operator_pause":false})");
+  EXPECT_FALSE(load_resume_point(*st.db, st.run_id, st.plan, st.device_ids).value().paused);
+}
+
 TEST(LoadResumePoint, ARunWithoutSamplesStartsAtTheBeginning) {
   Store st;
   const auto p = load_resume_point(*st.db, st.run_id, st.plan, st.device_ids).value();

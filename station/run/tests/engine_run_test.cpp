@@ -1,11 +1,8 @@
-// RunEngine against in-process simulations (no Modbus, no ptys): the chamber
-// model behind thermal::InProcessChamber (with outage windows), a scanner that
-// reads the model, a stepped clock that advances the model, an in-memory recorder.
-#include "ats/station/run/engine.hpp"
-#include "ats/thermal/chamber_model.hpp"
-#include "ats/thermal/chamber_model_adapter.hpp"
-#include "ats/thermal/chamber_params.hpp"
-#include "ats/thermal/clocks.hpp"
+// RunEngine against in-process simulations (no Modbus, no ptys): see
+// engine_bench.hpp (the chamber model behind thermal::InProcessChamber with
+// outage windows, a scanner that reads the model, a stepped clock, an
+// in-memory recorder).
+#include "engine_bench.hpp"
 
 #include <gtest/gtest.h>
 
@@ -16,137 +13,7 @@
 namespace ats::station {
 namespace {
 
-constexpr const char* kPlanText = R"(
-[station]
-id = "TS-UNIT"
-operator = "unit"
-[chamber]
-transport = "tcp"
-host = "127.0.0.1"
-register_map = "watlow-f4t"
-outage_to_safe_s = 6
-[scanner]
-device = "/tmp/unused"
-nplc = 1
-channels = [101, 102, 103]
-fixture_channel = 103
-[[devices]]
-serial = "U-1"
-model = "QA-3000"
-lot = "L-UNIT"
-output_channel = 101
-load_ohm = 1000.0
-[[devices]]
-serial = "U-2"
-model = "QA-3000"
-lot = "L-UNIT"
-output_channel = 102
-load_ohm = 1000.0
-[profile]
-start_temp_c = 20
-[[profile.segments]]
-kind = "ramp"
-target_c = 25
-rate_c_per_min = 2.0
-[[profile.segments]]
-kind = "hold"
-duration_s = 60
-[sampling]
-interval_s = 2
-[limits]
-min_air_temp_c = -45
-max_air_temp_c = 75
-min_dut_temp_c = -42
-max_dut_temp_c = 72
-max_rate_c_per_min = 3.0
-max_air_dut_diff_c = 15
-[control]
-mode = "cascade"
-[safe_state]
-action = "go_to_safe_temp"
-safe_temp_c = 20
-safe_hold_s = 600
-resume_when_clear = true
-)";
-
-/// Reads the chamber model: device outputs ~1.3 V, the fixture channel its true temperature.
-class ModelScanner final : public Scanner {
- public:
-  explicit ModelScanner(thermal::ChamberModel& m) : model_(m) {}
-  thermal::Result<std::string> identify() override { return std::string("ATS,MODEL-SCANNER,0,1"); }
-  thermal::Status configure(const ScanConfig& c) override {
-    config_ = c;
-    return {};
-  }
-  thermal::Result<Scan> scan() override {
-    ++scans;
-    Scan s;
-    for (int ch : config_.volts_channels) s.readings.push_back({ch, ChannelKind::volts_dc, 1.3 + 1e-5 * ch});
-    for (int ch : config_.temp_channels) s.readings.push_back({ch, ChannelKind::temp_c, model_.true_fixture_temp_c()});
-    std::sort(s.readings.begin(), s.readings.end(), [](auto& a, auto& b) { return a.channel < b.channel; });
-    return s;
-  }
-  std::string endpoint() const override { return "model-scanner"; }
-  thermal::Result<ScanReading> read_channel(int channel) override {
-    auto s = scan();
-    for (const auto& r : s.value().readings)
-      if (r.channel == channel) return r;
-    return thermal::fatal("model-scanner: no channel " + std::to_string(channel));
-  }
-  thermal::Status reconnect() override { return {}; }
-  int scans = 0;
-
- private:
-  thermal::ChamberModel& model_;
-  ScanConfig config_;
-};
-
-struct MemoryRecorder final : RunRecorder {
-  std::vector<RunSample> samples;
-  std::vector<std::pair<db::EventKind, std::string>> events;
-  std::vector<RunState> statuses;
-  void record_sample(const RunSample& s) override { samples.push_back(s); }
-  void record_event(double, db::EventKind k, std::string_view m, std::string_view) override {
-    events.emplace_back(k, std::string(m));
-  }
-  thermal::Status record_status(RunState s, std::string_view) override {
-    statuses.push_back(s);
-    return {};
-  }
-  thermal::Status flush() override { return {}; }
-  bool has(const std::string& prefix) const {
-    return std::any_of(events.begin(), events.end(), [&](auto& e) { return e.second.rfind(prefix, 0) == 0; });
-  }
-};
-
-/// One simulated station: model, in-process chamber, scanner, stepped clock.
-struct Bench {
-  Plan plan;
-  std::unique_ptr<thermal::ChamberModel> model;
-  std::unique_ptr<thermal::InProcessChamber> chamber;
-  std::unique_ptr<ModelScanner> scanner;
-  thermal::SteppedClock clock;
-  MemoryRecorder recorder;
-
-  explicit Bench(std::string text = kPlanText, thermal::ChamberFaults faults = {}) {
-    auto loaded = load_plan_text(text, "unit-plan.toml");
-    EXPECT_TRUE(loaded.ok()) << (loaded.errors.empty() ? "" : format_plan_error(loaded.errors[0]));
-    plan = *loaded.plan;
-    auto params = thermal::load_chamber_params(std::string(ATS_SOURCE_DIR) + "/fixtures/rig/chamber.toml");
-    EXPECT_TRUE(params.has_value());
-    model = std::make_unique<thermal::ChamberModel>(params.value(), 2);
-    chamber = std::make_unique<thermal::InProcessChamber>(*model, faults);
-    scanner = std::make_unique<ModelScanner>(*model);
-    clock.set_on_advance([this](double dt_s) { model->advance_s(dt_s); });
-  }
-  RunSummary run(EngineOptions o, std::function<void(RunEngine&, std::uint64_t)> at_sample = {}) {
-    RunEngine* self = nullptr;
-    if (at_sample) o.after_sample = [&](double, std::uint64_t k) { at_sample(*self, k); };
-    RunEngine engine(plan, {chamber.get(), scanner.get(), nullptr}, clock, recorder, o);
-    self = &engine;
-    return engine.run();
-  }
-};
+using namespace engine_bench;
 
 // Nominal profile 150 s + 60 s; the cascade and preconditioning add some.
 constexpr double kNominalProfile_s = 210.0;
@@ -245,11 +112,6 @@ TEST(RunEngine, InterruptLeavesTheChamberAloneAndTheRunResumable) {
   EXPECT_EQ(b.chamber->written_setpoints_c().size(), writes);
 }
 
-thermal::ChamberFaults outage(double from_s, double to_s) {
-  thermal::ChamberFaults f;
-  f.outages.push_back({from_s, to_s});
-  return f;
-}
 
 TEST(RunEngine, ALinkOutageSuspendsAndTheRunResumesByItselfWhenItClears) {
   Bench b(kPlanText, outage(60.0, 90.0));

@@ -93,14 +93,15 @@ TEST(EvaluateDevice, FailsTheBiasTcCheckWhenTheLimitIsBelowTheDevice) {
     EXPECT_EQ(c.status, c.name == "bias_tc" ? CheckStatus::fail : CheckStatus::pass) << c.name;
 }
 
-TEST(EvaluateDevice, FailsCompletenessWhenReadingsAreMissing) {
+TEST(EvaluateDevice, ADeviceWithTooManyMissingReadingsIsInconclusiveNotFailed) {
   DeviceData d = synthetic_device(kNoise_ug);
   for (std::size_t i = 0; i < d.readings.size(); i += 50) d.readings[i].valid = false;  // 2 % lost
   const DeviceVerdict v = evaluate_device(d, options_with_acceptance());
   EXPECT_EQ(v.checks[0].name, "completeness");
-  EXPECT_EQ(v.checks[0].status, CheckStatus::fail);
+  EXPECT_EQ(v.checks[0].status, CheckStatus::not_evaluated);
   EXPECT_NEAR(v.checks[0].value, 0.98, 1e-3);
-  EXPECT_EQ(v.overall, OverallVerdict::fail);
+  EXPECT_NE(v.checks[0].detail.find("too many missing"), std::string::npos) << v.checks[0].detail;
+  EXPECT_EQ(v.overall, OverallVerdict::inconclusive);
 }
 
 TEST(EvaluateDevice, FailsTheTemperatureBandWhenADeviceLeftTheLimits) {
@@ -125,12 +126,13 @@ TEST(EvaluateDevice, WithoutAcceptanceChecksOnlyCompletenessAndBand) {
   EXPECT_EQ(v.overall, OverallVerdict::pass);
 }
 
-TEST(EvaluateDevice, AnEmptyDeviceFailsCompleteness) {
+TEST(EvaluateDevice, ADeviceWithoutReadingsCannotBeJudged) {
   DeviceData d;
   d.serial = "SN-0";
   d.expected_readings = 10;
   const DeviceVerdict v = evaluate_device(d, VerdictOptions{});
-  EXPECT_EQ(v.overall, OverallVerdict::fail);
+  EXPECT_EQ(v.checks[0].status, CheckStatus::not_evaluated);
+  EXPECT_EQ(v.overall, OverallVerdict::inconclusive);
 }
 
 }  // namespace

@@ -11,11 +11,18 @@
 //   paused           operator pause: the runner is not stepped (the chamber
 //                    keeps its last setpoint), its clock is frozen; the chamber
 //                    is read for the samples, which continue.
-//   suspended        the runner is in its safe state (link lost, reading out
-//                    of band): the chamber goes to the plan's safe state; the
-//                    runner resumes by itself when the condition clears and the
-//                    engine follows. With safe_state.resume_when_clear = false,
-//                    or on a fatal chamber error, the engine aborts at once.
+//   suspended        the runner is in its safe state (chamber link lost, reading
+//                    out of band, an instrument link lost — LinkSupervisor: the
+//                    runner is then given no device temperature, so the profile
+//                    holds): the chamber goes to the plan's safe state; lost
+//                    instrument links are reopened with bounded back-off; the
+//                    runner resumes by itself once every condition has held
+//                    clear for recovery.clear_for_s, and the engine returns to
+//                    the state the run was in. With safe_state.resume_when_clear
+//                    = false, or on a fatal chamber error, the engine aborts at
+//                    once; it also aborts (SuspensionPolicy) on more than
+//                    recovery.max_suspensions_per_hour suspensions within an
+//                    hour and on one lasting longer than recovery.recover_within_s.
 //   finishing        profile done: flush, verdict per device.
 //   completed / aborted / interrupted: see run_state.hpp. On abort the
 //                    chamber is sent to its safe state: go_to_safe_temp writes
@@ -25,10 +32,16 @@
 //                    left to its own controller: the process ends.
 //
 // Sampling: sample k is due at t_k = epoch + k·interval_s on the run clock
-// (DeadlineScheduler: no drift, missed deadlines counted). Each sample: every
-// positioner angle visited and scanned (Sampler), then one ProfileRunner
-// control period with the fresh device temperature, then the sample (with the
-// chamber reading of that period) goes to the RunRecorder at once.
+// (DeadlineScheduler: no drift, missed deadlines counted). Each sample: lost
+// links whose reconnect is due are tried, every positioner angle visited and
+// scanned (Sampler, faulted channels retried; ChannelWatch tells each streak
+// of a failing channel once), then one ProfileRunner control period with the
+// fresh device temperature, then the sample (with the chamber reading of that
+// period) goes to the RunRecorder at once.
+//
+// Every state change is an event whose detail is {"from":…,"to":…,
+// "operator_pause":bool}: a resumed run reads the last one back to resume
+// paused when an operator pause was in force (ResumePoint::paused).
 //
 // Device temperature for the cascade: the scanner's fixture channel when the
 // plan has one, else the mean of the devices' internal sensors, else the
@@ -75,7 +88,11 @@ struct ResumePoint {
   std::uint64_t next_sample = 0;   ///< first k to take (the grid continues)
   int segment_index = 0;           ///< into the full timeline: segment in progress at the last sample
   double segment_elapsed_s = 0.0;  ///< time already spent in it, s (holds continue with the rest)
-  std::uint64_t samples_before = 0;    ///< samples the run already has
+  std::uint64_t samples_before = 0;    ///< samples the run already took (one chamber_log row each)
+  /// Grid samples that interruptions left out before this session (not
+  /// expected of the devices: the station was not running).
+  std::uint64_t gap_samples = 0;
+  bool paused = false;                 ///< an operator pause was in force when the run stopped
   std::vector<DeviceData> prior;       ///< readings already stored, per device (for the verdict)
 };
 
@@ -91,6 +108,8 @@ struct EngineOptions {
   std::function<void(const ProgressSnapshot&)> on_progress;
   /// One line for the operator at every state change and fault.
   std::function<void(const std::string&)> on_message;
+  /// Every state change (after it is recorded): for supervisors (`ats run --json`).
+  std::function<void(const Transition&)> on_state;
   /// Called after every sample with the run time, s (tests inject faults here).
   std::function<void(double run_time_s, std::uint64_t k)> after_sample;
 };
@@ -98,7 +117,8 @@ struct EngineOptions {
 struct RunSummary {
   RunState final_state = RunState::idle;
   std::string reason;                 ///< of the last transition
-  std::uint64_t samples = 0;          ///< taken by this process
+  std::uint64_t samples = 0;          ///< taken over the whole run (every session)
+  std::uint64_t session_samples = 0;  ///< taken by this process
   std::uint64_t missed_deadlines = 0;
   std::uint64_t suspensions = 0;
   double run_time_s = 0.0;            ///< run clock at the end, s
@@ -107,7 +127,7 @@ struct RunSummary {
 
 /// RunnerConfig for a plan: mode, control period = interval_s (the runner is
 /// stepped once per sample), outage threshold from chamber.outage_to_safe_s,
-/// safe state as planned.
+/// safe state as planned, clear-for time from recovery.clear_for_s.
 thermal::RunnerConfig runner_config_for(const Plan& plan);
 
 /// The plan's profile as the timeline of a resumed run: the segment in

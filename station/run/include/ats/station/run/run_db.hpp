@@ -17,10 +17,12 @@
 #pragma once
 
 #include "ats/db/database.hpp"
+#include "ats/db/leases.hpp"
 #include "ats/db/records.hpp"
 #include "ats/db/sample_writer.hpp"
 #include "ats/station/run/engine.hpp"
 #include "ats/station/run/run_recorder.hpp"
+#include "ats/station/run/time_axis.hpp"
 
 #include <optional>
 #include <vector>
@@ -64,11 +66,32 @@ class DbRunRecorder final : public RunRecorder {
 [[nodiscard]] db::Result<std::vector<db::RowId>> register_run_devices(db::Database& db, db::RowId run_id, const Plan& plan);
 
 /// Where the stored data of `run_id` ends, for RunEngine's ResumePoint:
-/// next_sample = (last seq / R) + 1; the segment in progress is the last
-/// row's (cycle, segment); its elapsed time is the last row's time_s minus
-/// the first row of that segment; prior readings per device for the verdict.
-/// A run without samples resumes at sample 0, segment 0. Fails when the store does.
+/// next_sample = 1 + the last grid index stored, in samples (last seq / R) or
+/// in chamber_log (time_s / interval_s: a sample whose scan failed stored no
+/// readings but its chamber_log row); the segment in progress is the last
+/// sample row's (cycle, segment); its elapsed time is that row's time_s minus
+/// the first row of that segment; samples_before = samples taken (chamber_log
+/// rows); gap_samples = what the sessions' interruptions left out; paused =
+/// the operator_pause of the last state event; prior readings per device for
+/// the verdict. A run without samples resumes at sample 0, segment 0. Fails
+/// when the store does.
 [[nodiscard]] db::Result<ResumePoint> load_resume_point(db::Database& db, db::RowId run_id, const Plan& plan,
                                                         const std::vector<db::RowId>& device_ids);
+
+/// The chamber endpoint the run's last session stored ("" when none did, e.g.
+/// a run started before sessions existed). `ats run --resume` reuses it.
+[[nodiscard]] db::Result<std::string> stored_chamber_endpoint(db::Database& db, db::RowId run_id);
+
+/// What a resumed session continues with: the ResumePoint with next_sample
+/// and gap_samples set from the time axis (time_axis.hpp: the clock and epoch
+/// of the session before `this_session`, what is stored, this session's clock now).
+struct ResumePlan {
+  ResumePoint point;
+  TimeAxisContinuation axis;
+  std::optional<db::RunSession> last_session;  ///< the session before this one; none for runs without sessions
+};
+[[nodiscard]] db::Result<ResumePlan> plan_resume(db::Database& db, db::RowId run_id, const Plan& plan,
+                                                 const std::vector<db::RowId>& device_ids, int this_session,
+                                                 const std::string& clock, double clock_now_s, double unix_now_s);
 
 }  // namespace ats::station

@@ -9,6 +9,13 @@
 // and its temperature (internal sensor channel if the device has one, else
 // the fixture channel, else none). Raw readings are kept; derived values are
 // recomputable from them.
+//
+// Partial scans: a channel whose reading is faulted (overload, out of range:
+// a loose cable) is read again on its own plan.recovery.channel_retries times
+// (Scanner::read_channel); if it is still faulted, the readings that need it
+// have no value (recorded as missing for that device and sample) and the
+// channel is listed in RunSample::channel_faults. The other devices' readings
+// are kept.
 #pragma once
 
 #include "ats/station/plan/plan.hpp"
@@ -36,6 +43,12 @@ struct DeviceSampleReading {
   std::optional<int> temp_channel;  ///< the channel temp_c came from
 };
 
+/// A channel still faulted after its retries, in one sample.
+struct ChannelFault {
+  int channel = 0;
+  std::string message;  ///< the scanner's reason, with the raw reply
+};
+
 struct RunSample {
   std::uint64_t seq = 0;        ///< k, the sample's index on the run's grid (0-based)
   double time_s = 0.0;          ///< t_k on the run clock, s
@@ -48,6 +61,16 @@ struct RunSample {
   std::optional<double> fixture_temp_c;  ///< fixture channel of the scanner (else the controller's product probe), °C
   std::vector<DeviceSampleReading> readings;
   std::vector<std::string> errors;       ///< instrument failures during this sample (one line each)
+  std::vector<ChannelFault> channel_faults;  ///< channels still faulted after their retries
+  thermal::Status scanner_status;        ///< worst scanner outcome of this sample (ok when not asked)
+  thermal::Status positioner_status;     ///< worst positioner outcome of this sample
+};
+
+/// Which instrument links the sampler may use (a lost link is left alone
+/// until LinkSupervisor has reopened it).
+struct LinksUp {
+  bool scanner = true;
+  bool positioner = true;
 };
 
 /// Angles visited on each sample: the positioner's positions, or one pseudo
@@ -64,12 +87,14 @@ class Sampler {
   /// output channel, temperature channels = devices' temp channels + fixture.
   static ScanConfig scan_config(const Plan& plan);
 
-  /// Visit every angle (move, wait settled, scan) and fill `sample.readings`,
-  /// `fixture_temp_c` and `errors`. Never throws for instrument failures:
-  /// a failed scan leaves that position's readings without values and adds
-  /// an error line; the returned Status is the worst outcome seen (ok when
-  /// every scan succeeded).
-  [[nodiscard]] thermal::Status take(RunSample& sample);
+  /// Visit every angle (move, wait settled, scan, retry faulted channels) and
+  /// fill `sample.readings`, `fixture_temp_c`, `errors`, `channel_faults` and
+  /// the per-instrument statuses. Never throws for instrument failures: a
+  /// failed scan leaves that position's readings without values and adds an
+  /// error line; an instrument whose link is not up is not asked (its
+  /// readings are missing). The returned Status is the worst outcome seen (ok
+  /// when every call succeeded; faulted channels do not count).
+  [[nodiscard]] thermal::Status take(RunSample& sample, LinksUp up = {});
 
  private:
   const Plan& plan_;
@@ -77,6 +102,11 @@ class Sampler {
   Positioner* positioner_;
   thermal::Clock& clock_;
   std::vector<double> angles_deg_;
+  std::vector<int> used_channels_;  ///< channels a reading or the fixture needs
+
+  /// Read each faulted channel the plan uses again (channel_retries times);
+  /// what stays faulted goes to sample.channel_faults.
+  void retry_faulted(Scan& scan, RunSample& sample, thermal::Status& worst);
 };
 
 }  // namespace ats::station

@@ -6,6 +6,9 @@
 //  1. completeness   valid readings / expected readings >= min_completeness
 //                    (expected = samples taken × positions of the device; a
 //                    reading is invalid when the scanner gave none / overload).
+//                    Below it the check is not_evaluated (the device gets
+//                    inconclusive, not fail): missing readings do not show the
+//                    unit is bad, they leave it unjudged.
 //  2. temp_band      every device-temperature reading inside the plan's hard
 //                    limits [min_dut_temp_c, max_dut_temp_c].
 //  3. acceptance     only when the plan has an [acceptance] section. A
@@ -107,7 +110,7 @@ struct DeviceVerdict {
 /// "training" check of a plan with [training] (training_session.hpp).
 OverallVerdict overall_of(const std::vector<VerdictCheck>& checks);
 
-/// Evaluate one device. Never throws for data (empty data → completeness fails).
+/// Evaluate one device. Never throws for data (empty data → completeness not evaluated).
 DeviceVerdict evaluate_device(const DeviceData& data, const VerdictOptions& options);
 
 /// Least-squares fit of the model in the file comment; nullopt when there are
