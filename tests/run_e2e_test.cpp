@@ -148,7 +148,7 @@ TEST(RunEndToEnd, AKilledRunResumesWithTheSameGuidOnOneTimeAxisAndStoresNothingT
   // second), which the resumed session's row counts as left out: the rig's
   // clock went on while they were taken, and so does the run's time axis.
   ASSERT_EQ(after.sessions.size(), 2u);
-  const std::int64_t skipped = after.sessions[1].skipped_samples;
+  const std::int64_t skipped = after.sessions[1].axis.skipped_samples;
   const auto ticks = after.readings_per_tick(kReadingsPerSample);
   EXPECT_EQ(static_cast<std::int64_t>(ticks.size()) + skipped, ticks.rbegin()->first + 1)
       << "no sample index is missing but those the interruption left out";
@@ -162,8 +162,8 @@ TEST(RunEndToEnd, AKilledRunResumesWithTheSameGuidOnOneTimeAxisAndStoresNothingT
   // before the kill on top). One interval per session boundary of slack.
   constexpr int kHoldSegment = 1;  // 0-based: ramp, hold
   double held_s = 0.0;
-  for (const auto& session : {std::pair{0.0, after.sessions[1].first_time_s.value_or(0.0)},
-                              std::pair{after.sessions[1].first_time_s.value_or(0.0), 1e18}}) {
+  for (const auto& session : {std::pair{0.0, after.sessions[1].axis.first_time_s.value_or(0.0)},
+                              std::pair{after.sessions[1].axis.first_time_s.value_or(0.0), 1e18}}) {
     std::optional<double> first, last;
     for (const auto& smp : after.samples)
       if (smp.segment == kHoldSegment && smp.time_s >= session.first && smp.time_s < session.second) {

@@ -38,12 +38,12 @@ RunSession read_session(const Statement& st) {
   s.heartbeat_time_s = st.column_optional_double(8);
   if (!st.column_is_null(9)) s.ended_at_utc = st.column_text(9);
   s.end_reason = st.column_text(10);
-  s.chamber_endpoint = st.column_text(11);
-  s.clock = st.column_text(12);
-  s.epoch_clock_s = st.column_optional_double(13);
-  s.epoch_unix_s = st.column_optional_double(14);
-  s.first_time_s = st.column_optional_double(15);
-  s.skipped_samples = st.column_int(16);
+  s.axis.chamber_endpoint = st.column_text(11);
+  s.axis.clock = st.column_text(12);
+  s.axis.epoch_clock_s = st.column_optional_double(13);
+  s.axis.epoch_unix_s = st.column_optional_double(14);
+  s.axis.first_time_s = st.column_optional_double(15);
+  s.axis.skipped_samples = st.column_int(16);
   return s;
 }
 
@@ -215,13 +215,13 @@ Result<AcquiredLease> acquire_run_lease(Database& db, const NewSession& n, doubl
   s.bind(5, n.holder.process_start);
   s.bind(6, at);
   s.bind(7, at);
-  s.bind(8, n.first_time_s);
-  s.bind(9, n.chamber_endpoint);
-  s.bind(10, n.clock);
-  s.bind(11, n.epoch_clock_s);
-  s.bind(12, n.epoch_unix_s);
-  s.bind(13, n.first_time_s);
-  s.bind(14, static_cast<std::int64_t>(n.skipped_samples));
+  s.bind(8, n.axis.first_time_s);
+  s.bind(9, n.axis.chamber_endpoint);
+  s.bind(10, n.axis.clock);
+  s.bind(11, n.axis.epoch_clock_s);
+  s.bind(12, n.axis.epoch_unix_s);
+  s.bind(13, n.axis.first_time_s);
+  s.bind(14, static_cast<std::int64_t>(n.axis.skipped_samples));
   if (auto st = s.run(); !st) return fail(in_file(db, "start session of run " + guid, st.error()));
   if (auto st = db.commit(); !st) return fail(in_file(db, "acquire lease", st.error()));
   return out;

@@ -27,9 +27,9 @@ NewSession session_of(RowId run, const ProcessIdentity& who) {
   NewSession n;
   n.run_id = run;
   n.holder = who;
-  n.chamber_endpoint = "tcp://127.0.0.1:15020 unit 1";
-  n.clock = "real";
-  n.first_time_s = 0.0;
+  n.axis.chamber_endpoint = "tcp://127.0.0.1:15020 unit 1";
+  n.axis.clock = "real";
+  n.axis.first_time_s = 0.0;
   return n;
 }
 

@@ -149,7 +149,7 @@ db::Result<ResumePoint> load_resume_point(db::Database& db, db::RowId run_id, co
 
   auto sessions = db::run_sessions(db, run_id);
   if (!sessions) return std::unexpected(sessions.error());
-  for (const auto& s : sessions.value()) p.gap_samples += static_cast<std::uint64_t>(std::max<std::int64_t>(0, s.skipped_samples));
+  for (const auto& s : sessions.value()) p.gap_samples += static_cast<std::uint64_t>(std::max<std::int64_t>(0, s.axis.skipped_samples));
 
   // Was an operator pause in force? The last state event says (engine.hpp).
   auto events = db::events_for_run(db, run_id);
@@ -173,7 +173,7 @@ db::Result<std::string> stored_chamber_endpoint(db::Database& db, db::RowId run_
   auto sessions = db::run_sessions(db, run_id);
   if (!sessions) return std::unexpected(sessions.error());
   for (auto it = sessions.value().rbegin(); it != sessions.value().rend(); ++it)
-    if (!it->chamber_endpoint.empty()) return it->chamber_endpoint;
+    if (!it->axis.chamber_endpoint.empty()) return it->axis.chamber_endpoint;
   return std::string();
 }
 
@@ -197,9 +197,9 @@ db::Result<ResumePlan> plan_resume(db::Database& db, db::RowId run_id, const Pla
     const db::RunSession& s = *last;
     out.last_session = s;
     PriorSession prior;
-    prior.clock = s.clock;
-    prior.epoch_clock_s = s.epoch_clock_s;
-    prior.epoch_unix_s = s.epoch_unix_s;
+    prior.clock = s.axis.clock;
+    prior.epoch_clock_s = s.axis.epoch_clock_s;
+    prior.epoch_unix_s = s.axis.epoch_unix_s;
     prior.heartbeat_time_s = s.heartbeat_time_s;
     prior.heartbeat_unix_s = db::parse_utc_iso8601(s.heartbeat_at_utc);
     in.last = prior;

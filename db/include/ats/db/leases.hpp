@@ -44,6 +44,18 @@ struct ProcessIdentity {
 /// field 22 of /proc/self/stat.
 ProcessIdentity this_process();
 
+/// A session's place on the run's one time axis: what it learns once its
+/// links are open (its clock, where run time 0 is on it, where it starts and
+/// what the interruption before it left out) and the endpoint it used.
+struct SessionTimeAxis {
+  std::string chamber_endpoint;             ///< e.g. "tcp://127.0.0.1:15020 unit 1" (a resume reuses it)
+  std::string clock;                        ///< "real", "rig-stepped", "rig-scaled xN"
+  std::optional<double> epoch_clock_s;      ///< the session clock's reading at run time 0, s
+  std::optional<double> epoch_unix_s;       ///< UTC (Unix s) at run time 0 (wall-clock sessions)
+  std::optional<double> first_time_s;       ///< run time at the session's start, s
+  std::int64_t skipped_samples = 0;         ///< grid samples left out by the interruption before it
+};
+
 /// One row of run_sessions (with the run's GUID).
 struct RunSession {
   RowId run_id = 0;
@@ -55,24 +67,14 @@ struct RunSession {
   std::optional<double> heartbeat_time_s;   ///< run time at the last heartbeat, s
   std::optional<std::string> ended_at_utc;  ///< nullopt while the lease is held
   std::string end_reason;
-  std::string chamber_endpoint;
-  std::string clock;
-  std::optional<double> epoch_clock_s;      ///< the session clock's reading at run time 0, s
-  std::optional<double> epoch_unix_s;       ///< UTC (Unix s) at run time 0
-  std::optional<double> first_time_s;       ///< run time at the session's start, s
-  std::int64_t skipped_samples = 0;         ///< grid samples left out by the interruption before it
+  SessionTimeAxis axis;                     ///< its clock and where it stands on the run's time axis
 };
 
 /// What a new session records when it takes the lease.
 struct NewSession {
   RowId run_id = 0;
   ProcessIdentity holder;  ///< usually this_process()
-  std::string chamber_endpoint;
-  std::string clock;
-  std::optional<double> epoch_clock_s;
-  std::optional<double> epoch_unix_s;
-  std::optional<double> first_time_s;
-  std::int64_t skipped_samples = 0;
+  SessionTimeAxis axis;    ///< as far as known when the lease is taken (record_session_time_axis completes it)
 };
 
 struct AcquiredLease {
@@ -96,16 +98,6 @@ bool lease_is_stale(const RunSession& s, double now_unix_s, double stale_after_s
 /// ErrorCode::held when the session no longer holds the lease (taken over).
 [[nodiscard]] Status renew_run_lease(Database& db, RowId run_id, int session, std::optional<double> run_time_s);
 
-/// What a session learns once its links are open: its clock, where run time 0
-/// is on it, where it starts and what the interruption before it left out.
-struct SessionTimeAxis {
-  std::string chamber_endpoint;
-  std::string clock;
-  std::optional<double> epoch_clock_s;
-  std::optional<double> epoch_unix_s;
-  std::optional<double> first_time_s;
-  std::int64_t skipped_samples = 0;
-};
 
 /// Store `axis` in the session row (also as heartbeat_time_s = first_time_s).
 /// not_found when the session does not exist.
