@@ -21,6 +21,8 @@
 
 #include <chrono>
 #include <filesystem>
+#include <memory>
+#include <optional>
 #include <thread>
 
 namespace fs = std::filesystem;
@@ -71,6 +73,29 @@ bool wait_state_line(const fs::path& out, const std::string& state, std::chrono:
     std::this_thread::sleep_for(10ms);
   }
   return false;
+}
+
+/// The e2e plan (plan_in), its rig in this process and `ats run` on it
+/// (output in dir/out1.txt), once the run has stored `samples` samples.
+struct LiveRun {
+  fs::path plan;
+  std::unique_ptr<station::VirtualRig> rig;
+  fs::path db;
+  std::optional<test::Child> first;
+  bool ready = false;  ///< the rig started and the samples were stored in time
+  std::string chamber() const { return rig->endpoints().chamber; }
+};
+
+LiveRun start_live(const test::TempDir& dir, std::int64_t samples) {
+  LiveRun r;
+  r.plan = plan_in(dir.path());
+  r.rig = test::start_rig(r.plan);
+  if (!r.rig) return r;
+  r.db = dir / "ats.db";
+  r.first.emplace(station(run_args(r.plan, r.db, r.chamber()), dir / "out1.txt"));
+  r.ready = wait_samples(r.db, samples * kReadingsPerSample);
+  if (!r.ready) ADD_FAILURE() << "no " << samples << " samples stored: " << test::read_file(dir / "out1.txt");
+  return r;
 }
 
 std::string hostname() {
@@ -124,12 +149,10 @@ TEST(RunRecovery, ARigKilledAndRestartedMidRunIsReconnectedAndTheRunCompletesOnI
 
 TEST(RunRecovery, ASecondResumeOfARunALiveProcessDrivesIsRefusedNamingItAndTheLiveRunLosesNothing) {
   test::TempDir dir("ats-recovery");
-  const fs::path plan = plan_in(dir.path());
-  auto rig = test::start_rig(plan);
-  ASSERT_TRUE(rig);
-  const fs::path db = dir / "ats.db";
-  test::Child first = station(run_args(plan, db, rig->endpoints().chamber), dir / "out1.txt");
-  ASSERT_TRUE(wait_samples(db, 20 * kReadingsPerSample)) << test::read_file(dir / "out1.txt");
+  LiveRun live = start_live(dir, 20);
+  ASSERT_TRUE(live.ready);
+  const fs::path& db = live.db;
+  test::Child& first = *live.first;
   const auto run_line = test::last_json_line_where(test::read_file(dir / "out1.txt"), "type", "run");
   ASSERT_TRUE(run_line) << "ats run --json says which run it drives first";
   const std::string guid = run_line->value("run_id", "");
@@ -162,13 +185,10 @@ TEST(RunRecovery, ASecondResumeOfARunALiveProcessDrivesIsRefusedNamingItAndTheLi
 
 TEST(RunRecovery, ASecondRunOnAScannerAnotherRunHoldsIsRefusedNamingTheHolderBeforeAnyRunIsCreated) {
   test::TempDir dir("ats-recovery");
-  const fs::path plan = plan_in(dir.path());
-  auto rig = test::start_rig(plan);
-  ASSERT_TRUE(rig);
-  const fs::path db = dir / "ats.db";
-  test::Child first = station(run_args(plan, db, rig->endpoints().chamber), dir / "out1.txt");
-  ASSERT_TRUE(wait_samples(db, 5 * kReadingsPerSample)) << test::read_file(dir / "out1.txt");
-  const test::Ran second = test::run_ats(run_args(plan, dir / "other.db", rig->endpoints().chamber), {}, kRunLimit);
+  LiveRun live = start_live(dir, 5);
+  ASSERT_TRUE(live.ready);
+  test::Child& first = *live.first;
+  const test::Ran second = test::run_ats(run_args(live.plan, dir / "other.db", live.chamber()), {}, kRunLimit);
   EXPECT_EQ(second.code, 3) << second.out << second.err;
   EXPECT_NE(second.err.find("in use by pid " + std::to_string(first.pid())), std::string::npos) << second.err;
   if (fs::exists(dir / "other.db")) {
@@ -237,12 +257,10 @@ TEST(RunRecovery, AKilledStationsLeaseIsTakenOverAndTheResumeAppendsOnOneTimeAxi
 
 TEST(RunRecovery, APausedRunStoppedWithSigtermResumesPaused) {
   test::TempDir dir("ats-recovery");
-  const fs::path plan = plan_in(dir.path());
-  auto rig = test::start_rig(plan);
-  ASSERT_TRUE(rig);
-  const fs::path db = dir / "ats.db";
-  test::Child first = station(run_args(plan, db, rig->endpoints().chamber), dir / "out1.txt");
-  ASSERT_TRUE(wait_samples(db, 5 * kReadingsPerSample));
+  LiveRun live = start_live(dir, 5);
+  ASSERT_TRUE(live.ready);
+  const fs::path& db = live.db;
+  test::Child& first = *live.first;
   first.signal(SIGUSR1);
   ASSERT_TRUE(wait_state_line(dir / "out1.txt", "paused")) << test::read_file(dir / "out1.txt");
   first.signal(SIGTERM);
@@ -260,16 +278,13 @@ TEST(RunRecovery, APausedRunStoppedWithSigtermResumesPaused) {
 
 TEST(RunRecovery, AResumeWhoseStoredChamberDoesNotAnswerSaysWhereTheEndpointCameFromAndHowToChangeIt) {
   test::TempDir dir("ats-recovery");
-  const fs::path plan = plan_in(dir.path());
-  auto rig = test::start_rig(plan);
-  ASSERT_TRUE(rig);
-  const std::string chamber = rig->endpoints().chamber;
-  const fs::path db = dir / "ats.db";
-  test::Child first = station(run_args(plan, db, chamber), dir / "out1.txt");
-  ASSERT_TRUE(wait_samples(db, 5 * kReadingsPerSample));
-  first.signal(SIGTERM);
-  ASSERT_EQ(first.wait(kRunLimit), 3);
-  rig.reset();  // the rig is gone: nothing answers at the stored endpoint
+  LiveRun live = start_live(dir, 5);
+  ASSERT_TRUE(live.ready);
+  const std::string chamber = live.chamber();
+  const fs::path& db = live.db;
+  live.first->signal(SIGTERM);
+  ASSERT_EQ(live.first->wait(kRunLimit), 3);
+  live.rig.reset();  // the rig is gone: nothing answers at the stored endpoint
   const std::string guid = test::read_stored_run(db).run.guid;
   const test::Ran again = test::run_ats(resume_args(guid, db), {}, kRunLimit);
   EXPECT_EQ(again.code, 3) << again.out << again.err;
