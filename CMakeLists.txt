@@ -53,6 +53,7 @@ target_include_directories(ats_version PUBLIC ${CMAKE_SOURCE_DIR}/cmake/version)
 # Order follows the layering: db, thermal, fit know nothing of each other;
 # reports uses db + fit; station uses all of them.
 add_subdirectory(tests/support)  # shared by every test binary (ats_test_support)
+add_subdirectory(input)  # below every library: input files and text checks
 add_subdirectory(db)
 add_subdirectory(thermal)
 add_subdirectory(fit)

@@ -19,7 +19,7 @@ def run_check(root):
 def copy_tree(dst):
     """The folders the check reads, without build outputs or npm packages."""
     ignore = shutil.ignore_patterns("build*", "node_modules", ".git", "out")
-    for name in ("docs", "db", "thermal", "fit", "reports", "station", "tests", "CMakeLists.txt"):
+    for name in ("docs", "input", "db", "thermal", "fit", "reports", "station", "tests", "CMakeLists.txt"):
         src = os.path.join(SOURCE_DIR, name)
         if os.path.isdir(src):
             shutil.copytree(src, os.path.join(dst, name), ignore=ignore)
