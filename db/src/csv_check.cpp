@@ -4,6 +4,8 @@
 #include "csv_devices.hpp"
 #include "csv_parse.hpp"
 
+#include "ats/input/text.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -40,9 +42,44 @@ std::string fnv1a64_hex(std::string_view bytes) {
 
 }  // namespace detail
 
+namespace {
+
+/// Bytes that are not UTF-8 and control characters, at their line; true when clean.
+bool check_text(std::string_view text, const CsvImportOptions& options, CsvIssueSink& issues) {
+  const auto found = input::find_text_issues(text, {}, options.max_issues);
+  for (const auto& i : found) {
+    issues.add(i.line, "", "character " + std::to_string(i.column) + ": " + i.message +
+                               "; a CSV file is UTF-8 text without control characters (TAB, LF and CRLF allowed)");
+  }
+  // The rest are counted, not described: a Latin-1 file of 256 MiB may hold millions.
+  if (!found.empty() && found.size() == options.max_issues) issues.count_more(input::count_text_issues(text) - found.size());
+  const struct {
+    const char* flag;
+    const std::string* value;
+  } text_options[] = {{"--station", &options.station},
+                      {"--lot", &options.lot},
+                      {"--model", &options.model},
+                      {"--operator", &options.operator_name}};
+  bool options_ok = true;
+  for (const auto& o : text_options) {
+    if (const auto problem = input::one_line_problem(*o.value)) {
+      issues.add(0, "", std::string(o.flag) + ": expected one line without control characters: " + *problem);
+      options_ok = false;
+    }
+  }
+  return found.empty() && options_ok;
+}
+
+}  // namespace
+
 CsvCheck check_csv(std::string_view text, const CsvImportOptions& options) {
   CsvCheck out;
   CsvIssueSink issues(options.max_issues);
+  if (!check_text(text, options, issues)) {
+    out.issue_count = issues.count();
+    out.issues = issues.take();
+    return out;
+  }
   CsvReader reader(text);
   const bool header_ok = reader.read_preamble(issues);
   const auto& meta = reader.metadata();

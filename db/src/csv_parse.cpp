@@ -1,17 +1,17 @@
 // csv_parse.cpp — metadata, header and row decoding of the import CSV (see csv_parse.hpp).
 #include "csv_parse.hpp"
 
+#include "ats/input/text.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
-#include <limits>
 
 namespace ats::db::detail {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 /// |output| limit in its own unit (mA or V): 100 mA is ~77 g at 1.3 mA/g, far
 /// beyond a 1 g test; a larger value is a unit or column mix-up.
 constexpr double kMaxAbsOutput = 100.0;
@@ -32,7 +32,7 @@ struct ColSpec {
 // Indexed by CsvCol.
 constexpr std::array<ColSpec, kCsvColCount> kSpecs{{
     {"device", Kind::text, "a serial number", 0, 0, true},
-    {"time_s", Kind::real, "a time in s", 0, kInf, true},
+    {"time_s", Kind::real, "a time in s", 0, kCsvMaxTimeS, true},
     {"temp_c", Kind::real, "a temperature in degC", kCsvMinTempC, kCsvMaxTempC, true},
     {"input_g", Kind::real, "an acceleration in g", -kCsvMaxAbsAccelG, kCsvMaxAbsAccelG, true},
     {"output", Kind::real, "a reading in the unit of the header", -kMaxAbsOutput, kMaxAbsOutput, true},
@@ -71,7 +71,7 @@ std::string fmt(double v) {
 
 std::string range_text(const ColSpec& s, CsvCol c) {
   if (c == CsvCol::load_ohm) return "> 0";
-  if (std::isinf(s.hi)) return ">= " + fmt(s.lo);
+  if (c == CsvCol::time_s) return "in [0, " + std::to_string(static_cast<long long>(s.hi)) + "] (366 days)";
   return "in [" + fmt(s.lo) + ", " + fmt(s.hi) + "]";
 }
 
@@ -99,6 +99,12 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
   return prev[b.size()];
 }
 
+/// The year of a date parse_utc_iso8601 accepted is inside the accepted years.
+bool started_year_ok(std::string_view iso) {
+  const int year = (iso[0] - '0') * 1000 + (iso[1] - '0') * 100 + (iso[2] - '0') * 10 + (iso[3] - '0');
+  return year >= kCsvMinStartYear && year <= kCsvMaxStartYear;
+}
+
 bool is_identifier(std::string_view s) {
   if (s.empty()) return false;
   return std::all_of(s.begin(), s.end(), [](char c) {
@@ -122,7 +128,8 @@ std::string csv_accepted_columns() {
 
 void CsvIssueSink::add(std::size_t line, std::string_view column, std::string message) {
   ++count_;
-  if (issues_.size() < cap_) issues_.push_back({line, std::string(column), std::move(message)});
+  // Printable: a header name or value quoted from the file never brings a TAB or a bad byte along.
+  if (issues_.size() < cap_) issues_.push_back({line, input::printable(column), input::printable(message)});
 }
 
 std::optional<double> parse_number(std::string_view t) {
@@ -202,7 +209,7 @@ std::string format_utc_iso8601(double epoch_s) {
 std::string quote_found(std::string_view text) {
   constexpr std::size_t kMaxShown = 40;
   std::string out = "\"";
-  out += text.substr(0, kMaxShown);
+  out += input::printable(text.substr(0, kMaxShown));
   if (text.size() > kMaxShown) out += "...";
   out += "\"";
   return out;
@@ -250,6 +257,11 @@ void CsvReader::read_metadata_line(std::string_view body, CsvIssueSink& issues) 
     meta_.comments.emplace_back(trim(body));
     return;
   }
+  if (const auto problem = input::one_line_problem(value)) {
+    issues.add(line_no_, "", "metadata key '" + key + "': expected one line without control characters, got " +
+                                 quote_found(value) + ": " + *problem);
+    return;
+  }
   auto set_once = [&](std::string& field) {
     if (!field.empty()) {
       issues.add(line_no_, "", "metadata key '" + key + "' given twice");
@@ -272,6 +284,9 @@ void CsvReader::read_metadata_line(std::string_view body, CsvIssueSink& issues) 
     if (!value.empty() && !parse_utc_iso8601(value)) {
       issues.add(line_no_, "", "started_at: expected UTC ISO-8601 like 2026-11-30T08:00:00Z, got " +
                                    quote_found(value));
+    } else if (!value.empty() && !started_year_ok(value)) {
+      issues.add(line_no_, "", "started_at: expected a date in the years " + std::to_string(kCsvMinStartYear) + ".." +
+                                   std::to_string(kCsvMaxStartYear) + ", got " + quote_found(value));
     }
   } else if (key == "load_ohm") {
     const auto v = parse_number(value);
@@ -455,6 +470,10 @@ CsvReader::Next CsvReader::next_row(CsvRow& row, CsvIssueSink& issues) {
       if (spec.kind == Kind::text) {
         if (text.empty()) {
           issues.add(line_no_, header, "expected a serial number, got an empty field");
+          ok = false;
+        } else if (const auto problem = input::one_line_problem(text)) {
+          issues.add(line_no_, header, "expected a serial number without control characters, got " +
+                                           quote_found(text) + ": " + *problem);
           ok = false;
         }
         row.device = text;

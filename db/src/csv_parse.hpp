@@ -29,11 +29,14 @@ std::string_view csv_col_name(CsvCol c);
 /// "device, time_s, temp_c, input_g, output[mA|V], case_temp_c, …" for messages.
 std::string csv_accepted_columns();
 
-/// Collects issues: keeps the first `cap`, counts all.
+/// Collects issues: keeps the first `cap` (column and message made printable, one
+/// line each), counts all.
 class CsvIssueSink {
  public:
   explicit CsvIssueSink(std::size_t cap) : cap_(cap) {}
   void add(std::size_t line, std::string_view column, std::string message);
+  /// Count `n` more issues without keeping them (beyond the cap).
+  void count_more(std::size_t n) { count_ += n; }
   std::size_t count() const { return count_; }
   std::vector<CsvIssue> take() { return std::move(issues_); }
 

@@ -10,6 +10,7 @@
 #include "ats/db/csv_import.hpp"
 #include "ats/db/repository.hpp"
 #include "ats/db/statement.hpp"
+#include "ats/input/file.hpp"
 
 #include "csv_devices.hpp"
 #include "csv_parse.hpp"
@@ -19,8 +20,6 @@
 #include <sqlite3.h>
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 
 namespace ats::db {
 namespace {
@@ -210,7 +209,7 @@ Status write_import(Database& db, std::string_view text, const std::string& file
                                   {"content_fnv1a64", check.content_hash},
                                   {"rows", check.rows},
                                   {"output_unit", check.output_unit}}
-                       .dump();
+                       .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   if (auto e = add_event(db, ev); !e) return std::unexpected(prefixed(db, "event", e.error()));
 
   // 5. samples
@@ -247,23 +246,16 @@ CsvImportResult import_csv_text(Database& db, std::string_view text, const std::
 }
 
 CsvImportResult import_csv(Database& db, const std::filesystem::path& file, const CsvImportOptions& options) {
-  std::ifstream in(file, std::ios::binary);
-  std::string text;
-  if (in) {
-    std::error_code ec;
-    const auto size = std::filesystem::file_size(file, ec);
-    if (!ec) text.resize(static_cast<std::size_t>(size));
-    if (!ec && !in.read(text.data(), static_cast<std::streamsize>(text.size()))) in.setstate(std::ios::failbit);
-    if (ec) in.setstate(std::ios::failbit);
-  }
-  if (!in || std::filesystem::is_directory(file)) {
+  static_assert(kCsvMaxFileBytes == input::kMaxDataFileBytes);
+  auto text = input::read_regular_file(file, kCsvMaxFileBytes);
+  if (!text) {
     CsvImportResult out;
     out.failure = CsvImportFailure::unreadable;
     out.check.issue_count = 1;
-    out.check.issues = {{0, "", std::filesystem::exists(file) ? "cannot read the file" : "no such file"}};
+    out.check.issues = {{0, "", text.error().message}};
     return out;
   }
-  return import_csv_text(db, text, file.string(), options);
+  return import_csv_text(db, *text, file.string(), options);
 }
 
 }  // namespace ats::db

@@ -49,6 +49,15 @@ namespace ats::db {
 inline constexpr double kCsvMaxAbsAccelG = 1.5;   ///< |input_g|, |pendulous_g|, |output_axis_g| ≤ this
 inline constexpr double kCsvMinTempC = -100.0;    ///< temperatures below are refused
 inline constexpr double kCsvMaxTempC = 200.0;     ///< temperatures above are refused
+/// time_s ≤ this: one run of 366 days. A thermal run lasts hours to weeks; a larger time
+/// is a unit mix-up (ms, µs, epoch seconds) and would push ended_at past any date.
+inline constexpr double kCsvMaxTimeS = 366.0 * 86400.0;
+/// `# started_at:` years accepted: from the Unix epoch to the last year ATS formats
+/// with four digits (a date outside is a typo or a clock that was never set).
+inline constexpr int kCsvMinStartYear = 1970;
+inline constexpr int kCsvMaxStartYear = 2999;
+/// Largest CSV file read, bytes (input::kMaxDataFileBytes, 256 MiB).
+inline constexpr std::size_t kCsvMaxFileBytes = std::size_t{256} << 20;
 inline constexpr std::size_t kCsvDefaultMaxIssues = 20;  ///< issues listed before "… and N more"
 
 /// What the caller may set on top of (and overriding) the file's metadata lines.
@@ -100,6 +109,10 @@ struct CsvCheck {
 
 /// Parse and check `text` (the file's bytes). Pure: no I/O. Never throws on bad
 /// input; every problem is an issue (prefix the file name with format_csv_issue).
+/// The text comes first: bytes that are not UTF-8, and control characters other
+/// than TAB and the line ends LF / CRLF, are issues at their line ("character N: …")
+/// and nothing else is checked until they are fixed. Text fields (device serials,
+/// metadata values) and the text options are one line without TAB.
 CsvCheck check_csv(std::string_view text, const CsvImportOptions& options = {});
 
 /// Why an import did not happen.
@@ -121,7 +134,9 @@ struct CsvImportResult {
   std::optional<RunRef> existing;    ///< the earlier import of the same content (duplicate)
 };
 
-/// Read `file`, check it (check_csv) and write it as one new completed run of
+/// Read `file` (a regular file of at most kCsvMaxFileBytes, else `unreadable` with
+/// the reason: a directory, a device, too large), check it (check_csv) and write it
+/// as one new completed run of
 /// source 'import' with source_file = file as given, in ONE transaction on `db`
 /// (which must not be inside a transaction). The run's plan_toml is a TOML
 /// snapshot describing the import (file, content hash, columns, units, options).
