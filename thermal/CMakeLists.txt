@@ -1,1 +1,1 @@
-ats_library(thermal DEPS PkgConfig::MODBUS tomlplusplus::tomlplusplus Threads::Threads)
+ats_library(thermal DEPS ats_input PkgConfig::MODBUS tomlplusplus::tomlplusplus Threads::Threads)

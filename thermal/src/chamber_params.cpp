@@ -1,12 +1,12 @@
 #include "ats/thermal/chamber_params.hpp"
 
+#include "ats/input/file.hpp"
+
 #include <toml++/toml.h>
 
 #include <cmath>
-#include <fstream>
 #include <functional>
 #include <map>
-#include <sstream>
 
 namespace ats::thermal {
 
@@ -54,17 +54,19 @@ Status validate_chamber_params(const ChamberParams& p) {
 }
 
 Result<ChamberParams> load_chamber_params(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return bad(path + ": cannot open chamber parameter file");
-  std::stringstream text;
-  text << in.rdbuf();
+  auto text = input::read_text_file(path, input::kMaxConfigFileBytes);
+  if (!text) {
+    const auto& e = text.error();
+    return bad(e.code == input::InputErrorCode::bad_text ? input::format_input_error(path, e)
+                                                         : path + ": cannot open chamber parameter file: " + e.message);
+  }
 
   toml::table root;
   try {
-    root = toml::parse(text.str(), path);
+    root = toml::parse(*text, path);
   } catch (const toml::parse_error& e) {
     return bad(path + ":" + std::to_string(e.source().begin.line) + ":" + std::to_string(e.source().begin.column) +
-               ": " + std::string(e.description()));
+               ": " + input::printable(e.description()));
   }
 
   ChamberParams p;

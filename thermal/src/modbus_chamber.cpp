@@ -41,28 +41,32 @@ ModbusChamber::ModbusChamber(const ModbusEndpoint& endpoint, RegisterMap map, co
   blocks_ = plan_reads(map_);
 }
 
+void decode_block(const RegisterMap& map, const ReadBlock& block, const std::uint16_t* words, ChamberReading& out) {
+  for (const RegisterSpec* v : block.vars) {
+    const std::uint16_t* w = words + (v->address - block.address);
+    if (v == &map.pv) {
+      out.air_temp_c = decode_value(*v, w);
+    } else if (v == &map.setpoint) {
+      out.setpoint_c = decode_value(*v, w);
+    } else if (map.product_temp && v == &*map.product_temp) {
+      out.product_temp_c = decode_value(*v, w);
+      out.has_product_temp = true;
+    } else if (v == &map.run.reg) {
+      out.running = decode_raw(*v, w) == map.run.run_value;
+    } else if (map.alarm && v == &*map.alarm) {
+      out.alarm_bits = static_cast<std::uint32_t>(decode_raw(*v, w));
+    }
+    // ramp_rate is read along when adjacent, but not part of ChamberReading.
+  }
+}
+
 Result<ChamberReading> ModbusChamber::read() {
   ChamberReading out;
   std::uint16_t words[kMaxReadCount];
   for (const ReadBlock& b : blocks_) {
     if (auto st = link_.read_registers(b.type, b.address, b.count, words, b.names); !st)
       return std::unexpected(st.error());
-    for (const RegisterSpec* v : b.vars) {
-      const std::uint16_t* w = words + (v->address - b.address);
-      if (v == &map_.pv) {
-        out.air_temp_c = decode_value(*v, w);
-      } else if (v == &map_.setpoint) {
-        out.setpoint_c = decode_value(*v, w);
-      } else if (map_.product_temp && v == &*map_.product_temp) {
-        out.product_temp_c = decode_value(*v, w);
-        out.has_product_temp = true;
-      } else if (v == &map_.run.reg) {
-        out.running = decode_raw(*v, w) == map_.run.run_value;
-      } else if (map_.alarm && v == &*map_.alarm) {
-        out.alarm_bits = static_cast<std::uint32_t>(decode_raw(*v, w));
-      }
-      // ramp_rate is read along when adjacent, but not part of ChamberReading.
-    }
+    decode_block(map_, b, words, out);
   }
   return out;
 }

@@ -1,14 +1,17 @@
 // register_map.cpp — TOML register-map files → RegisterMap (format: docs/register-maps.md).
 #include "ats/thermal/register_map.hpp"
 
+#include "ats/thermal/register_map_codec.hpp"
 #include "ats/thermal/sim_control.hpp"
+
+#include "ats/input/file.hpp"
+#include "ats/input/text.hpp"
 
 #include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <set>
 #include <sstream>
 
@@ -35,6 +38,28 @@ namespace {
 
 constexpr int kMaxAddress = 65535;
 
+std::string encoding_name(Encoding e) {
+  switch (e) {
+    case Encoding::int16: return "int16";
+    case Encoding::uint16: return "uint16";
+    case Encoding::int32: return "int32";
+    case Encoding::uint32: return "uint32";
+    case Encoding::float32: return "float32";
+  }
+  return "?";
+}
+
+std::string raw_range_text(Encoding e) {
+  switch (e) {
+    case Encoding::int16: return "-32768..32767";
+    case Encoding::uint16: return "0..65535";
+    case Encoding::int32: return "-2147483648..2147483647";
+    case Encoding::uint32: return "0..4294967295";
+    case Encoding::float32: return "any integer";
+  }
+  return "?";
+}
+
 // Thrown inside this file only, converted to an Error at parse_register_map's boundary.
 struct MapError {
   std::string message;
@@ -48,7 +73,7 @@ class Parser {
                          const std::string& what) const {
     std::ostringstream s;
     s << file_ << ':' << where.begin.line << ": " << key_path << ": " << what;
-    throw MapError{s.str()};
+    throw MapError{input::printable(s.str())};
   }
 
   void check_keys(const toml::table& t, const std::string& table_name,
@@ -77,7 +102,10 @@ class Parser {
       fail(t.source(), tname + "." + key, "missing (expected a string)");
     }
     if (!n->is_string()) fail(n->source(), tname + "." + key, "expected a string");
-    return n->value<std::string>().value();
+    std::string v = n->value<std::string>().value();
+    if (const auto problem = input::one_line_problem(v))
+      fail(n->source(), tname + "." + key, "expected one line without control characters: " + *problem);
+    return v;
   }
 
   std::int64_t integer(const toml::table& t, const std::string& tname, const std::string& key,
@@ -204,13 +232,17 @@ class Parser {
   }
 
   RegisterMap parse(std::string_view text) const {
+    if (const auto bad = input::first_text_issue(text)) {
+      throw MapError{file_ + ':' + std::to_string(bad->line) + ':' + std::to_string(bad->column) + ": " +
+                     bad->message + "; a register map is UTF-8 text without control characters"};
+    }
     toml::table root;
     try {
       root = toml::parse(text, file_);
     } catch (const toml::parse_error& e) {
       std::ostringstream s;
       s << file_ << ':' << e.source().begin.line << ": " << e.description();
-      throw MapError{s.str()};
+      throw MapError{input::printable(s.str())};
     }
     check_keys(root, "(top level)",
                {"controller", "pv", "setpoint", "product_temp", "ramp_rate", "run", "alarm"});
@@ -244,6 +276,15 @@ class Parser {
     const auto& rt = table(root, "run");
     m.run.run_value = integer(rt, "run", "run_value", -2147483648LL, 4294967295LL);
     m.run.stop_value = integer(rt, "run", "stop_value", -2147483648LL, 4294967295LL);
+    for (const char* key : {"run_value", "stop_value"}) {
+      // Checked here, not at start(): a value the register cannot hold would only fail
+      // when the station first tries to start or stop the chamber.
+      const std::int64_t v = std::string_view(key) == "run_value" ? m.run.run_value : m.run.stop_value;
+      if (!encode_raw(m.run.reg, v))
+        fail(rt.get(key)->source(), std::string("run.") + key,
+             "expected an integer the run register's encoding " + encoding_name(m.run.reg.encoding) + " holds (" +
+                 raw_range_text(m.run.reg.encoding) + "), got " + std::to_string(v));
+    }
     if (m.run.run_value == m.run.stop_value)
       fail(rt.get("stop_value")->source(), "run.stop_value", "must differ from run.run_value");
     if (root.get("alarm")) {
@@ -282,11 +323,9 @@ Result<RegisterMap> parse_register_map(std::string_view toml_text, const std::st
 }
 
 Result<RegisterMap> load_register_map(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fatal(path + ": cannot read register map file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  auto r = parse_register_map(text.str(), path);
+  auto text = input::read_regular_file(path, input::kMaxConfigFileBytes);
+  if (!text) return fatal(path + ": cannot read register map file: " + text.error().message);
+  auto r = parse_register_map(*text, path);
   if (!r) return r;
   RegisterMap m = r.value();
   m.name = std::filesystem::path(path).stem().string();

@@ -12,7 +12,8 @@
 #include <random>
 
 namespace ats::thermal {
-namespace {
+// Named, not anonymous: setpoint_guard_test.cpp has its own kInf / kEpsC and may share a unity batch.
+namespace setpoint_guard_property_test {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kEpsC = 1e-9;  // rounding slack
@@ -192,5 +193,5 @@ TEST(SetpointGuardProperty, TheRunnerNeverWritesASetpointOutsideThePlanLimits) {
   EXPECT_EQ(safe_after_nan, nan_periods_while_active);            // every one led to the safe state
 }
 
-}  // namespace
+}  // namespace setpoint_guard_property_test
 }  // namespace ats::thermal

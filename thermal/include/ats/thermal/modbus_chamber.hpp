@@ -12,6 +12,7 @@
 #include "ats/thermal/error.hpp"
 #include "ats/thermal/register_map.hpp"
 
+#include <cstdint>
 #include <memory>
 #include <utility>
 
@@ -31,6 +32,15 @@ struct ReadBlock {
 /// a gap could be an address the controller refuses) join one block of at
 /// most 125 registers.
 std::vector<ReadBlock> plan_reads(const RegisterMap& map);
+
+/// Decode the reply to one read: `words` are the block.count registers libmodbus
+/// returned for `block` (one of plan_reads(map)), in address order. Fills the
+/// ChamberReading fields of the variables in the block (register_map_codec.hpp:
+/// value = raw · scale, then to °C): pv → air_temp_c, setpoint → setpoint_c,
+/// product_temp → product_temp_c (and has_product_temp), run → running (raw ==
+/// run_value), alarm → alarm_bits; ramp_rate is read along but not reported.
+/// Pure: any 16-bit words are accepted (what a device says is checked by the caller).
+void decode_block(const RegisterMap& map, const ReadBlock& block, const std::uint16_t* words, ChamberReading& out);
 
 class ModbusChamber final : public Chamber {
  public:

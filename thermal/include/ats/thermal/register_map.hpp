@@ -82,14 +82,18 @@ struct RegisterMap {
 };
 
 /// Parse a register map from TOML text. `source_name` names the text in
-/// messages (file path). Every key is checked: unknown keys, missing required
-/// keys, wrong types, bad enum words, overlapping registers, registers inside
-/// the simulator control block (sim_control.hpp) and out-of-range addresses are
-/// fatal errors of the form "<file>:<line>: <table>.<key>: <what was expected>".
+/// messages (file path). Every key is checked: text that is not UTF-8 or holds a
+/// control character (also inside strings), unknown keys, missing required keys,
+/// wrong types, bad enum words, run_value / stop_value that the run register's
+/// encoding cannot hold (65536 in a uint16), overlapping registers, registers
+/// inside the simulator control block (sim_control.hpp) and out-of-range addresses
+/// are fatal errors of the form "<file>:<line>: <table>.<key>: <what was expected>",
+/// always one printable line.
 [[nodiscard]] Result<RegisterMap> parse_register_map(std::string_view toml_text, const std::string& source_name);
 
 /// Read and parse a register-map file (see parse_register_map). The map's
-/// name is the file stem. Fatal when the file cannot be read.
+/// name is the file stem. Fatal when the file cannot be read or is not a regular
+/// file of at most 1 MiB (input::kMaxConfigFileBytes).
 [[nodiscard]] Result<RegisterMap> load_register_map(const std::string& path);
 
 /// Resolve a register-map reference from a plan: a bare name (no '/', no
