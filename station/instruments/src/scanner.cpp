@@ -1,6 +1,7 @@
 // scanner.cpp — SCPI scanner driver over a serial line.
 #include "ats/station/instruments/scanner.hpp"
 
+#include "ats/station/instruments/instrument_settings.hpp"
 #include "ats/station/instruments/scpi.hpp"
 
 #include <algorithm>
@@ -16,15 +17,6 @@ using thermal::fatal;
 using thermal::retryable;
 
 namespace {
-constexpr double kAllowedNplc[] = {0.02, 0.2, 1, 2, 10, 20, 100, 200};
-constexpr double kAllowedRangeV[] = {0.1, 1, 10, 100, 300};
-
-bool one_of(double v, const double* begin, const double* end) {
-  return std::any_of(begin, end, [v](double a) { return std::abs(a - v) <= 1e-9 * a; });
-}
-
-bool valid_channel(int c) { return c >= 101 && c <= 399 && c % 100 >= 1 && c % 100 <= 40; }
-
 std::string fmt(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", v);
@@ -50,17 +42,18 @@ Status validate(const ScanConfig& c) {
   for (const auto* list : {&c.volts_channels, &c.temp_channels}) {
     const char* field = list == &c.volts_channels ? "volts_channels" : "temp_channels";
     for (int ch : *list) {
-      if (!valid_channel(ch)) {
-        return bad(std::string(field) + ": channel " + std::to_string(ch) + " does not exist (expected 101…399, slot channel 01…40)");
+      if (!scanner_channel_exists(ch)) {
+        return bad(std::string(field) + ": channel " + std::to_string(ch) + " does not exist (expected " +
+                   scanner_channels_text() + ")");
       }
       if (!seen.insert(ch).second) return bad(std::string(field) + ": channel " + std::to_string(ch) + " listed twice");
     }
   }
-  if (!one_of(c.nplc, std::begin(kAllowedNplc), std::end(kAllowedNplc))) {
-    return bad("nplc " + fmt(c.nplc) + " (expected 0.02, 0.2, 1, 2, 10, 20, 100 or 200)");
+  if (!scanner_nplc_allowed(c.nplc)) {
+    return bad("nplc " + fmt(c.nplc) + " (expected " + choices_text(kScannerNplcChoices) + ")");
   }
-  if (!one_of(c.volts_range_v, std::begin(kAllowedRangeV), std::end(kAllowedRangeV))) {
-    return bad("volts_range_v " + fmt(c.volts_range_v) + " (expected 0.1, 1, 10, 100 or 300)");
+  if (!scanner_range_allowed(c.volts_range_v)) {
+    return bad("volts_range_v " + fmt(c.volts_range_v) + " (expected " + choices_text(kScannerVoltsRangesV) + ")");
   }
   if (!(c.over_range_fraction >= 1.0 && c.over_range_fraction <= 1.2)) {
     return bad("over_range_fraction " + fmt(c.over_range_fraction) + " (expected 1.0 to 1.2)");

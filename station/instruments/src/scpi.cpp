@@ -143,7 +143,9 @@ Result<std::vector<int>> parse_channel_list(std::string_view text) {
       const auto p = trim(parts[k]);
       if (p.empty() || !std::all_of(p.begin(), p.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); }) ||
           p.size() > 6) {
-        return bad("\"" + std::string(p) + "\" is not a channel number");
+        std::string quoted = "\"";  // built in steps: g++ 12 warns (-Wrestrict) on "\"" + std::string + ...
+        quoted += printable(p);
+        return bad(quoted + "\" is not a channel number");
       }
       ends[k] = std::stoi(std::string(p));
     }

@@ -1,5 +1,7 @@
 // serial_port.cpp — termios setup and poll()-based line I/O.
 #include "ats/station/instruments/serial_port.hpp"
+
+#include "ats/station/instruments/instrument_settings.hpp"
 #include "ats/station/instruments/scpi.hpp"
 
 #include <cerrno>
@@ -23,7 +25,9 @@ using thermal::retryable;
 
 namespace {
 
+/// The termios constant of each rate of kSerialBaudRates (the table decides what is supported).
 bool baud_to_speed(int baud, speed_t& speed) {
+  if (!serial_baud_supported(baud)) return false;
   switch (baud) {
     case 1200: speed = B1200; return true;
     case 2400: speed = B2400; return true;

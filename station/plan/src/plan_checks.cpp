@@ -1,6 +1,9 @@
 // plan_checks.cpp — cross-field checks of a plan, scan-time feasibility, error text.
 #include "ats/station/plan/plan_sections.hpp"
 
+#include "ats/station/instruments/instrument_settings.hpp"
+#include "ats/thermal/register_map_codec.hpp"
+
 #include <algorithm>
 #include <cstdio>
 #include <map>
@@ -13,6 +16,13 @@ std::string fmt(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.4g", v);
   return buf;
+}
+
+/// " (the default: the plan does not set it)" when `key` is not in the file — the
+/// error then sits at the table that makes the default wrong, and says so.
+std::string defaulted(const PlanErrorSink& sink, const std::string& key, const std::string& section) {
+  if (sink.has_position(key)) return "";
+  return " (the default: " + section + " does not set " + key.substr(key.rfind('.') + 1) + ")";
 }
 
 std::size_t position_count(const Plan& plan) {
@@ -93,7 +103,8 @@ void check_limits_and_profile(const Plan& plan, const SectionsOk& ok, PlanErrorS
     const auto& p = plan.profile;
     if (!inside_dut(p.start_temp_c))
       sink.add_at("profile.start_temp_c",
-                  "expected a temperature inside the DUT limits " + dut_range + ", got " + fmt(p.start_temp_c));
+                  "expected a temperature inside the DUT limits " + dut_range + ", got " + fmt(p.start_temp_c) +
+                      defaulted(sink, "profile.start_temp_c", "[profile]"));
     double current_c = p.start_temp_c;
     for (std::size_t i = 0; i < p.segments.size(); ++i) {
       const auto& s = p.segments[i];
@@ -117,11 +128,34 @@ void check_limits_and_profile(const Plan& plan, const SectionsOk& ok, PlanErrorS
     const bool inside_air = t >= l.min_air_temp_c && t <= l.max_air_temp_c;
     if (!inside_dut(t) || !inside_air)
       sink.add_at("safe_state.safe_temp_c",
-                  "expected a temperature inside the air and DUT limits " + dut_range + ", got " + fmt(t));
+                  "expected a temperature inside the air and DUT limits " + dut_range + ", got " + fmt(t) +
+                      defaulted(sink, "safe_state.safe_temp_c", "[safe_state]"),
+                  "limits");
   }
   if (ok.fit && !inside_dut(plan.fit.t_ref_c))
-    sink.add_at("fit.t_ref_c", "expected a reference temperature inside the DUT limits " + dut_range + ", got " +
-                                   fmt(plan.fit.t_ref_c));
+    sink.add_at("fit.t_ref_c",
+                "expected a reference temperature inside the DUT limits " + dut_range + ", got " +
+                    fmt(plan.fit.t_ref_c) + defaulted(sink, "fit.t_ref_c", "[fit]"),
+                "limits");
+}
+
+/// What the station will write must fit the registers: every setpoint lies in the air
+/// limits (the guard clips to them) or is the safe temperature, and the engine writes
+/// max_rate_c_per_min (and 0) to a controller ramp-rate register.
+void check_register_encoding(const Plan& plan, const SectionsOk& ok, PlanErrorSink& sink) {
+  if (!ok.chamber_map || !ok.limits) return;
+  const thermal::RegisterMap& map = *ok.chamber_map;
+  auto fits = [&](const thermal::RegisterSpec& reg, double value, const std::string& key, const std::string& at) {
+    if (const auto words = thermal::encode_value(reg, value); !words)
+      sink.add_at(key, "the " + reg.name + " register of register map \"" + plan.chamber.register_map_name +
+                           "\" cannot hold it: " + words.error().message,
+                  at);
+  };
+  const auto& l = plan.limits;
+  fits(map.setpoint, l.min_air_temp_c, "limits.min_air_temp_c", "limits");
+  fits(map.setpoint, l.max_air_temp_c, "limits.max_air_temp_c", "limits");
+  if (ok.safe_state) fits(map.setpoint, plan.safe_state.safe_temp_c, "safe_state.safe_temp_c", "limits");
+  if (map.ramp_rate) fits(*map.ramp_rate, l.max_rate_c_per_min, "limits.max_rate_c_per_min", "limits");
 }
 
 void check_devices_and_channels(Plan& plan, const SectionsOk& ok, PlanErrorSink& sink) {
@@ -136,6 +170,15 @@ void check_devices_and_channels(Plan& plan, const SectionsOk& ok, PlanErrorSink&
   }
   if (!ok.scanner) return;
   const auto used = used_channels(plan);
+  auto exists = [&](int ch, const std::string& key) {
+    if (scanner_channel_exists(ch)) return true;
+    sink.add_at(key, "channel " + std::to_string(ch) + " does not exist on the scanner (expected " +
+                         scanner_channels_text() + ")");
+    return false;
+  };
+  for (const auto& [ch, key] : used) exists(ch, key);
+  for (std::size_t i = 0; i < plan.scanner.channels.size(); ++i)
+    exists(plan.scanner.channels[i], "scanner.channels[" + std::to_string(i) + "]");
   std::map<int, std::string> owner;
   for (const auto& [ch, key] : used) {
     auto [it, fresh] = owner.emplace(ch, key);
@@ -166,8 +209,11 @@ void check_control(const Plan& plan, const SectionsOk& ok, PlanErrorSink& sink) 
                         std::any_of(plan.devices.begin(), plan.devices.end(),
                                     [](const DeviceSpec& d) { return d.temp_channel.has_value(); });
   if (!has_temp)
-    sink.add_at("control.mode", "mode \"cascade\" needs a device temperature: set scanner.fixture_channel or a "
-                                "devices[].temp_channel (or use mode = \"air_following\")");
+    sink.add_at("control.mode",
+                "mode \"cascade\" needs a device temperature: set scanner.fixture_channel or a "
+                "devices[].temp_channel (or use mode = \"air_following\")" +
+                    defaulted(sink, "control.mode", "[control]"),
+                "scanner");
 }
 
 void check_feasibility(const Plan& plan, const SectionsOk& ok, PlanErrorSink& sink) {
@@ -192,6 +238,7 @@ void check_feasibility(const Plan& plan, const SectionsOk& ok, PlanErrorSink& si
 
 void check_plan(Plan& plan, const SectionsOk& ok, PlanErrorSink& sink) {
   check_limits_and_profile(plan, ok, sink);
+  check_register_encoding(plan, ok, sink);
   check_devices_and_channels(plan, ok, sink);
   check_control(plan, ok, sink);
   check_feasibility(plan, ok, sink);

@@ -1,6 +1,8 @@
 // plan_instruments.cpp — [scanner], [positioner] and [[devices]] sections of a plan.
 #include "ats/station/plan/plan_sections.hpp"
 
+#include "ats/station/instruments/instrument_settings.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -18,8 +20,20 @@ std::string fmt(double v) {
 
 }  // namespace
 
+int read_baud(TableReader& r, int fallback) {
+  const int baud = r.integer_or("baud", fallback, int_in_range("a bit rate in baud", kSerialBaudRates.front(),
+                                                               kSerialBaudRates.back()));
+  if (r.has("baud") && !serial_baud_supported(baud))
+    r.error_at("baud", "expected one of the serial-line rates " + choices_text(kSerialBaudRates) + " baud, got " +
+                           std::to_string(baud));
+  return baud;
+}
+
 NumberRule temperature_rule() { return in_range("a temperature in °C", -100.0, 200.0); }
-NumberRule channel_rule() { return int_in_range("a scanner channel number", 1, 9999); }
+NumberRule channel_rule() {
+  return int_in_range("a scanner channel number", kScannerFirstSlot * 100 + 1,
+                      kScannerLastSlot * 100 + kScannerChannelsPerSlot);
+}
 NumberRule angle_rule() { return in_range("an angle in degrees", -360.0, 360.0); }
 
 bool read_scanner(TableReader& root, Plan& plan, PlanErrorSink& sink) {
@@ -29,10 +43,15 @@ bool read_scanner(TableReader& root, Plan& plan, PlanErrorSink& sink) {
   TableReader r(*t, "scanner", sink);
   ScannerConfig& s = plan.scanner;
   s.device = r.required_string("device", "a serial device path").value_or("");
-  s.baud = r.integer_or("baud", 115200, int_in_range("a bit rate in baud", 1200, 921600));
-  s.nplc = r.number_or("nplc", 10.0, in_range("an integration time in power-line cycles", 0.02, 100.0));
+  s.baud = read_baud(r, 115200);
+  // The driver's own tables (instrument_settings.hpp): what passes here configures at connect.
+  s.nplc = r.number_or("nplc", 10.0, positive("an integration time in power-line cycles"));
+  if (r.has("nplc") && !scanner_nplc_allowed(s.nplc))
+    sink.add_at("scanner.nplc", "expected one of the scanner's integration times " +
+                                    choices_text(kScannerNplcChoices) + " power-line cycles, got " + fmt(s.nplc));
   s.mains_hz = r.number_or("mains_hz", 50.0, in_range("a mains frequency in Hz", 50.0, 60.0));
-  if (s.mains_hz != 50.0 && s.mains_hz != 60.0) sink.add_at("scanner.mains_hz", "expected 50 or 60 Hz, got " + fmt(s.mains_hz));
+  if (!is_one_of(s.mains_hz, kMainsFrequenciesHz))
+    sink.add_at("scanner.mains_hz", "expected " + choices_text(kMainsFrequenciesHz) + " Hz, got " + fmt(s.mains_hz));
   s.settle_ms = r.number_or("settle_ms", 20.0, in_range("a settling time per channel in ms", 0.0, 10000.0));
   if (auto ch = r.integer_list("channels", channel_rule())) s.channels = *ch;
   plan.fixture_channel = r.integer("fixture_channel", channel_rule());
@@ -47,7 +66,7 @@ bool read_positioner(TableReader& root, Plan& plan, PlanErrorSink& sink) {
   TableReader r(*t, "positioner", sink);
   PositionerConfig p;
   p.device = r.required_string("device", "a serial device path").value_or("");
-  p.baud = r.integer_or("baud", 9600, int_in_range("a bit rate in baud", 1200, 921600));
+  p.baud = read_baud(r, 9600);
   p.settle_s = r.number_or("settle_s", 2.0, in_range("a move-and-settle time in s", 0.0, 600.0));
   if (!r.has("positions_deg")) {
     r.allow("positions_deg");

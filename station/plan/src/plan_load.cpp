@@ -1,11 +1,10 @@
 // plan_load.cpp — load_plan(): parse the TOML, read every section, check across fields.
 #include "ats/station/plan/plan.hpp"
 #include "ats/station/plan/plan_sections.hpp"
+#include "ats/input/file.hpp"
 #include "ats/thermal/register_map.hpp"
 
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 
 namespace ats::station {
 
@@ -53,7 +52,8 @@ bool read_station(TableReader& root, Plan& plan, PlanErrorSink& sink) {
   return clean_since(sink, before);
 }
 
-bool read_chamber(TableReader& root, Plan& plan, const PlanLoadOptions& options, PlanErrorSink& sink) {
+bool read_chamber(TableReader& root, Plan& plan, const PlanLoadOptions& options, PlanErrorSink& sink,
+                  SectionsOk& ok) {
   const std::size_t before = sink.count();
   const toml::table* t = root.sub_table("chamber", true);
   if (!t) return false;
@@ -78,7 +78,7 @@ bool read_chamber(TableReader& root, Plan& plan, const PlanLoadOptions& options,
   } else if (transport == 1) {
     RtuEndpoint rtu;
     rtu.device = r.required_string("device", "a serial device path").value_or("");
-    rtu.baud = r.integer_or("baud", 19200, int_in_range("a bit rate in baud", 1200, 115200));
+    rtu.baud = read_baud(r, 19200);
     if (auto p = r.choice("parity", {"N", "E", "O"})) rtu.parity = "NEO"[*p];
     rtu.data_bits = r.integer_or("data_bits", 8, int_in_range("a number of data bits", 7, 8));
     rtu.stop_bits = r.integer_or("stop_bits", 1, int_in_range("a number of stop bits", 1, 2));
@@ -103,6 +103,7 @@ bool read_chamber(TableReader& root, Plan& plan, const PlanLoadOptions& options,
       // Same reader as the driver and the simulator: what passes here loads at connect.
       auto map = thermal::load_register_map(c.register_map.string());
       if (!map) sink.add_at("chamber.register_map", "register map is not valid: " + map.error().message);
+      else ok.chamber_map = std::move(*map);
     }
   }
   c.response_timeout_ms = r.integer_or("response_timeout_ms", 500, int_in_range("a timeout in ms", 10, 60000));
@@ -120,12 +121,20 @@ PlanLoadResult load_plan_text(const std::string& text, const std::filesystem::pa
                               const PlanLoadOptions& options) {
   PlanErrorSink sink(path.string());
   PlanLoadResult result;
+  // Before TOML: toml++ reports an invalid byte on the wrong line, and a control
+  // character in a comment passes TOML but is no text a person wrote.
+  if (const auto bad = input::first_text_issue(text)) {
+    result.errors.push_back({path.string(), static_cast<int>(bad->line), static_cast<int>(bad->column), "",
+                             bad->message + "; a plan is UTF-8 text without control characters (TAB and line "
+                                            "ends allowed)"});
+    return result;
+  }
 
   toml::table doc;
   try {
     doc = toml::parse(std::string_view(text), std::string_view(path.string()));
   } catch (const toml::parse_error& e) {
-    sink.add(e.source(), "", "TOML syntax error: " + std::string(e.description()));
+    sink.add(e.source(), "", "TOML syntax error: " + std::string(e.description()));  // sink escapes it
     result.errors = sink.take();
     return result;
   }
@@ -137,7 +146,7 @@ PlanLoadResult load_plan_text(const std::string& text, const std::filesystem::pa
   TableReader root(doc, "", sink);
   detail::SectionsOk ok;
   ok.station = detail::read_station(root, plan, sink);
-  ok.chamber = detail::read_chamber(root, plan, options, sink);
+  ok.chamber = detail::read_chamber(root, plan, options, sink, ok);
   ok.scanner = detail::read_scanner(root, plan, sink);
   ok.positioner = detail::read_positioner(root, plan, sink);
   ok.devices = detail::read_devices(root, plan, sink);
@@ -159,15 +168,13 @@ PlanLoadResult load_plan_text(const std::string& text, const std::filesystem::pa
 }
 
 PlanLoadResult load_plan(const std::filesystem::path& path, const PlanLoadOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  auto text = input::read_regular_file(path, input::kMaxConfigFileBytes);
+  if (!text) {
     PlanLoadResult result;
-    result.errors.push_back({path.string(), 0, 0, "", "cannot open the plan file for reading"});
+    result.errors.push_back({path.string(), 0, 0, "", "cannot read the plan: " + text.error().message});
     return result;
   }
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  return load_plan_text(buf.str(), path, options);
+  return load_plan_text(*text, path, options);
 }
 
 }  // namespace ats::station

@@ -1,6 +1,8 @@
 // plan_toml_reader.cpp — typed, error-collecting reads from a toml++ table.
 #include "ats/station/plan/plan_toml_reader.hpp"
 
+#include "ats/input/text.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -24,28 +26,28 @@ int column_of(const toml::source_region& r) { return static_cast<int>(r.begin.co
 // ---------------------------------------------------------------- sink
 
 void PlanErrorSink::add(const toml::source_region& where, std::string key, std::string message) {
-  errors_.push_back({file_, line_of(where), column_of(where), std::move(key), std::move(message)});
+  errors_.push_back({file_, line_of(where), column_of(where), input::printable(key), input::printable(message)});
 }
 
 void PlanErrorSink::remember(const std::string& key, const toml::source_region& where) {
   positions_[key] = where.begin;
 }
 
-void PlanErrorSink::add_at(const std::string& key, std::string message) {
-  std::string probe = key;
-  while (true) {
-    auto it = positions_.find(probe);
-    if (it != positions_.end()) {
-      errors_.push_back({file_, static_cast<int>(it->second.line), static_cast<int>(it->second.column), key,
-                         std::move(message)});
-      return;
+void PlanErrorSink::add_at(const std::string& key, std::string message, const std::string& fallback_key) {
+  for (std::string probe : {key, fallback_key}) {
+    while (!probe.empty()) {
+      auto it = positions_.find(probe);
+      if (it != positions_.end()) {
+        errors_.push_back({file_, static_cast<int>(it->second.line), static_cast<int>(it->second.column),
+                           input::printable(key), input::printable(message)});
+        return;
+      }
+      // Strip the last ".name" or "[i]" and try the parent.
+      const auto cut = probe.find_last_of(".[");
+      probe.resize(cut == std::string::npos ? 0 : cut);
     }
-    // Strip the last ".name" or "[i]" and try the parent.
-    const auto cut = probe.find_last_of(".[");
-    if (cut == std::string::npos || cut == 0) break;
-    probe.resize(cut);
   }
-  errors_.push_back({file_, 0, 0, key, std::move(message)});
+  errors_.push_back({file_, 1, 1, input::printable(key), input::printable(message)});
 }
 
 std::vector<PlanError> PlanErrorSink::take() {
@@ -145,6 +147,11 @@ void TableReader::type_error(std::string_view key, const toml::node& node, const
 
 void TableReader::error_here(const std::string& message) { sink_->add(table_->source(), prefix_, message); }
 
+void TableReader::error_at(std::string_view key, const std::string& message) {
+  const toml::node* n = table_->get(key);
+  sink_->add(n ? n->source() : table_->source(), key_path(key), message);
+}
+
 void TableReader::missing(std::string_view key, const std::string& expected) {
   const std::string where = prefix_.empty() ? "the plan" : "[" + prefix_ + "]";
   sink_->add(table_->source(), key_path(key), "missing in " + where + "; expected " + expected);
@@ -236,6 +243,11 @@ std::optional<std::string> TableReader::string(std::string_view key, std::string
   const bool blank = text.find_first_not_of(" \t") == std::string::npos;
   if (blank && !allow_empty) {
     type_error(key, *n, expected);
+    return std::nullopt;
+  }
+  if (const auto problem = input::one_line_problem(text)) {
+    sink_->add(n->source(), key_path(key), "expected " + expected + " on one line without control characters, got " +
+                                               describe_node(*n) + ": " + *problem);
     return std::nullopt;
   }
   return text;

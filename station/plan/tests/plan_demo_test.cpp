@@ -167,5 +167,5 @@ TEST(PlanFile, AnUnreadableFileIsOneErrorNamingTheFile) {
   const auto r = load_plan("/nonexistent/dir/plan.toml");
   ASSERT_FALSE(r.ok());
   ASSERT_EQ(r.errors.size(), 1u);
-  EXPECT_EQ(format_plan_error(r.errors[0]), "/nonexistent/dir/plan.toml: cannot open the plan file for reading");
+  EXPECT_EQ(format_plan_error(r.errors[0]), "/nonexistent/dir/plan.toml: cannot read the plan: no such file");
 }

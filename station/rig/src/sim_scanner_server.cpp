@@ -1,6 +1,8 @@
 // sim_scanner_server.cpp — SCPI scanner simulator (command set: docs/instruments.md).
 #include "ats/station/rig/sim_scanner_server.hpp"
 
+#include "ats/station/instruments/instrument_settings.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -12,13 +14,6 @@ using thermal::Status;
 
 namespace {
 constexpr std::size_t kErrorQueueSize = 20;
-constexpr double kAllowedNplc[] = {0.02, 0.2, 1, 2, 10, 20, 100, 200};
-constexpr double kAllowedRangeV[] = {0.1, 1, 10, 100, 300};
-
-bool one_of(double v, const double* begin, const double* end) {
-  return std::any_of(begin, end, [v](double a) { return std::abs(a - v) <= 1e-9 * a; });
-}
-bool valid_channel(int c) { return c >= 101 && c <= 399 && c % 100 >= 1 && c % 100 <= 40; }
 std::string upper(std::string s) {
   for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   return s;
@@ -147,7 +142,7 @@ void SimScannerServer::handle_configure(const scpi::Command& c, ChannelKind kind
   if (kind == ChannelKind::volts_dc) {
     if (!p.empty() && p[0] != "AUTO" && p[0] != "DEF" && p[0] != "MIN" && p[0] != "MAX") {
       const auto range = scpi::parse_number(p[0]);
-      if (!range || !one_of(*range, std::begin(kAllowedRangeV), std::end(kAllowedRangeV))) {
+      if (!range || !scanner_range_allowed(*range)) {
         return error(-224, "Illegal parameter value");
       }
     }
@@ -158,7 +153,7 @@ void SimScannerServer::handle_configure(const scpi::Command& c, ChannelKind kind
     if (!transducer_ok || !type_ok) return error(-224, "Illegal parameter value");
   }
   for (int ch : list.value()) {
-    if (!valid_channel(ch)) return error(-224, "Illegal parameter value");
+    if (!scanner_channel_exists(ch)) return error(-224, "Illegal parameter value");
   }
   for (int ch : list.value()) channels_[ch] = ChannelSetup{kind, 10};
 }
@@ -167,7 +162,7 @@ void SimScannerServer::handle_nplc(const scpi::Command& c, ChannelKind kind) {
   const auto [value_text, list_text] = scpi::split_channel_list(c.args);
   std::lock_guard lock(mutex_);
   const auto nplc = scpi::parse_number(value_text);
-  if (!nplc || !one_of(*nplc, std::begin(kAllowedNplc), std::end(kAllowedNplc))) {
+  if (!nplc || !scanner_nplc_allowed(*nplc)) {
     return error(-224, "Illegal parameter value");
   }
   std::vector<int> targets;

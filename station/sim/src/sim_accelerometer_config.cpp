@@ -1,10 +1,12 @@
 // sim_accelerometer_config.cpp — TOML → SimAccelerometerParams with one-line errors.
 #include "ats/station/sim/sim_accelerometer_config.hpp"
 
+#include "ats/input/file.hpp"
+#include "ats/input/text.hpp"
+
 #include <toml++/toml.h>
 
 #include <cmath>
-#include <fstream>
 #include <functional>
 #include <set>
 #include <sstream>
@@ -249,18 +251,20 @@ Result<RigDevices> parse_devices_toml(std::string_view text, const std::string& 
     return read_rig(root, source_name);
   } catch (const toml::parse_error& e) {
     return fatal(source_name + ":" + std::to_string(e.source().begin.line) + ": " +
-                     std::string(e.description()));
+                     input::printable(e.description()));
   } catch (const ConfigError& e) {
     return fatal(e.message);
   }
 }
 
 Result<RigDevices> load_devices_toml(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return fatal(path + ": cannot open devices file");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return parse_devices_toml(os.str(), path);
+  auto text = input::read_text_file(path, input::kMaxConfigFileBytes);
+  if (!text) {
+    const auto& e = text.error();
+    return fatal(e.code == input::InputErrorCode::bad_text ? input::format_input_error(path, e)
+                                                           : path + ": cannot open devices file: " + e.message);
+  }
+  return parse_devices_toml(*text, path);
 }
 
 }  // namespace ats::station

@@ -33,7 +33,7 @@ struct TcpEndpoint {
 /// Modbus RTU endpoint of the chamber controller (serial line).
 struct RtuEndpoint {
   std::string device;  ///< serial device path, e.g. "/dev/ttyUSB0" (not checked until connect)
-  int baud = 19200;    ///< bit rate, one of the standard rates 1200..115200
+  int baud = 19200;    ///< bit rate, one of kSerialBaudRates (instrument_settings.hpp)
   char parity = 'N';   ///< 'N', 'E' or 'O'
   int data_bits = 8;   ///< 7 or 8
   int stop_bits = 1;   ///< 1 or 2
@@ -56,17 +56,17 @@ struct ChamberLink {
 /// The DMM / scanner that reads every channel (SCPI over a serial line).
 struct ScannerConfig {
   std::string device;          ///< serial device path (not checked until connect)
-  int baud = 115200;           ///< bit rate
-  double nplc = 10.0;          ///< integration time in power-line cycles
+  int baud = 115200;           ///< bit rate, one of kSerialBaudRates
+  double nplc = 10.0;          ///< integration time in power-line cycles, one of kScannerNplcChoices
   double mains_hz = 50.0;      ///< mains frequency, Hz (50 or 60)
   double settle_ms = 20.0;     ///< relay settling per channel, ms
-  std::vector<int> channels;   ///< scan list, ascending; every channel the plan reads is in it
+  std::vector<int> channels;   ///< scan list, ascending; every channel the plan reads is in it; each exists on the scanner
 };
 
 /// Optional positioner (turntable) that sets the input-axis angle of all fixtures.
 struct PositionerConfig {
   std::string device;                 ///< serial device path (not checked until connect)
-  int baud = 9600;                    ///< bit rate
+  int baud = 9600;                    ///< bit rate, one of kSerialBaudRates
   double settle_s = 2.0;              ///< time to move to a new angle and settle, s
   std::vector<double> positions_deg;  ///< angles visited in this order on every sample, degrees
 };
@@ -170,14 +170,18 @@ struct PlanLoadOptions {
 /// or the ATS_REGISTER_MAP_DIR environment variable when set.
 std::filesystem::path default_register_map_dir();
 
-/// Read and validate the plan at `path`. Never throws for bad input: an
-/// unreadable file, a TOML syntax error, a wrong type, a value out of range,
-/// an unknown key or an inconsistent combination all become PlanErrors, and
-/// all of them are collected (a syntax error stops at that one).
+/// Read and validate the plan at `path`. Never throws for bad input: a file that
+/// is not a regular file of at most 1 MiB (input::kMaxConfigFileBytes; a directory,
+/// /dev/zero, a FIFO),
+/// text that is not UTF-8 or holds a control character, a TOML syntax error, a wrong
+/// type, a value out of range, an unknown key or an inconsistent combination all
+/// become PlanErrors, and all of them are collected (a text or syntax error stops at
+/// that one). Every error of a file that could be read has a line and column;
+/// messages are one printable line (raw text quoted from the file is escaped).
 PlanLoadResult load_plan(const std::filesystem::path& path, const PlanLoadOptions& options = {});
 
-/// Same as load_plan() for text already in memory; `path` names it in errors
-/// and relative register-map paths are resolved against its directory.
+/// Same as load_plan() for text already in memory (from the text check on); `path`
+/// names it in errors and relative register-map paths are resolved against its directory.
 PlanLoadResult load_plan_text(const std::string& text, const std::filesystem::path& path,
                               const PlanLoadOptions& options = {});
 

@@ -9,11 +9,16 @@
 
 #include "ats/station/plan/plan.hpp"
 #include "ats/station/plan/plan_toml_reader.hpp"
+#include "ats/thermal/register_map.hpp"
+
+#include <optional>
 
 namespace ats::station::detail {
 
 /// Which sections were read without error (the cross-field checks use them).
 struct SectionsOk {
+  /// The chamber's register map as read_chamber() loaded it (absent when it did not load).
+  std::optional<thermal::RegisterMap> chamber_map;
   bool station = false;
   bool chamber = false;
   bool scanner = false;
@@ -28,7 +33,9 @@ struct SectionsOk {
 };
 
 bool read_station(TableReader& root, Plan& plan, PlanErrorSink& sink);
-bool read_chamber(TableReader& root, Plan& plan, const PlanLoadOptions& options, PlanErrorSink& sink);
+/// Also loads the register map into `ok.chamber_map` (the encoding checks of check_plan use it).
+bool read_chamber(TableReader& root, Plan& plan, const PlanLoadOptions& options, PlanErrorSink& sink,
+                  SectionsOk& ok);
 bool read_scanner(TableReader& root, Plan& plan, PlanErrorSink& sink);
 bool read_positioner(TableReader& root, Plan& plan, PlanErrorSink& sink);
 /// Needs the positioner already read (positions default to its angles).
@@ -42,14 +49,19 @@ bool read_safe_state(TableReader& root, Plan& plan, PlanErrorSink& sink);
 bool read_analysis_sections(TableReader& root, Plan& plan, PlanErrorSink& sink);
 
 /// Cross-field checks: limits consistent, targets inside limits, rates within
-/// max rate, unique serials and channels, scan list, cascade has a device
-/// temperature, sampling interval feasible. Fills scanner.channels from the
+/// max rate, the air limits, safe temperature and max rate encodable in the register
+/// map's setpoint / ramp-rate registers, unique serials and channels (that exist on
+/// the scanner), scan list, cascade has a device temperature, sampling interval feasible. Fills scanner.channels from the
 /// channels the plan reads when the plan gives no scan list.
 void check_plan(Plan& plan, const SectionsOk& ok, PlanErrorSink& sink);
 
+/// `baud` of the table `r` (default `fallback`): one of the serial-line rates the drivers
+/// set (kSerialBaudRates, instrument_settings.hpp); another value is an error at the key.
+int read_baud(TableReader& r, int fallback);
+
 /// Common rules, so every temperature reads the same in messages.
 NumberRule temperature_rule();    ///< "a temperature in °C" in [-100, 200]
-NumberRule channel_rule();        ///< "a scanner channel number" in [1, 9999]
+NumberRule channel_rule();        ///< "a scanner channel number" in [101, 340] (existence: check_plan)
 NumberRule angle_rule();          ///< "an angle in degrees" in [-360, 360]
 
 }  // namespace ats::station::detail

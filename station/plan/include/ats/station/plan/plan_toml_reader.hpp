@@ -26,10 +26,16 @@ class PlanErrorSink {
  public:
   explicit PlanErrorSink(std::string file) : file_(std::move(file)) {}
 
+  /// Key and message are stored printable (input::printable): a value quoted in a
+  /// message never brings a raw newline, control character or invalid byte along.
   void add(const toml::source_region& where, std::string key, std::string message);
-  /// Error at the position recorded for `key` (or, failing that, its closest
-  /// recorded parent; else line 0).
-  void add_at(const std::string& key, std::string message);
+  /// Error at the position recorded for `key`, or failing that its closest recorded
+  /// parent, or failing that `fallback_key` (or its parents), else the top of the file
+  /// (line 1): every error of a parsed plan has a line. Use `fallback_key` for a
+  /// default whose section is absent, naming the table that makes it wrong.
+  void add_at(const std::string& key, std::string message, const std::string& fallback_key = "");
+  /// True when a position was recorded for exactly `key` (the key is in the file).
+  bool has_position(const std::string& key) const { return positions_.count(key) > 0; }
   void remember(const std::string& key, const toml::source_region& where);
 
   const std::string& file() const { return file_; }
@@ -84,7 +90,8 @@ class TableReader {
   std::optional<bool> boolean(std::string_view key);
   bool boolean_or(std::string_view key, bool fallback);
 
-  /// Non-empty string (after trimming) unless allow_empty.
+  /// Non-empty string (after trimming) unless allow_empty; one line of UTF-8 without
+  /// control characters (a "\u0000" escape in TOML is refused here, with its position).
   std::optional<std::string> string(std::string_view key, std::string_view what, bool allow_empty = false);
   std::optional<std::string> required_string(std::string_view key, std::string_view what);
 
@@ -107,6 +114,8 @@ class TableReader {
   void reject(std::string_view key, const std::string& message);
   /// Error at this table's header.
   void error_here(const std::string& message);
+  /// Error at the value of `key` (at this table's header when the key is absent).
+  void error_at(std::string_view key, const std::string& message);
   /// Error that `key` is missing, at this table's header.
   void missing(std::string_view key, const std::string& expected);
 
