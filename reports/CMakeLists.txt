@@ -1,4 +1,4 @@
-ats_library(reports DEPS ats_db ats_fit nlohmann_json::nlohmann_json)
+ats_library(reports DEPS ats_db ats_fit ats_input nlohmann_json::nlohmann_json)
 
 # --- Firmware C99 reference (reports/firmware/ats_coeff.{h,c}) ---------------------------
 # Static library used by the tests, the emulated unit and anyone who wants the reference.

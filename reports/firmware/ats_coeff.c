@@ -45,7 +45,8 @@ const char* ats_coeff_strerror(ats_coeff_status status) {
     case ATS_COEFF_ERR_BAD_STRING:
       return "text field not NUL-terminated printable ASCII with zero padding (or serial empty)";
     case ATS_COEFF_ERR_BAD_VALUE:
-      return "bad value: non-finite number, K1_ref <= 0 or cal_min_c >= cal_max_c";
+      return "bad value: non-finite number, K1_ref <= 0, cal_min_c >= cal_max_c or creation date "
+             "outside 1970..9999";
     case ATS_COEFF_ERR_SERIAL_MISMATCH: return "blob is for another device serial number";
     case ATS_COEFF_ERR_BAD_INPUT: return "output or temperature is not a finite number";
     case ATS_COEFF_ERR_SCALE_NOT_POSITIVE: return "scale factor K1(T) <= 0 at this temperature";
@@ -180,6 +181,9 @@ static ats_coeff_status parse_into(const uint8_t* b, size_t len, const char* exp
     return ATS_COEFF_ERR_BAD_VALUE;
   }
   if (!(s->k1_ref > 0.0) || !(s->cal_min_c < s->cal_max_c)) return ATS_COEFF_ERR_BAD_VALUE;
+  if (s->created_unix_s < 0 || s->created_unix_s > ATS_COEFF_MAX_CREATED_UNIX_S) {
+    return ATS_COEFF_ERR_BAD_VALUE;
+  }
   for (k = 0; k < s->n_bias; ++k) {
     if (!get_finite_f64(b + OFF_COEFFS + 8u * k, &s->bias_g[k])) return ATS_COEFF_ERR_BAD_VALUE;
   }

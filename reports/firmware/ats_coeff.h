@@ -40,6 +40,9 @@ extern "C" {
 #define ATS_COEFF_MAX_BIAS 8u  /* b_0..b_7: bias polynomial of order ≤ 7 */
 #define ATS_COEFF_MAX_SCALE 8u /* s_1..s_8: scale-factor polynomial of order ≤ 8 */
 
+/* created_unix_s in 0..ATS_COEFF_MAX_CREATED_UNIX_S: 1970-01-01T00:00:00Z .. 9999-12-31T23:59:59Z */
+#define ATS_COEFF_MAX_CREATED_UNIX_S INT64_C(253402300799)
+
 #define ATS_COEFF_HEADER_BYTES 184u /* fixed part, before the coefficients */
 #define ATS_COEFF_CRC_BYTES 4u
 /* Blob size for n_bias b_k and n_scale s_k coefficients. */
@@ -62,7 +65,8 @@ typedef enum ats_coeff_status {
   ATS_COEFF_ERR_CRC_MISMATCH = 9,        /* stored CRC-32 differs from the computed one */
   ATS_COEFF_ERR_RESERVED_NONZERO = 10,   /* a reserved field is not zero */
   ATS_COEFF_ERR_BAD_STRING = 11,         /* text field unterminated, non-ASCII or not zero-padded */
-  ATS_COEFF_ERR_BAD_VALUE = 12,          /* non-finite number, K1_ref <= 0 or cal_min >= cal_max */
+  ATS_COEFF_ERR_BAD_VALUE = 12,          /* non-finite number, K1_ref <= 0, cal_min >= cal_max, or
+                                            created_unix_s outside 0..ATS_COEFF_MAX_CREATED_UNIX_S */
   ATS_COEFF_ERR_SERIAL_MISMATCH = 13,    /* blob is for another device serial number */
   ATS_COEFF_ERR_BAD_INPUT = 14,          /* compensate(): output or temperature not finite */
   ATS_COEFF_ERR_SCALE_NOT_POSITIVE = 15  /* compensate(): K1(T) <= 0 at the clipped temperature */

@@ -28,6 +28,7 @@ HEADER_BYTES = 184
 CRC_BYTES = 4
 MAX_BIAS = 8
 MAX_SCALE = 8
+MAX_CREATED_UNIX_S = 253402300799  # 9999-12-31T23:59:59Z (ats_coeff.h ATS_COEFF_MAX_CREATED_UNIX_S)
 EXIT_OK, EXIT_BAD_INPUT, EXIT_USAGE, EXIT_RUNTIME = 0, 1, 2, 3
 
 
@@ -121,6 +122,9 @@ def parse_blob(blob):
         raise BlobError("BAD_VALUE", "k1_ref: must be > 0 (output unit per g)")
     if not cal_min < cal_max:
         raise BlobError("BAD_VALUE", "cal_min_c/cal_max_c: expected cal_min_c < cal_max_c")
+    if not 0 <= out["created_unix_s"] <= MAX_CREATED_UNIX_S:
+        raise BlobError("BAD_VALUE", f"created_unix_s: {out['created_unix_s']} s is not a date in "
+                        f"1970-01-01..9999-12-31 (expected 0..{MAX_CREATED_UNIX_S} s since 1970-01-01T00:00:00Z)")
     out.update(t_ref_c=t_ref, cal_min_c=cal_min, cal_max_c=cal_max, k1_ref=k1_ref,
                bias_g=bias, scale=scale)
     return out

@@ -93,6 +93,12 @@ std::optional<CoeffError> validate(const CoefficientSet& set) {
   if (!(set.cal_min_c < set.cal_max_c)) {
     return CoeffError{CoeffErrorCode::bad_value, "cal_min_c/cal_max_c: expected cal_min_c < cal_max_c"};
   }
+  if (set.created_unix_s < 0 || set.created_unix_s > kMaxCreatedUnixS) {
+    return CoeffError{CoeffErrorCode::bad_value,
+                      "created_unix_s: " + std::to_string(set.created_unix_s) +
+                          " s is not a date in 1970-01-01..9999-12-31 (expected 0.." +
+                          std::to_string(kMaxCreatedUnixS) + " s since 1970-01-01T00:00:00Z)"};
+  }
   return std::nullopt;
 }
 

@@ -71,6 +71,9 @@ def damaged(blob, kind):
     if kind == "bad_magic":
         b[0:4] = b"ATSX"
         return bytes(b), "BAD_MAGIC"
+    if kind == "created_year_23736":  # issue #14: a date no YYYY-MM-DD can print
+        b[144:152] = (686_900_000_000).to_bytes(8, "little", signed=True)
+        return fix_crc(b), "BAD_VALUE"
     raise ValueError(kind)
 
 

@@ -65,6 +65,16 @@ inline std::vector<Mutation> blob_mutations() {
        CoeffErrorCode::bad_value},
       {"k1_ref_negative", [](Bytes& b) { put_f64(b, 176, -1.3); fix_crc(b); }, CoeffErrorCode::bad_value},
       {"cal_range_inverted", [](Bytes& b) { put_f64(b, 160, 80.0); fix_crc(b); }, CoeffErrorCode::bad_value},
+      // Issue #14: a blob whose creation date printed as year 23737 was accepted.
+      {"created_after_year_9999",
+       [](Bytes& b) {
+         const std::uint64_t s = 686'900'000'000;  // 23736-10-.., seconds since 1970
+         for (std::size_t i = 0; i < 8; ++i) b[144 + i] = static_cast<std::uint8_t>(s >> (8 * i));
+         fix_crc(b);
+       },
+       CoeffErrorCode::bad_value},
+      {"created_before_1970", [](Bytes& b) { std::memset(b.data() + 144, 0xFF, 8); fix_crc(b); },  // -1 s
+       CoeffErrorCode::bad_value},
       {"bias_infinite",
        [](Bytes& b) { put_f64(b, kBlobHeaderBytes, std::numeric_limits<double>::infinity()); fix_crc(b); },
        CoeffErrorCode::bad_value},

@@ -11,6 +11,7 @@
 // Exit codes: 0 ok, 1 bad input (message names file and field), 2 usage, 3 I/O failure.
 #include "ats/reports/coeff_blob.hpp"
 #include "ats/reports/coeff_export.hpp"
+#include "ats/input/file.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -27,10 +28,15 @@ using namespace ats::reports;
 
 constexpr int kExitOk = 0, kExitBadInput = 1, kExitIo = 3;
 
+/// A regular file of at most 1 MiB (a blob is a few hundred bytes, a set's JSON a few KiB);
+/// on failure prints "PATH: why" and returns false.
 bool read_file(const std::string& path, std::string& out) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  out.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  auto bytes = ats::input::read_regular_file(path, ats::input::kMaxConfigFileBytes);
+  if (!bytes) {
+    std::cerr << ats::input::format_input_error(path, bytes.error()) << "\n";
+    return false;
+  }
+  out = std::move(*bytes);
   return true;
 }
 
@@ -53,7 +59,6 @@ int fail(const CoeffError& e) {
 std::optional<CoefficientSet> load_json(const std::string& path, int& rc) {
   std::string text;
   if (!read_file(path, text)) {
-    std::cerr << path << ": cannot read\n";
     rc = kExitIo;
     return std::nullopt;
   }
@@ -173,7 +178,6 @@ std::optional<std::pair<std::vector<std::uint8_t>, CoefficientSet>> load_blob(
     const std::string& path, int& rc) {
   std::string raw;
   if (!read_file(path, raw)) {
-    std::cerr << path << ": cannot read\n";
     rc = kExitIo;
     return std::nullopt;
   }

@@ -40,7 +40,7 @@ class CoeffBlobReadersTest(unittest.TestCase):
         self.assertEqual(json.loads(r.stdout), fx.coefficient_set(SERIAL))
 
     def test_damaged_blobs_are_rejected_with_the_same_reason_by_python_and_cpp(self):
-        for kind in ("corrupted", "truncated", "wrong_version", "bad_magic"):
+        for kind in ("corrupted", "truncated", "wrong_version", "bad_magic", "created_year_23736"):
             with self.subTest(kind=kind):
                 data, reason = fx.damaged(self.blob, kind)
                 with self.assertRaises(fx.ats_load.BlobError) as e:

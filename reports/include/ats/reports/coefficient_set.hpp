@@ -30,6 +30,9 @@ inline constexpr std::size_t kMaxSerialChars = 31;
 inline constexpr std::size_t kMaxModelChars = 31;
 inline constexpr std::size_t kMaxUnitChars = 7;
 inline constexpr std::size_t kMaxFitGuidChars = 47;
+/// created_unix_s in [0, kMaxCreatedUnixS]: 1970-01-01T00:00:00Z .. 9999-12-31T23:59:59Z,
+/// the dates YYYY-MM-DD prints (a larger count is a corrupted or made-up field).
+inline constexpr std::int64_t kMaxCreatedUnixS = 253402300799;
 
 struct CoefficientSet {
   std::string device_serial;       ///< 1..31 printable ASCII characters
@@ -43,13 +46,13 @@ struct CoefficientSet {
   std::vector<double> scale;       ///< s_k for k = 1..m (scale[k-1]), 1/°C^k; 0..8 entries
   std::uint64_t fit_id = 0;        ///< database id of the fit these came from (0: none)
   std::string fit_guid;            ///< GUID or hash of that fit, 0..47 printable ASCII
-  std::int64_t created_unix_s = 0; ///< when the set was made, seconds since 1970-01-01Z
+  std::int64_t created_unix_s = 0; ///< when the set was made, seconds since 1970-01-01Z, 0..kMaxCreatedUnixS
 
   bool operator==(const CoefficientSet&) const = default;
 };
 
 /// Checks every field against the limits above (and that all numbers are finite,
-/// k1_ref > 0, cal_min_c < cal_max_c). Returns nullopt when valid, else the first
+/// k1_ref > 0, cal_min_c < cal_max_c, created_unix_s a date in years 1970..9999). Returns nullopt when valid, else the first
 /// problem with the field named (code bad_string, bad_order or bad_value).
 std::optional<CoeffError> validate(const CoefficientSet& set);
 
