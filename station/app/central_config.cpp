@@ -1,6 +1,9 @@
 // central_config.cpp — the [central] section of the station config (central_config.hpp).
 #include "central_config.hpp"
 
+#include "ats/input/file.hpp"
+#include "ats/input/text.hpp"
+
 #include <toml++/toml.h>
 
 #include <cstdlib>
@@ -23,11 +26,17 @@ std::filesystem::path station_config_path(const std::string& given) {
 
 std::optional<CentralTarget> read_central_config(const std::filesystem::path& path, std::string& error) {
   error.clear();
+  // A regular text file below 1 MiB (ats_input): a FIFO or /dev/zero is refused, not read forever.
+  const auto text = input::read_text_file(path, input::kMaxConfigFileBytes);
+  if (!text) {
+    error = input::format_input_error(path, text.error());
+    return std::nullopt;
+  }
   toml::table root;
   try {
-    root = toml::parse_file(path.string());
+    root = toml::parse(*text, path.string());
   } catch (const toml::parse_error& e) {
-    error = path.string() + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description());
+    error = path.string() + ":" + std::to_string(e.source().begin.line) + ": " + input::printable(e.description());
     return std::nullopt;
   }
   const toml::node* section = root.get("central");
@@ -42,6 +51,10 @@ std::optional<CentralTarget> read_central_config(const std::filesystem::path& pa
     const std::string key(k.str());
     if (key == "url" && v.is_string()) {
       t.url = *v.value<std::string>();
+      if (const auto problem = input::one_line_problem(t.url)) {
+        error = at(path, v) + ": [central] url: " + *problem + "; expected \"postgresql://…\"";
+        return std::nullopt;
+      }
     } else if (key == "sync_after_run" && v.is_boolean()) {
       t.sync_after_run = *v.value<bool>();
     } else {

@@ -9,6 +9,7 @@
 // Exit codes: 0 ok; 1 bad input (URL, names); 2 usage; 3 server failure.
 // Documentation: docs/central-store.md.
 #include "command_registry.hpp"
+#include "json_output.hpp"
 
 #include "ats/db/central/admin.hpp"
 #include "ats/db/central/migrations.hpp"
@@ -82,7 +83,7 @@ int run_info(const std::string& url, bool as_json) {
     for (const auto& [t, n] : x.counts) j["counts"][t] = n;
     for (const auto& [p, n] : x.sample_partitions) j["sample_partitions"][p] = n;
     for (const auto& [l, st] : x.station_logins) j["station_logins"][l] = st;
-    std::cout << j.dump(2) << "\n";
+    std::cout << ats::app::json_text(j) << "\n";
     return kExitOk;
   }
   std::printf("central store: %s\ncentral schema version: %d (this ats supports %d)\n", c.value().describe().c_str(),

@@ -8,6 +8,7 @@
 // Exit codes: 0 ok; 1 the file is missing, not a database, or from a newer
 // ATS; 3 the file could not be created/migrated (I/O, permissions).
 #include "command_registry.hpp"
+#include "json_output.hpp"
 
 #include "ats/db/database.hpp"
 
@@ -88,7 +89,7 @@ int run_info(const std::string& db_option, bool json) {
   out["file_bytes"] = ec ? 0 : bytes;
 
   if (json) {
-    std::cout << out.dump(2) << "\n";
+    std::cout << ats::app::json_text(out) << "\n";
     return ats::app::kExitOk;
   }
   const auto& c = out["counts"];

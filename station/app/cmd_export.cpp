@@ -14,10 +14,13 @@
 // Exit codes: 0 ok; 1 bad input (unknown device, no fit, fit of another device, fit with an
 // undetermined term or no scale factor, blob rejected); 2 usage; 3 database or file failure.
 #include "command_registry.hpp"
+#include "text_argument.hpp"
+#include "json_output.hpp"
 
 #include "ats/db/central/store_reader.hpp"
 #include "ats/db/database.hpp"
 #include "ats/db/store_reader.hpp"
+#include "ats/input/file.hpp"
 #include "ats/reports/coeff_blob.hpp"
 #include "ats/reports/coeff_export.hpp"
 #include "ats/reports/coeff_from_fit.hpp"
@@ -171,7 +174,7 @@ int run_export(const ExportArgs& a) {
     content = h.value();
     ext = "h";
   } else {
-    content = reports::to_json(set.value()).dump(2) + "\n";
+    content = ats::app::json_text(reports::to_json(set.value())) + "\n";
     ext = "json";
   }
 
@@ -260,7 +263,7 @@ int run_list(const ExportArgs& a) {
                    {"output_path", c.output_path}});
   }
   if (a.json) {
-    std::cout << nlohmann::json{{"device_serial", a.device}, {"exports", out}}.dump(2) << "\n";
+    std::cout << ats::app::json_text(nlohmann::json{{"device_serial", a.device}, {"exports", out}}) << "\n";
     return kExitOk;
   }
   if (out.empty()) {
@@ -297,9 +300,16 @@ std::optional<nlohmann::json> recorded_exports(const ExportArgs& a, const std::v
 }
 
 int run_check(const ExportArgs& a) {
-  std::ifstream in(a.check, std::ios::binary);
-  if (!in) return fail(kExitBadInput, a.check + ": cannot read");
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // A blob is at most a few hundred bytes: the 1 MiB limit keeps /dev/zero from being read forever.
+  const auto file = input::read_regular_file(a.check, input::kMaxConfigFileBytes);
+  if (!file) {
+    if (a.json)
+      std::cout << ats::app::json_text(nlohmann::json{{"file", a.check}, {"valid", false}, {"reason", "UNREADABLE"},
+                                                      {"message", file.error().message}})
+                << "\n";
+    return fail(kExitBadInput, a.check + ": cannot read the blob: " + file.error().message);
+  }
+  const std::vector<std::uint8_t> bytes(file->begin(), file->end());
   auto decoded = reports::decode_blob(bytes);
   std::optional<reports::CoeffError> rejected;
   if (!decoded) rejected = decoded.error();
@@ -310,8 +320,7 @@ int run_check(const ExportArgs& a) {
   if (rejected) {
     const std::string name(reports::to_string(rejected->code));
     if (a.json)
-      std::cout << nlohmann::json{{"file", a.check}, {"valid", false}, {"reason", name}, {"message", rejected->message}}
-                       .dump(2)
+      std::cout << ats::app::json_text(nlohmann::json{{"file", a.check}, {"valid", false}, {"reason", name}, {"message", rejected->message}})
                 << "\n";
     return fail(kExitBadInput, a.check + ": blob rejected: " + name + ": " + rejected->message);
   }
@@ -319,10 +328,9 @@ int run_check(const ExportArgs& a) {
   const std::uint32_t crc = reports::crc32_ieee(std::span(bytes).first(bytes.size() - reports::kBlobCrcBytes));
   const auto recorded = recorded_exports(a, bytes);
   if (a.json) {
-    std::cout << nlohmann::json{{"file", a.check}, {"valid", true}, {"bytes", bytes.size()}, {"crc32", hex32(crc)},
+    std::cout << ats::app::json_text(nlohmann::json{{"file", a.check}, {"valid", true}, {"bytes", bytes.size()}, {"crc32", hex32(crc)},
                                 {"set", reports::to_json(s)},
-                                {"recorded", recorded ? *recorded : nlohmann::json(nullptr)}}
-                     .dump(2)
+                                {"recorded", recorded ? *recorded : nlohmann::json(nullptr)}})
               << "\n";
     return kExitOk;
   }
@@ -357,17 +365,18 @@ ATS_REGISTER_COMMAND("export", 60, [](CLI::App& app) {
   auto a = std::make_shared<ExportArgs>();
   auto* sub = app.add_subcommand("export", "Export a device's fitted coefficients for firmware (JSON, C header, "
                                            "blob), list exports, or check a blob");
-  auto* device = sub->add_option("--device", a->device, "device serial number");
+  auto* device = sub->add_option("--device", a->device, "device serial number")->check(ats::app::text_argument());
   auto* fit = sub->add_option("--fit", a->fit_id, "fit id (default: the device's latest fit); must be that device's");
   auto* format = sub->add_option("--format", a->format, "json (tools), c (C99 header), bin (blob for the loader)")
                      ->check(CLI::IsMember({"json", "c", "bin"}));
   auto* output = sub->add_option("-o,--output", a->output,
                                  "file to write, or a folder (ending in /) for the default name "
                                  "(default out/export/<SN>-fit<ID>.<json|h|bin>; - = stdout)");
-  auto* by = sub->add_option("--by", a->by, "who exports (default: $USER)");
+  auto* by = sub->add_option("--by", a->by, "who exports (default: $USER)")->check(ats::app::text_argument());
   auto* list = sub->add_flag("--list", a->list, "list the device's recorded exports (with --device)");
   auto* check = sub->add_option("--check", a->check, "decode and check a blob file; exit 1 with the reason if bad");
-  auto* serial = sub->add_option("--serial", a->serial, "with --check: the serial the blob must carry");
+  auto* serial = sub->add_option("--serial", a->serial, "with --check: the serial the blob must carry")
+      ->check(ats::app::text_argument());
   sub->add_flag("--json", a->json, "with --list / --check: print JSON");
   sub->add_option("--db", a->db, "database file (default: $ATS_DB, else out/ats.db), or the central store "
                                  "postgresql://… (the login needs the exporter role to record an export)");

@@ -8,6 +8,8 @@
 // (unknown run/device, a run without samples, cv with < 3 runs, a device whose fit
 // failed — the others are still stored); 2 usage; 3 the store could not be read/written.
 #include "command_registry.hpp"
+#include "text_argument.hpp"
+#include "json_output.hpp"
 
 #include "ats/db/database.hpp"
 #include "ats/fit/fit_types.hpp"
@@ -150,7 +152,7 @@ int run_fit(const FitArgs& a) {
     for (const auto& d : res.devices)
       out.push_back(d.ok ? d.json : nlohmann::json{{"device_serial", d.serial}, {"device_id", d.device_id},
                                                      {"error", d.error}});
-    std::cout << out.dump(1) << "\n";
+    std::cout << ats::app::json_text(out, 1) << "\n";
   } else {
     for (const auto& d : res.devices)
       if (d.ok) print_table(d);
@@ -166,7 +168,8 @@ ATS_REGISTER_COMMAND("fit", 50, [](CLI::App& app) {
   auto* sub = app.add_subcommand("fit", "Fit the temperature model of devices from stored runs and store the fits");
   auto a = std::make_shared<FitArgs>();
   auto* run = sub->add_option("--run", a->run_id, "fit every device of this run (runs.id)")->check(CLI::PositiveNumber);
-  auto* dev = sub->add_option("--device", a->device, "fit this device (serial) over all its completed/imported runs");
+  auto* dev = sub->add_option("--device", a->device, "fit this device (serial) over all its completed/imported runs")
+      ->check(ats::app::text_argument());
   run->excludes(dev);
   sub->add_option("--model", a->model,
                   "terms: " + ats::station::fit_model_names() +

@@ -13,6 +13,8 @@
 // Exit codes: 0 imported; 1 bad input, unreadable file or duplicate; 3 the
 // database failed (nothing written).
 #include "command_registry.hpp"
+#include "text_argument.hpp"
+#include "json_output.hpp"
 
 #include "ats/db/csv_import.hpp"
 #include "ats/db/database.hpp"
@@ -62,7 +64,7 @@ int report_failure(const ImportArgs& args, const ats::db::CsvImportResult& r) {
       out["error_count"] = r.check.issue_count;
     }
     if (r.existing) out["existing_run"] = {{"run_id", r.existing->id}, {"guid", r.existing->guid}};
-    std::cout << out.dump(2) << "\n";
+    std::cout << ats::app::json_text(out) << "\n";
     return code;
   }
   if (r.store_error) {
@@ -109,7 +111,7 @@ int run_import(ImportArgs& args) {
                          {"last_time_s", d.last_time_s},
                          {"load_ohm", d.load_ohm ? nlohmann::json(*d.load_ohm) : nlohmann::json(nullptr)}});
     }
-    std::cout << nlohmann::json{{"ok", true},
+    std::cout << ats::app::json_text(nlohmann::json{{"ok", true},
                                 {"db", db_path.string()},
                                 {"file", args.file},
                                 {"run_id", r.run.id},
@@ -118,8 +120,7 @@ int run_import(ImportArgs& args) {
                                 {"output_unit", r.check.output_unit},
                                 {"samples", samples},
                                 {"content_fnv1a64", r.check.content_hash},
-                                {"devices", devices}}
-                     .dump(2)
+                                {"devices", devices}})
               << "\n";
     return ats::app::kExitOk;
   }
@@ -140,10 +141,14 @@ ATS_REGISTER_COMMAND("import", 40, [](CLI::App& app) {
                                            "a file with any error imports nothing");
   sub->add_option("CSV", args->file, "CSV file: '# key: value' lines, a header, one row per reading")->required();
   sub->add_option("--db", args->db, "database file (default: $ATS_DB, else out/ats.db)");
-  sub->add_option("--station", args->options.station, "station name (overrides '# station:')");
-  sub->add_option("--lot", args->options.lot, "lot of every device in the file (overrides '# lot:')");
-  sub->add_option("--model", args->options.model, "device model (overrides '# model:')");
-  sub->add_option("--operator", args->options.operator_name, "operator (overrides '# operator:')");
+  sub->add_option("--station", args->options.station, "station name (overrides '# station:')")
+      ->check(ats::app::text_argument());
+  sub->add_option("--lot", args->options.lot, "lot of every device in the file (overrides '# lot:')")
+      ->check(ats::app::text_argument());
+  sub->add_option("--model", args->options.model, "device model (overrides '# model:')")
+      ->check(ats::app::text_argument());
+  sub->add_option("--operator", args->options.operator_name, "operator (overrides '# operator:')")
+      ->check(ats::app::text_argument());
   sub->add_option("--load-ohm", args->load_ohm,
                   "load resistor, ohm, for output[V] (overrides '# load_ohm:'; a load_ohm column wins)")
       ->check(CLI::PositiveNumber);

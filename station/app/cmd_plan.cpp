@@ -8,6 +8,7 @@
 // on stdout) and exits 1.
 #include "cmd_plan_group.hpp"
 #include "command_registry.hpp"
+#include "json_output.hpp"
 
 #include "ats/station/plan/plan.hpp"
 #include "ats/station/plan/plan_json.hpp"
@@ -41,14 +42,14 @@ int run_validate(const ValidateArgs& args) {
   const auto result = ats::station::load_plan(args.plan_path, options);
   if (result.ok()) {
     if (args.json) {
-      std::cout << nlohmann::json{{"ok", true}, {"plan", ats::station::plan_to_json(*result.plan)}}.dump(2) << "\n";
+      std::cout << ats::app::json_text(nlohmann::json{{"ok", true}, {"plan", ats::station::plan_to_json(*result.plan)}}) << "\n";
     } else {
       std::cout << summary(*result.plan) << "\n";
     }
     return ats::app::kExitOk;
   }
   if (args.json) {
-    std::cout << nlohmann::json{{"ok", false}, {"errors", ats::station::plan_errors_to_json(result.errors)}}.dump(2)
+    std::cout << ats::app::json_text(nlohmann::json{{"ok", false}, {"errors", ats::station::plan_errors_to_json(result.errors)}})
               << "\n";
   } else {
     for (const auto& e : result.errors) std::cerr << ats::station::format_plan_error(e) << "\n";

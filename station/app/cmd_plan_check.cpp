@@ -9,6 +9,7 @@
 // the exit code follows PLAN (the first).
 #include "cmd_plan_group.hpp"
 #include "command_registry.hpp"
+#include "json_output.hpp"
 
 #include "ats/station/plan/plan.hpp"
 #include "ats/station/jobs/plan_check.hpp"
@@ -65,7 +66,7 @@ int run_check(const CheckArgs& a) {
   if (a.json) {
     nlohmann::json out = ats::station::plan_check_to_json(*first);
     if (second) out = {{"plan", out}, {"compare", ats::station::plan_check_to_json(*second)}};
-    std::cout << out.dump(2) << "\n";
+    std::cout << ats::app::json_text(out) << "\n";
   } else if (second) {
     std::cout << ats::station::format_plan_comparison(*first, *second);
   } else {

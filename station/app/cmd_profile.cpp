@@ -7,6 +7,7 @@
 // Soak durations are estimates: a soak ends on its stability criterion.
 // Exit 0 on success, 1 when the plan or its profile is invalid.
 #include "command_registry.hpp"
+#include "json_output.hpp"
 
 #include "ats/station/plan/plan.hpp"
 #include "ats/thermal/timeline.hpp"
@@ -78,7 +79,7 @@ int run_show(const ProfileArgs& args) {
     auto j = timeline_to_json(timeline.value());
     j["plan"] = args.plan_path;
     j["eta_utc_if_started_now"] = utc_after_s(total_s);
-    std::cout << j.dump(2) << "\n";
+    std::cout << ats::app::json_text(j) << "\n";
     return ats::app::kExitOk;
   }
   std::cout << "Profile of " << args.plan_path << " (" << plan.devices.size() << " devices, "

@@ -12,6 +12,7 @@
 // or unreadable database; 2 usage; 3 the file could not be written.
 // User documentation: docs/reports.md.
 #include "command_registry.hpp"
+#include "text_argument.hpp"
 
 #include "ats/db/central/store_reader.hpp"
 #include "ats/db/database.hpp"
@@ -153,7 +154,7 @@ ATS_REGISTER_COMMAND("report", 70, [](CLI::App& app) {
   auto* run = sub->add_option("--run", args->run_id, "Run id (runs.id): profile, outputs vs temperature, fit, "
                                                      "residuals, verdict, events");
   auto* dev = sub->add_option("--device", args->serial, "Device serial: runs, parameter history, repeatability, "
-                                                         "coefficients, exports");
+                                                         "coefficients, exports")->check(ats::app::text_argument());
   run->excludes(dev);
   dev->excludes(run);
   sub->add_option("-o,--output", args->output,

@@ -22,6 +22,7 @@
 #include "central_config.hpp"
 #include "cmd_sync.hpp"
 #include "command_registry.hpp"
+#include "json_output.hpp"
 
 #include "ats/db/database.hpp"
 #include "ats/db/repository.hpp"
@@ -214,7 +215,7 @@ int run_command(const RunArgs& a) {
   recorder.record_event(0.0, db::EventKind::info,
                         std::string(resumed ? "resumed" : "started") + " by ats " + station::software_version() +
                             ", clock " + links.clock_name,
-                        nlohmann::json{{"clock", links.clock_name}, {"epoch_s", eo.epoch_s}}.dump());
+                        ats::app::json_text(nlohmann::json{{"clock", links.clock_name}, {"epoch_s", eo.epoch_s}}, -1));
   if (!a.json) printer.message("run " + guid + (resumed ? " (resumed)" : "") + ", clock " + links.clock_name);
 
   station::EngineInstruments io{links.chamber.get(), links.scanner.get(), links.positioner.get()};
@@ -234,17 +235,17 @@ int run_command(const RunArgs& a) {
       for (const auto& c : v.checks)
         checks.push_back({{"name", c.name}, {"status", station::to_string(c.status)}, {"value", c.value},
                           {"limit", c.limit}, {"unit", c.unit}, {"detail", c.detail}});
-      std::cout << nlohmann::json{{"type", "verdict"}, {"serial", v.serial}, {"verdict", station::to_string(v.overall)},
-                                  {"checks", checks}}.dump() << "\n";
+      std::cout << ats::app::json_text(nlohmann::json{{"type", "verdict"}, {"serial", v.serial}, {"verdict", station::to_string(v.overall)},
+                                  {"checks", checks}}, -1) << "\n";
     } else {
       std::cout << station::format_verdict_line(v) << "\n";
     }
   }
   const std::string status(station::to_string(sum.final_state));
   if (a.json)
-    std::cout << nlohmann::json{{"type", "summary"}, {"run_id", guid}, {"status", status}, {"reason", sum.reason},
+    std::cout << ats::app::json_text(nlohmann::json{{"type", "summary"}, {"run_id", guid}, {"status", status}, {"reason", sum.reason},
                                 {"samples", sum.samples}, {"missed_deadlines", sum.missed_deadlines},
-                                {"suspensions", sum.suspensions}, {"run_time_s", sum.run_time_s}}.dump() << std::endl;
+                                {"suspensions", sum.suspensions}, {"run_time_s", sum.run_time_s}}, -1) << std::endl;
   else
     std::cout << "run " << guid << " " << status << " (" << sum.reason << "): " << sum.samples << " samples, "
               << sum.missed_deadlines << " missed deadlines" << std::endl;

@@ -13,6 +13,7 @@
 
 #include "central_config.hpp"
 #include "command_registry.hpp"
+#include "json_output.hpp"
 
 #include "ats/db/central/connection.hpp"
 #include "ats/db/central/sync.hpp"
@@ -105,9 +106,9 @@ int run_sync(const SyncArgs& a) {
   o.loader = a.insert_baseline ? central::SampleLoader::insert : central::SampleLoader::copy;
   o.on_run = [&](const central::RunSynced& r) {
     if (a.json)
-      std::cout << json{{"type", "sync_run"}, {"guid", r.guid}, {"station", r.station}, {"central_id", r.central_id},
-                        {"samples", r.samples}}
-                       .dump()
+      std::cout << ats::app::json_text(json{{"type", "sync_run"}, {"guid", r.guid}, {"station", r.station},
+                                            {"central_id", r.central_id}, {"samples", r.samples}},
+                                       -1)
                 << std::endl;
   };
   auto report = central::sync_store(local.value(), conn.value(), o);
@@ -119,8 +120,9 @@ int run_sync(const SyncArgs& a) {
   const central::SyncReport& r = report.value();
   if (a.json) {
     for (const auto& x : r.refusals)
-      std::cout << json{{"type", "sync_refusal"}, {"what", x.what}, {"key", x.key}, {"reason", x.reason}}.dump() << "\n";
-    std::cout << summary_json(r, !a.insert_baseline).dump() << std::endl;
+      std::cout << ats::app::json_text(json{{"type", "sync_refusal"}, {"what", x.what}, {"key", x.key}, {"reason", x.reason}}, -1)
+                << "\n";
+    std::cout << ats::app::json_text(summary_json(r, !a.insert_baseline), -1) << std::endl;
   } else {
     print_text(r, !a.insert_baseline);
   }

@@ -15,6 +15,8 @@
 #include "cmd_trend_analysis.hpp"
 #include "cmd_trend_spec.hpp"
 #include "command_registry.hpp"
+#include "text_argument.hpp"
+#include "json_output.hpp"
 
 #include "ats/db/central/store_reader.hpp"
 #include "ats/db/trend.hpp"
@@ -58,7 +60,7 @@ std::string csv_field(const json& v) {
   if (v.is_string()) return v.get<std::string>();
   if (v.is_boolean()) return v.get<bool>() ? "1" : "0";
   if (v.is_number_float()) return num(v, "%.17g");
-  return v.dump();
+  return ats::app::json_text(v, -1);
 }
 
 std::string flags_text(const json& f) {
@@ -222,7 +224,7 @@ int run(const Options& o) {
     auto doc = ats::app::trend::compare_document(points, o.compare, o.alpha, error);
     if (!doc) return fail(kExitBadInput, error);
     (*doc)["parameter"] = o.param;
-    if (o.as_json) std::cout << doc->dump(2) << "\n";
+    if (o.as_json) std::cout << ats::app::json_text(*doc) << "\n";
     else if (o.as_csv) print_compare_csv(*doc);
     else print_compare_text(*doc, o);
     return write_html(o.html, json(), *doc);
@@ -281,7 +283,7 @@ int run(const Options& o) {
   (*doc)["key"] = q.key;
   (*doc)["since"] = o.since.empty() ? json() : json(o.since);
   if (!spec_note.empty()) (*doc)["spec_note"] = spec_note;
-  if (o.as_json) std::cout << doc->dump(2) << "\n";
+  if (o.as_json) std::cout << ats::app::json_text(*doc) << "\n";
   else if (o.as_csv) print_chart_csv(*doc);
   else print_chart_text(*doc, o);
   return write_html(o.html, *doc, json());
@@ -293,9 +295,9 @@ ATS_REGISTER_COMMAND("trend", 60, [](CLI::App& app) {
   auto o = std::make_shared<Options>();
   auto* sub = app.add_subcommand("trend", "Stability trend and SPC (I-MR, Nelson rules, Cpk) of a per-run parameter; "
                                           "lot/station comparison (docs/spc.md)");
-  sub->add_option("--device", o->device, "device serial");
-  sub->add_option("--lot", o->lot, "lot name");
-  sub->add_option("--station", o->station, "station name");
+  sub->add_option("--device", o->device, "device serial")->check(ats::app::text_argument());
+  sub->add_option("--lot", o->lot, "lot name")->check(ats::app::text_argument());
+  sub->add_option("--station", o->station, "station name")->check(ats::app::text_argument());
   sub->add_option("--param", o->param, "parameter, e.g. bias_tref_g, sf_tref, residual_rms_ug")->required();
   sub->add_option("--since", o->since, "only runs started on/after DATE (UTC, ISO-8601, e.g. 2026-11-01)");
   auto* bl = sub->add_option("--baseline", o->baseline, "baseline = the first N runs (default 20, or all if fewer)")

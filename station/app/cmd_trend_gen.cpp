@@ -8,6 +8,7 @@
 // of runs and the injected bias steps (serial, run index, size). Exit codes: 0 ok;
 // 1 bad option or the store already has runs; 3 database failure.
 #include "command_registry.hpp"
+#include "json_output.hpp"
 
 #include "ats/db/trend_gen.hpp"
 
@@ -45,7 +46,7 @@ int run_gen(const GenOptions& o) {
     j["steps"] = nlohmann::json::array();
     for (const auto& st : r.steps)
       j["steps"].push_back({{"serial", st.serial}, {"run_index", st.run_index}, {"step_g", st.step_g}});
-    std::cout << j.dump(2) << "\n";
+    std::cout << ats::app::json_text(j) << "\n";
     return ats::app::kExitOk;
   }
   std::printf("%s: %d devices, %d runs, %d parameter rows in %.2f s (seed %llu)\n", o.db.c_str(), r.devices,

@@ -1,6 +1,9 @@
 // cmd_trend_spec.cpp — spec-limit file loader (see cmd_trend_spec.hpp, docs/spc.md).
 #include "cmd_trend_spec.hpp"
 
+#include "ats/input/file.hpp"
+#include "ats/input/text.hpp"
+
 #include <toml++/toml.h>
 
 #include <cstdlib>
@@ -24,11 +27,16 @@ std::filesystem::path default_models_dir() {
 }
 
 std::optional<SpecFile> load_spec_file(const std::filesystem::path& path, std::string& error) {
+  const auto text = input::read_text_file(path, input::kMaxConfigFileBytes);
+  if (!text) {
+    error = input::format_input_error(path, text.error());
+    return std::nullopt;
+  }
   toml::table root;
   try {
-    root = toml::parse_file(path.string());
+    root = toml::parse(*text, path.string());
   } catch (const toml::parse_error& e) {
-    error = at(path, e.source()) + ": " + std::string(e.description());
+    error = at(path, e.source()) + ": " + input::printable(e.description());
     return std::nullopt;
   }
   SpecFile spec;

@@ -237,7 +237,7 @@ db::Status store(db::Database& db, DeviceFit& d, FitModel model, const std::stri
   }
   db::NewFit nf;
   nf.model = std::string(to_string(model));
-  nf.result_json = d.json.dump();
+  nf.result_json = d.json.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   nf.software_version = version;
   nf.device_id = d.device_id;
   auto id = db::insert_fit(db, nf, d.run_ids);

@@ -228,7 +228,7 @@ std::string VirtualRig::endpoints_json() const {
                    {"time_scale", e.time_scale},
                    {"devices", e.devices},
                    {"pid", static_cast<long>(::getpid())}};
-  return j.dump();
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace ats::station

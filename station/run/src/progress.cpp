@@ -64,7 +64,7 @@ std::string format_progress_json(const ProgressSnapshot& p) {
                    {"missed_deadlines", p.missed_deadlines},
                    {"time_s", p.time_s},
                    {"eta_s", opt(p.eta_s)}};
-  return j.dump();
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 ProgressMode choose_progress_mode(bool json, bool stdout_is_tty) {
@@ -107,7 +107,9 @@ void ProgressPrinter::message(const std::string& text) {
   switch (mode_) {
     case ProgressMode::quiet: return;
     case ProgressMode::json_lines:
-      out_ << nlohmann::json{{"type", "message"}, {"text", text}}.dump() << '\n' << std::flush;
+      out_ << nlohmann::json{{"type", "message"}, {"text", text}}.dump(-1, ' ', false,
+                                                                      nlohmann::json::error_handler_t::replace)
+           << '\n' << std::flush;
       return;
     case ProgressMode::tty_line: clear_tty_line(); [[fallthrough]];
     case ProgressMode::plain_lines: out_ << text << '\n' << std::flush; return;

@@ -157,7 +157,7 @@ std::string training_decision_json(const TrainingDecision& d, const TrainingConf
       {"within_limits", s.within_limits},
       {"reason", e.ok ? s.reason : e.error},
   };
-  return j.dump();
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 std::string cycle_outcome_json(const CycleOutcome& o, const TrainingConfig& c) {
@@ -174,7 +174,7 @@ std::string cycle_outcome_json(const CycleOutcome& o, const TrainingConfig& c) {
                    {"final", o.final_cycle},   {"concluded", o.concluded},   {"reason", o.reason},
                    {"settled", settled},
                    {"training", training},     {"not_settled", not_settled}};
-  return j.dump();
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 std::string format_training_line(const TrainingDecision& d, const TrainingConfig& c) {
