@@ -149,7 +149,9 @@ std::string printable(std::string_view raw) {
   std::size_t i = 0;
   while (i < raw.size()) {
     const Decoded d = decode_at(raw, i);
-    if (d.valid && !is_control(d.cp)) {
+    if (d.valid && d.cp == 0xFEFF) {
+      out += "\\uFEFF";  // invisible: a one-line message must show it
+    } else if (d.valid && !is_control(d.cp)) {
       out.append(raw.substr(i, d.length));
     } else if (d.valid && d.cp == '\n') {
       out += "\\n";

@@ -83,6 +83,7 @@ TEST(Printable, ControlAndInvalidBytesAreEscapedAndCleanTextIsKept) {
   EXPECT_EQ(printable("saw 'tru\n'"), "saw 'tru\\n'");
   EXPECT_EQ(printable(std::string("A\0B\xFF", 4)), "A\\x00B\\xff");
   EXPECT_EQ(printable("−40 °C\t✓"), "−40 °C\\t✓");
+  EXPECT_EQ(printable("\t\xEF\xBB\xBF"), "\\t\\uFEFF") << "a byte-order mark is invisible: shown, not kept";
   const std::string once = printable("a\r\n\x01");
   EXPECT_EQ(printable(once), once) << "escaping twice changes nothing more";
   EXPECT_FALSE(first_text_issue(printable("x\xC0\x0B\x7F"), kOneLine)) << "the result is always one clean line";

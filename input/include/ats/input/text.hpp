@@ -55,7 +55,8 @@ std::optional<TextIssue> first_text_issue(std::string_view text, const TextRules
 std::optional<std::string> one_line_problem(std::string_view value);
 
 /// `raw` made safe to print inside a one-line message: valid UTF-8 kept, LF/CR/TAB as
-/// \n \r \t, other control characters and invalid bytes as \xNN. Clean text is unchanged
+/// \n \r \t, the invisible U+FEFF as \uFEFF, other control characters and invalid bytes
+/// as \xNN; the result passes the kOneLine rules. Clean one-line text is unchanged
 /// (so applying it twice changes nothing more than once).
 std::string printable(std::string_view raw);
 
