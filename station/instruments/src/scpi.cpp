@@ -214,7 +214,10 @@ std::optional<QueueError> parse_queue_error(std::string_view reply) {
   const auto comma = t.find(',');
   if (comma == std::string_view::npos) return std::nullopt;
   const auto code = parse_number(t.substr(0, comma));
-  if (!code || *code != std::floor(*code)) return std::nullopt;
+  // The range check comes first: casting a double outside int's range is undefined.
+  if (!code || *code != std::floor(*code) || *code < kMinQueueErrorCode || *code > kMaxQueueErrorCode) {
+    return std::nullopt;
+  }
   auto text = trim(t.substr(comma + 1));
   if (text.size() < 2 || text.front() != '"' || text.back() != '"') return std::nullopt;
   return QueueError{static_cast<int>(*code), std::string(text.substr(1, text.size() - 2))};

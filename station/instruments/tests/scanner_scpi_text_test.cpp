@@ -84,6 +84,11 @@ TEST(ScpiErrorQueue, RepliesParseAndFormatBothWays) {
   EXPECT_EQ(format_queue_error({0, "No error"}), "+0,\"No error\"");
   EXPECT_FALSE(parse_queue_error("garbage"));
   EXPECT_FALSE(parse_queue_error("-1.5,\"x\""));
+  // tests/fuzz/findings/scpi/queue_error_code_beyond_int: a code no int holds was cast (undefined).
+  EXPECT_FALSE(parse_queue_error("-8021111111111111111112,\"u\""));
+  EXPECT_FALSE(parse_queue_error("+32768,\"x\""));
+  ASSERT_TRUE(parse_queue_error("-32768,\"x\""));
+  EXPECT_EQ(parse_queue_error("-32768,\"x\"")->code, kMinQueueErrorCode);
 }
 
 }  // namespace

@@ -71,8 +71,13 @@ struct QueueError {
   std::string text;
 };
 
+/// SCPI error/event numbers are integers in -32768..32767 (SCPI-99, SYSTem:ERRor).
+inline constexpr int kMinQueueErrorCode = -32768;
+inline constexpr int kMaxQueueErrorCode = 32767;
+
 /// Parse a SYST:ERR? reply such as `+0,"No error"` or `-222,"Data out of range"`.
-/// nullopt when the reply has not that shape.
+/// nullopt when the reply has not that shape (the code an integer in
+/// kMinQueueErrorCode..kMaxQueueErrorCode, then a quoted text).
 std::optional<QueueError> parse_queue_error(std::string_view reply);
 
 /// `-113,"Undefined header"` form, as the simulators send it.
