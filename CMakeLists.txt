@@ -16,6 +16,27 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 add_compile_options(-Wall -Wextra)
 
+# Sanitizer builds, each in a build directory of its own (docs/fuzzing.md):
+#   ATS_SANITIZE=ON (scripts/test --sanitize): everything with AddressSanitizer +
+#     UndefinedBehaviorSanitizer, any undefined behaviour aborts the test.
+#   ATS_FUZZ=ON (scripts/fuzz, clang only): the same sanitizers plus libFuzzer's
+#     coverage instrumentation; the target `fuzz` builds tests/fuzz/fuzz_<name>.
+option(ATS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(ATS_FUZZ "Build the libFuzzer targets (clang; implies the sanitizers)" OFF)
+if(ATS_SANITIZE OR ATS_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(ATS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ATS_FUZZ needs clang (libFuzzer): configure with CC=clang-15 CXX=clang++-15 (scripts/fuzz does)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+  # libstdc++ 12 declares std::expected only when __cpp_concepts >= 202002L; clang 15
+  # implements the concepts <expected> uses but still reports 201907L.
+  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-D__cpp_concepts=202002L> -Wno-macro-redefined)
+endif()
+
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)

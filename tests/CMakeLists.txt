@@ -20,3 +20,6 @@ foreach(t ${py_tests})
   set_tests_properties(py.${name} PROPERTIES LABELS python TIMEOUT 300
     ENVIRONMENT "ATS_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};ATS_SOURCE_DIR=${ATS_SOURCE_DIR}")
 endforeach()
+
+# libFuzzer targets and the regression test of their findings (tests/fuzz/).
+add_subdirectory(fuzz)
