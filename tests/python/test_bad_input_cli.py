@@ -72,8 +72,9 @@ class BadInputCliTest(unittest.TestCase):
         doc = json.loads(p.stdout)
         self.assertIn("SN\ufffd1", json.dumps(doc, ensure_ascii=False))
 
-    def test_plan_validate_and_export_check_refuse_dev_zero_at_once(self):
-        for args in (["plan", "validate", "/dev/zero"], ["export", "--check", "/dev/zero", "--db", self.db]):
+    def test_plan_validate_export_check_and_the_station_config_refuse_dev_zero_at_once(self):
+        for args in (["plan", "validate", "/dev/zero"], ["export", "--check", "/dev/zero", "--db", self.db],
+                     ["sync", "--station-config", "/dev/zero", "--db", self.db]):
             start = time.monotonic()
             p = ats(*args)
             self.assertLess(time.monotonic() - start, REFUSAL_LIMIT_S, args)
