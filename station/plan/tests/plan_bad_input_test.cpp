@@ -50,6 +50,13 @@ std::string all_errors(const PlanLoadResult& r) {
   return out;
 }
 
+/// The one error of `text`, as printed ("p.toml:LINE:COL: key: message"); a note when there are not exactly one.
+std::string only_error(const std::string& text) {
+  const auto r = load(text);
+  if (r.errors.size() != 1) return std::to_string(r.errors.size()) + " errors instead of one:\n" + all_errors(r);
+  return format_plan_error(r.errors[0]);
+}
+
 /// `text` fails with exactly one error: at `key`, on the line starting with `line_start`, saying `fragment`.
 void expect_one_error(const std::string& text, const std::string& key, const std::string& line_start,
                       const std::string& fragment) {
@@ -105,9 +112,7 @@ TEST(PlanBadInput, EveryBrokenFixtureErrorHasALine) {
 TEST(PlanBadInput, AnIntegrationTimeTheScannerDoesNotHaveIsRefusedAtItsLine) {
   // Measured before (issue #17): demo-16.toml with nplc 5 validated, then the scanner refused it at connect.
   const std::string text = edited("device = \"/tmp/ats-rig/scanner\"", "device = \"/tmp/ats-rig/scanner\"\nnplc = 5");
-  const auto r = load(text);
-  ASSERT_EQ(r.errors.size(), 1u) << all_errors(r);
-  EXPECT_EQ(format_plan_error(r.errors[0]),
+  EXPECT_EQ(only_error(text),
             "p.toml:" + std::to_string(line_of(text, "nplc")) +
                 ":8: scanner.nplc: expected one of the scanner's integration times 0.02, 0.2, 1, 2, 10, 20, 100 or "
                 "200 power-line cycles, got 5");
@@ -128,7 +133,6 @@ TEST(PlanBadInput, EverySettingThePlanAcceptsTheScannerDriverAccepts) {
     EXPECT_TRUE(s) << nplc << ": " << (s ? "" : s.error().message);
   }
 }
-
 
 TEST(PlanBadInput, AChannelTheScannerDoesNotHaveIsRefused) {
   expect_one_error(edited("output_channel = 102", "output_channel = 150"), "devices[1].output_channel",
@@ -165,25 +169,18 @@ TEST(PlanBadInput, AirLimitsTheSetpointRegisterCannotHoldAreRefused) {
 TEST(PlanBadInput, ANulEscapeInASerialIsRefusedAtTheSerial) {
   // Measured before: "A\0B" and "A\0C" were two devices that both showed as "A".
   const std::string text = edited("serial = \"QA-0101\"", "serial = \"QA\\u00000101\"");
-  const auto r = load(text);
-  ASSERT_EQ(r.errors.size(), 1u) << all_errors(r);
-  EXPECT_EQ(format_plan_error(r.errors[0]),
+  EXPECT_EQ(only_error(text),
             "p.toml:" + std::to_string(line_of(text, "serial = \"QA\\u")) +
                 ":10: devices[0].serial: expected a serial number string (non-empty) on one line without control "
                 "characters, got \"QA\\x000101\": character 3 is the control character U+0000 (NUL)");
 }
 
 TEST(PlanBadInput, BytesThatAreNotTextAreRefusedWithLineAndColumn) {
-  std::string text = edited("# Two devices", "# Two d\xE9vices");  // Latin-1 é
-  auto r = load(text);
-  ASSERT_EQ(r.errors.size(), 1u);
-  EXPECT_EQ(format_plan_error(r.errors[0]),
+  EXPECT_EQ(only_error(edited("# Two devices", "# Two d\xE9vices")),  // Latin-1 é
             "p.toml:2:8: invalid UTF-8 (byte 0xE9); a plan is UTF-8 text without control characters (TAB and "
             "line ends allowed)");
-  text = edited("# Two devices", std::string("# Two devices\x07"));
-  r = load(text);
-  ASSERT_EQ(r.errors.size(), 1u);
-  EXPECT_THAT(format_plan_error(r.errors[0]), HasSubstr("p.toml:2:14: control character U+0007 (BEL)"));
+  EXPECT_THAT(only_error(edited("# Two devices", std::string("# Two devices\x07"))),
+              HasSubstr("p.toml:2:14: control character U+0007 (BEL)"));
 }
 
 TEST(PlanBadInput, OnlyARegularFileOfAtMostOneMebibyteIsRead) {
