@@ -32,6 +32,7 @@
 #include "central_config.hpp"
 #include "cmd_sync.hpp"
 #include "command_registry.hpp"
+#include "json_output.hpp"
 
 #include "ats/db/database.hpp"
 #include "ats/db/repository.hpp"
@@ -288,17 +289,20 @@ int run_command(const RunArgs& a) {
   if (a.json) {
     // What a supervisor (ats serve) needs: the run, then every state change.
     eo.on_state = [&](const station::Transition& t) {
-      std::cout << nlohmann::json{{"type", "state"}, {"run_id", guid}, {"from", station::to_string(t.from)},
-                                  {"state", station::to_string(t.to)}, {"reason", t.reason}, {"time_s", t.time_s}}
-                       .dump()
+      std::cout << ats::app::json_text(nlohmann::json{{"type", "state"}, {"run_id", guid},
+                                                      {"from", station::to_string(t.from)},
+                                                      {"state", station::to_string(t.to)}, {"reason", t.reason},
+                                                      {"time_s", t.time_s}},
+                                       -1)
                 << std::endl;
     };
-    std::cout << nlohmann::json{{"type", "run"}, {"run_id", guid}, {"resumed", resumed.has_value()},
-                                {"session", lease->session()}, {"pid", db::this_process().pid},
-                                {"host", db::this_process().host}, {"db", db_path.string()},
-                                {"plan", plan.path.string()}, {"chamber", chamber_used}, {"clock", links.clock_name},
-                                {"time_s", t_now_s}}
-                     .dump()
+    std::cout << ats::app::json_text(nlohmann::json{{"type", "run"}, {"run_id", guid},
+                                                    {"resumed", resumed.has_value()}, {"session", lease->session()},
+                                                    {"pid", db::this_process().pid},
+                                                    {"host", db::this_process().host}, {"db", db_path.string()},
+                                                    {"plan", plan.path.string()}, {"chamber", chamber_used},
+                                                    {"clock", links.clock_name}, {"time_s", t_now_s}},
+                                     -1)
               << std::endl;
   }
 
@@ -307,8 +311,9 @@ int run_command(const RunArgs& a) {
     const std::string line = "lease of " + db::describe_holder(*old, unix_now) +
                              " taken over: that process is gone";
     recorder.record_event(t_now_s, db::EventKind::warning, line,
-                          nlohmann::json{{"taken_over_session", old->session}, {"pid", old->holder.pid},
-                                         {"host", old->holder.host}}.dump());
+                          ats::app::json_text(nlohmann::json{{"taken_over_session", old->session},
+                                                             {"pid", old->holder.pid}, {"host", old->holder.host}},
+                                              -1));
     printer.message(line);
   }
   recorder.record_event(t_now_s, db::EventKind::info,
@@ -318,7 +323,7 @@ int run_command(const RunArgs& a) {
                                            std::to_string(eo.resume->next_sample) + " is the next sample (" +
                                            std::to_string(axis.skipped_samples) + " left out by the interruption)"
                                      : ""),
-                        start_detail.dump());
+                        ats::app::json_text(start_detail, -1));
   if (!a.json) printer.message("run " + guid + (resumed ? " (resumed)" : "") + ", clock " + links.clock_name);
 
   station::EngineInstruments io{links.chamber.get(), links.scanner.get(), links.positioner.get()};
@@ -345,18 +350,18 @@ int run_command(const RunArgs& a) {
       for (const auto& c : v.checks)
         checks.push_back({{"name", c.name}, {"status", station::to_string(c.status)}, {"value", c.value},
                           {"limit", c.limit}, {"unit", c.unit}, {"detail", c.detail}});
-      std::cout << nlohmann::json{{"type", "verdict"}, {"serial", v.serial}, {"verdict", station::to_string(v.overall)},
-                                  {"checks", checks}}.dump() << "\n";
+      std::cout << ats::app::json_text(nlohmann::json{{"type", "verdict"}, {"serial", v.serial}, {"verdict", station::to_string(v.overall)},
+                                  {"checks", checks}}, -1) << "\n";
     } else {
       std::cout << station::format_verdict_line(v) << "\n";
     }
   }
   const std::string status(station::to_string(sum.final_state));
   if (a.json)
-    std::cout << nlohmann::json{{"type", "summary"}, {"run_id", guid}, {"status", status}, {"reason", sum.reason},
+    std::cout << ats::app::json_text(nlohmann::json{{"type", "summary"}, {"run_id", guid}, {"status", status}, {"reason", sum.reason},
                                 {"samples", sum.samples}, {"session_samples", sum.session_samples},
                                 {"session", lease->session()}, {"missed_deadlines", sum.missed_deadlines},
-                                {"suspensions", sum.suspensions}, {"run_time_s", sum.run_time_s}}.dump() << std::endl;
+                                {"suspensions", sum.suspensions}, {"run_time_s", sum.run_time_s}}, -1) << std::endl;
   else
     std::cout << "run " << guid << " " << status << " (" << sum.reason << "): " << sum.samples << " samples, "
               << sum.missed_deadlines << " missed deadlines" << std::endl;

@@ -16,6 +16,7 @@
 #include <random>
 
 namespace ats::thermal {
+// Named, not anonymous: setpoint_guard_test.cpp has its own kInf / kEpsC and may share a unity batch.
 namespace setpoint_guard_property_test {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();

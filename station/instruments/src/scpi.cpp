@@ -143,7 +143,9 @@ Result<std::vector<int>> parse_channel_list(std::string_view text) {
       const auto p = trim(parts[k]);
       if (p.empty() || !std::all_of(p.begin(), p.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); }) ||
           p.size() > 6) {
-        return bad("\"" + std::string(p) + "\" is not a channel number");
+        std::string quoted = "\"";  // built in steps: g++ 12 warns (-Wrestrict) on "\"" + std::string + ...
+        quoted += printable(p);
+        return bad(quoted + "\" is not a channel number");
       }
       ends[k] = std::stoi(std::string(p));
     }
@@ -212,7 +214,10 @@ std::optional<QueueError> parse_queue_error(std::string_view reply) {
   const auto comma = t.find(',');
   if (comma == std::string_view::npos) return std::nullopt;
   const auto code = parse_number(t.substr(0, comma));
-  if (!code || *code != std::floor(*code)) return std::nullopt;
+  // The range check comes first: casting a double outside int's range is undefined.
+  if (!code || *code != std::floor(*code) || *code < kMinQueueErrorCode || *code > kMaxQueueErrorCode) {
+    return std::nullopt;
+  }
   auto text = trim(t.substr(comma + 1));
   if (text.size() < 2 || text.front() != '"' || text.back() != '"') return std::nullopt;
   return QueueError{static_cast<int>(*code), std::string(text.substr(1, text.size() - 2))};

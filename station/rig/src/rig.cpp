@@ -297,7 +297,7 @@ std::string VirtualRig::endpoints_json() const {
                    {"devices", e.devices},
                    {"restored", e.restored},
                    {"pid", static_cast<long>(::getpid())}};
-  return j.dump();
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace ats::station
