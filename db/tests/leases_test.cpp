@@ -62,7 +62,7 @@ TEST(RunLease, TheFirstSessionHoldsTheLeaseAndASecondProcessIsRefusedWithItsPidA
   auto leases = active_leases(s.db).value();
   ASSERT_EQ(leases.size(), 1u);
   EXPECT_EQ(leases[0].session, 1);
-  EXPECT_EQ(s.db.query_int("SELECT count(*) FROM v_run_leases").value(), 1);
+  EXPECT_EQ(s.db.query_int("SELECT count(*) FROM run_sessions WHERE ended_at IS NULL").value(), 1);
 }
 
 TEST(RunLease, ALeaseWhoseProcessIsGoneIsTakenOverAndTheOldSessionSaysSo) {

@@ -128,6 +128,9 @@ constexpr std::string_view kLocalTime = "when this station's store first saw it;
 
 constexpr std::array kNotCarried{
     NotCarried{"schema_migrations", "*", "the station store's own version history; the central store has its own"},
+    NotCarried{"run_sessions", "*",
+               "which process on the station drives a run (pid, host, heartbeat): the station's own; the run's "
+               "events (resumed, lease taken over) and its final state are carried"},
     NotCarried{"stations", "id", kOwnId},
     NotCarried{"stations", "created_at", kLocalTime},
     NotCarried{"lots", "id", kOwnId},

@@ -17,7 +17,7 @@
 // and a message naming the holder's pid, host, start and last heartbeat.
 //
 // Everything here is readable by another process at any time (the web UI
-// re-attaches to runs still leased): active_leases() or the view v_run_leases.
+// re-attaches to runs still leased): active_leases(), or the rows of run_sessions with ended_at NULL.
 #pragma once
 
 #include "ats/db/database.hpp"
