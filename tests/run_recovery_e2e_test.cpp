@@ -202,6 +202,12 @@ TEST(RunRecovery, ASecondRunOnAScannerAnotherRunHoldsIsRefusedNamingTheHolderBef
 TEST(RunRecovery, AKilledStationsLeaseIsTakenOverAndTheResumeAppendsOnOneTimeAxisWithoutRewritingAnyRow) {
   test::TempDir dir("ats-recovery");
   const fs::path plan = plan_in(dir.path(), 60);
+  // On stepped time the station goes through 600 s of safe hold (the default
+  // recover_within_s too) in about a second: far more, so that the first
+  // session is still suspended, not aborted, when it is killed.
+  std::string text = test::read_file(plan);
+  test::replace_all(text, "safe_hold_s = 600", "safe_hold_s = 86400");
+  test::write_file(plan, text);
   auto rig = test::start_rig(plan);
   ASSERT_TRUE(rig);
   const fs::path db = dir / "ats.db";
