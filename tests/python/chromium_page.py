@@ -25,6 +25,14 @@ class _StatusParser(html.parser.HTMLParser):
             self.status = dict(attrs)
 
 
+def artifact_dir():
+    """Where screenshots go: $ATS_ARTIFACT_DIR, default build/artifacts/ (created)."""
+    bin_dir = os.environ.get("ATS_BIN_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "build", "bin"))
+    d = os.environ.get("ATS_ARTIFACT_DIR") or os.path.join(bin_dir, "..", "artifacts")
+    os.makedirs(d, exist_ok=True)
+    return os.path.abspath(d)
+
+
 def chromium(args, workdir):
     """Run headless Chromium (as root: --no-sandbox; a fresh profile under workdir)."""
     profile = tempfile.mkdtemp(prefix="chromium-profile-", dir=workdir)

@@ -15,7 +15,7 @@ import subprocess
 import tempfile
 import unittest
 
-from chromium_page import VIRTUAL_TIME_BUDGET_MS, chromium, page_status, problems
+from chromium_page import VIRTUAL_TIME_BUDGET_MS, artifact_dir, chromium, page_status, problems
 
 BIN = os.environ.get("ATS_BIN_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "build", "bin"))
 ATS = os.path.join(BIN, "ats")
@@ -27,12 +27,6 @@ RUN_REPORT_CHARTS = 1 + DEMO_DEVICES * DEMO_ANGLES + DEMO_DEVICES
 
 def run_ats(args):
     return subprocess.run([ATS] + args, capture_output=True, text=True, timeout=300)
-
-
-def artifact_dir():
-    d = os.environ.get("ATS_ARTIFACT_DIR") or os.path.join(BIN, "..", "artifacts")
-    os.makedirs(d, exist_ok=True)
-    return os.path.abspath(d)
 
 
 class ReportInChromiumTest(unittest.TestCase):
