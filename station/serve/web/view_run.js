@@ -15,10 +15,11 @@ const RunView = (() => {
   }
 
   function verdictBlock(v) {
+    // A check's own detail says the measured value against its limit; without one, the numbers.
+    const numbers = (c) => (c.value !== undefined && c.value !== null
+      ? ` (${num(c.value, 3)} ${c.unit || ''}` + (c.limit !== null && c.limit !== undefined ? ` vs ${num(c.limit, 3)})` : ')') : '');
     const checks = (v.checks || []).map((c) => el('li', {class: 'check-' + c.status},
-      `${c.name}: ${c.status}` + (c.value !== undefined && c.value !== null ? ` (${num(c.value, 3)} ${c.unit || ''}` +
-        (c.limit !== null && c.limit !== undefined ? ` vs ${num(c.limit, 3)})` : ')') : '') +
-      (c.detail ? ` — ${c.detail}` : '')));
+      `${c.name}: ${c.status}` + (c.detail ? ` — ${c.detail}` : numbers(c))));
     const verdict = String(v.verdict || '').toLowerCase();
     return el('div', {class: 'verdict verdict-' + verdict, dataset: {serial: v.serial}},
               el('h3', {}, el('a', {href: '/devices/' + encodeURIComponent(v.serial)}, v.serial), ' ',
