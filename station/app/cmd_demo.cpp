@@ -13,7 +13,8 @@
 //    --device SN` for the first device, `ats export --device SN --format bin`
 //    for every device. `--run-only` stops after step 3.
 // 5. Prints where everything went: database, report files, coefficient blobs
-//    (reports/ and export/ beside the database: out/ for the default out/ats.db).
+//    (reports/ and export/ beside the database: out/ for the default out/ats.db),
+//    and what to try next, `ats serve` on the same database among it.
 // Exit code: the run's (0 completed; 1 bad plan / device failed; 3 runtime),
 // else the first failing analysis step's.
 #include "command_registry.hpp"
@@ -160,7 +161,9 @@ int run_demo(const DemoArgs& args) {
             << " --param bias_tref_g --db " << db_path.string() << "   (needs two or more runs: run the demo again)\n"
             << "  build/bin/ats trend-gen --db out/trend.db && build/bin/ats trend --lot TLOT-01 --param bias_tref_g"
                " --db out/trend.db\n"
-            << "  build/bin/ats plan check " << args.plan_path << "\n";
+            << "  build/bin/ats plan check " << args.plan_path << "\n"
+            << "  build/bin/ats serve --db " << db_path.string()
+            << "   (the station page on http://127.0.0.1:8470/: this run, its devices, starting runs; docs/station-ui.md)\n";
   return code != 0 ? code : analysis_code;
 }
 
