@@ -31,9 +31,28 @@ StartForm form_of(const json& body) {
   return f;
 }
 
+/// Every value of `key` in the query of `target`, in order, repeats kept. httplib 0.11's
+/// parsed parameters drop a key=value pair already seen, so a serial typed into two
+/// slots would vanish from the check instead of being reported as a duplicate.
+std::vector<std::string> query_values(const std::string& target, std::string_view key) {
+  std::vector<std::string> out;
+  const auto q = target.find('?');
+  if (q == std::string::npos) return out;
+  std::string_view rest = std::string_view(target).substr(q + 1);
+  while (!rest.empty()) {
+    const auto amp = rest.find('&');
+    const std::string_view pair = rest.substr(0, amp);
+    rest = amp == std::string_view::npos ? std::string_view() : rest.substr(amp + 1);
+    const auto eq = pair.find('=');
+    if (httplib::detail::decode_url(std::string(pair.substr(0, eq)), true) != key) continue;
+    out.push_back(eq == std::string_view::npos ? "" : httplib::detail::decode_url(std::string(pair.substr(eq + 1)), true));
+  }
+  return out;
+}
+
 StartForm form_of(const httplib::Request& req) {
   StartForm f;
-  for (std::size_t i = 0; i < req.get_param_value_count("serial"); ++i) f.serials.push_back(req.get_param_value("serial", i));
+  f.serials = query_values(req.target, "serial");
   f.operator_name = req.get_param_value("operator");
   f.lot = req.get_param_value("lot");
   return f;

@@ -110,6 +110,13 @@ TEST(ServeHttp, RefusesWhatItMustAndStartsOneRunPerChamber) {
   ASSERT_TRUE(bad_body.contains("field_errors")) << bad->body;
   EXPECT_EQ(bad_body["field_errors"].at(0).at("field"), "serial[1]");
   EXPECT_TRUE(s.get("/api/runs")["runs"].empty());
+  // The page's live check: a serial typed into both slots is the duplicate it is (the
+  // query keeps both), not a missing slot.
+  const json twice = s.get("/api/plans/ui.toml/check?serial=SN-0001&serial=SN-0001&operator=T.%20O&lot=L-1");
+  EXPECT_FALSE(twice.value("ok", true)) << twice.dump();
+  ASSERT_FALSE(twice["field_errors"].empty()) << twice.dump();
+  EXPECT_EQ(twice["field_errors"].at(0).at("field"), "serial[2]") << twice.dump();
+  EXPECT_EQ(s.get("/api/plans/ui.toml/check?serial=SN-0001&serial=SN-0002&operator=T.%20O&lot=L-1")["ok"], true);
 
   // A valid start → 201 and a live run; a second run on the same chamber → 409.
   auto ok = s.post("/api/runs", s.start_body());
