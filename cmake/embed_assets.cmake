@@ -11,16 +11,12 @@ foreach(var JS CSS PACKAGE_JSON OUT)
   endif()
 endforeach()
 
-function(ats_bytes_of file out_var)
+include(${CMAKE_CURRENT_LIST_DIR}/embed_bytes.cmake)
+foreach(file "${JS}" "${CSS}")
   if(NOT EXISTS "${file}")
     message(FATAL_ERROR "embed_assets.cmake: ${file} is missing; run scripts/setup (npm ci in reports/web)")
   endif()
-  file(READ "${file}" hex HEX)
-  string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," bytes "${hex}")
-  # 16 bytes per line keeps the generated file readable in a diff tool.
-  string(REGEX REPLACE "((0x..,){16})" "\\1\n" bytes "${bytes}")
-  set(${out_var} "${bytes}" PARENT_SCOPE)
-endfunction()
+endforeach()
 
 ats_bytes_of("${JS}" js_bytes)
 ats_bytes_of("${CSS}" css_bytes)
@@ -46,11 +42,4 @@ std::string_view uplot_version() { return \"${version}\"; }
 
 }  // namespace ats::reports
 ")
-# Write only when the text changes, so an unchanged library does not recompile.
-if(EXISTS "${OUT}")
-  file(READ "${OUT}" old)
-  if(old STREQUAL text)
-    return()
-  endif()
-endif()
-file(WRITE "${OUT}" "${text}")
+ats_write_if_changed("${OUT}" "${text}")

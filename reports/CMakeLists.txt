@@ -52,7 +52,7 @@ add_custom_command(
           -DCSS=${ATS_UPLOT_DIR}/dist/uPlot.min.css -DPACKAGE_JSON=${ATS_UPLOT_DIR}/package.json
           -DOUT=${ATS_REPORT_ASSETS_CPP} -P ${ATS_SOURCE_DIR}/cmake/embed_assets.cmake
   DEPENDS ${ATS_UPLOT_DIR}/dist/uPlot.iife.min.js ${ATS_UPLOT_DIR}/dist/uPlot.min.css
-          ${ATS_UPLOT_DIR}/package.json ${ATS_SOURCE_DIR}/cmake/embed_assets.cmake
+          ${ATS_UPLOT_DIR}/package.json ${ATS_SOURCE_DIR}/cmake/embed_assets.cmake ${ATS_SOURCE_DIR}/cmake/embed_bytes.cmake
   COMMENT "Embedding uPlot into ats_reports"
   VERBATIM)
 target_sources(ats_reports PRIVATE ${ATS_REPORT_ASSETS_CPP})

@@ -14,7 +14,7 @@ add_custom_command(
   OUTPUT ${ATS_SERVE_WEB_CPP}
   COMMAND ${CMAKE_COMMAND} "-DFILES=${ATS_SERVE_WEB_FILES}" -DOUT=${ATS_SERVE_WEB_CPP}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_web.cmake
-  DEPENDS ${ATS_SERVE_WEB_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_web.cmake
+  DEPENDS ${ATS_SERVE_WEB_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_web.cmake ${ATS_SOURCE_DIR}/cmake/embed_bytes.cmake
   COMMENT "Embedding the ats serve pages"
   VERBATIM)
 target_sources(ats_station_serve PRIVATE ${ATS_SERVE_WEB_CPP})
