@@ -6,6 +6,13 @@ const HistoryView = (() => {
   const {api, el, $, table, section, when, stateBadge} = ATS;
   const FILTERS = ['status', 'plan', 'serial', 'lot', 'from', 'to'];
 
+  // "4 pass, 1 fail"; a run without verdicts (imported, or ended early) shows "—".
+  function verdictCounts(v) {
+    const parts = [['pass', v.pass], ['fail', v.fail], ['inconclusive', v.inconclusive]]
+      .filter(([, n]) => n).map(([what, n]) => `${n} ${what}`);
+    return parts.length ? parts.join(', ') : '—';
+  }
+
   function runsTable(runs) {
     if (!runs.length) return el('p', {class: 'muted', id: 'no-runs'}, 'No run matches.');
     return table(['run', 'started (UTC)', 'station', 'plan', 'operator', 'status', 'devices', 'lot', 'verdicts', ''],
@@ -15,9 +22,8 @@ const HistoryView = (() => {
         el('td', {}, stateBadge(r.live ? 'live' : r.status)),
         el('td', {}, (r.serials || '').split(' ').filter(Boolean).flatMap((s, i) =>
           [i ? ' ' : '', el('a', {href: '/devices/' + encodeURIComponent(s)}, s)])),
-        el('td', {}, r.lots || ''),
-        el('td', {}, `${r.verdicts.pass} pass` + (r.verdicts.fail ? `, ${r.verdicts.fail} fail` : '') +
-                     (r.verdicts.inconclusive ? `, ${r.verdicts.inconclusive} inconclusive` : '')),
+        el('td', {}, (r.lots || '').split(',').join(', ')),
+        el('td', {}, verdictCounts(r.verdicts)),
         el('td', {}, el('a', {href: '/reports/run/' + r.run_id}, 'report')))), {id: 'runs-table'});
   }
 
