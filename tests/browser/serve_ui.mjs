@@ -4,14 +4,15 @@
 // starts the rig and `ats serve`, runs this and judges the result.
 //
 //   node serve_ui.mjs --url http://127.0.0.1:PORT/ --token HEX --plan ui.toml \
-//        --serials SN-1,SN-2 --operator NAME --lot LOT --shots DIR [--docs DIR]
+//        --serials SN-1,SN-2 --operator NAME --lot LOT --shots DIR [--docs DIR] [--end-s S]
 //
 // Steps: open the page with #token=…, prepare the plan, type each serial (Enter moves to
 // the next slot, as a barcode scanner sends it), the operator and the lot, start; on the
 // run page watch the chart grow, pause (confirm), resume (confirm), wait for the end and
 // the verdicts; then the history and the device page. Every console error, page error,
 // failed request and request to another origin is recorded. Screenshots go to --shots
-// (and, smaller, to --docs when given: the pictures of docs/station-ui.md).
+// (and, smaller, to --docs when given: the pictures of docs/station-ui.md). --end-s: how
+// long the run may take from resume to its end (default 180 s, the test plan's ×20).
 import { chromium } from 'playwright-core';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -128,7 +129,7 @@ try {
 
   // ---- the end: verdicts stay, links to the report and exports --------------------
   step('wait for the end');
-  await waitStatusIn('state', ['completed', 'aborted', 'interrupted'], 180000);
+  await waitStatusIn('state', ['completed', 'aborted', 'interrupted'], Number(args['end-s'] || 180) * 1000);
   seen.states.push(await status('state'));
   await page.waitForSelector('#report-link', {timeout: 30000});
   seen.verdicts = await page.$$eval('#verdicts .verdict', (vs) => vs.map((v) => ({

@@ -71,10 +71,26 @@ class Station:
     def ats(self, args):
         return subprocess.run([ATS] + args, capture_output=True, text=True, timeout=300)
 
-    def drive(self, serials, operator, lot, shots, docs=None, timeout_s=400):
-        """Run the browser driver; (exit code, what it saw, its stderr)."""
+    def add_earlier_run(self, serial):
+        """An earlier run of `serial` (fixtures/csv/good_two_orientation.csv imported with its
+        first unit renamed) and its fit, so the device page has a fit and a trend and the
+        compare view two runs."""
+        with open(os.path.join(SOURCE, "fixtures", "csv", "good_two_orientation.csv"), encoding="utf-8") as f:
+            csv = f.read().replace("SN-IMP-001", serial).replace("SN-IMP-002", serial + "-OTHER")
+        path = os.path.join(self.tmp, "earlier.csv")
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(csv)
+        for args in (["import", path, "--db", self.db], ["fit", "--run", "1", "--db", self.db]):
+            r = self.ats(args)
+            if r.returncode != 0:
+                raise RuntimeError("ats %s failed (%d): %s" % (args[0], r.returncode, r.stderr[-2000:]))
+
+    def drive(self, serials, operator, lot, shots, docs=None, timeout_s=400, end_s=180):
+        """Run the browser driver; (exit code, what it saw, its stderr). The run may take
+        end_s from resume to its end, the driver timeout_s in all."""
         cmd = ["node", DRIVER, "--url", self.url, "--token", self.token, "--plan", self.plan_name,
-               "--serials", ",".join(serials), "--operator", operator, "--lot", lot, "--shots", shots]
+               "--serials", ",".join(serials), "--operator", operator, "--lot", lot, "--shots", shots,
+               "--end-s", str(end_s)]
         if docs:
             cmd += ["--docs", docs]
         r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s)
@@ -113,3 +129,35 @@ class Station:
                     p.wait()
         for f in self._logs:
             f.close()
+
+
+def main():
+    """scripts/station-ui-screenshots: the demo plan (4 units) run through the page on the
+    virtual rig, the pictures of docs/station-ui.md written to --docs."""
+    import argparse
+    ap = argparse.ArgumentParser(description=main.__doc__)
+    ap.add_argument("--docs", required=True, help="folder for station-ui-*.png")
+    # ×30: the demo's 5 h 40 min in about 12 min. The demo plan needs 8 of every 10 s for
+    # positioner and scans; at ×60 and ×120 a machine shared by several builds missed
+    # enough sampling deadlines (76 of 4358 at ×60) to fail every unit's completeness.
+    ap.add_argument("--time-scale", type=float, default=30.0)
+    a = ap.parse_args()
+    os.makedirs(a.docs, exist_ok=True)
+    st = Station(plan_fixture="fixtures/plans/demo.toml", link_dir="/tmp/ats-rig", port_line="port = 15020",
+                 time_scale=a.time_scale, plan_name="demo.toml")
+    try:
+        serials = ["QA-1201", "QA-1202", "QA-1203", "QA-1204"]
+        st.add_earlier_run(serials[0])
+        shots = tempfile.mkdtemp(prefix="ats-serve-shots-")
+        code, seen, err = st.drive(serials, "A. Operator", "L2026-12", shots, docs=a.docs, timeout_s=1200, end_s=900)
+        if code != 0:
+            raise SystemExit("the page did not go through the run: %s\n%s" % (seen.get("error"), err[-2000:]))
+        for name in sorted(os.listdir(a.docs)):
+            if name.startswith("station-ui-"):
+                print("%s  %d bytes" % (os.path.join(a.docs, name), os.path.getsize(os.path.join(a.docs, name))))
+    finally:
+        st.close()
+
+
+if __name__ == "__main__":
+    main()

@@ -12,7 +12,6 @@ It takes about half a minute (a run of fixtures/plans/ui-short.toml, ≈ 100 s s
 import os
 import shutil
 import sqlite3
-import tempfile
 import unittest
 
 from chromium_page import artifact_dir
@@ -31,19 +30,9 @@ class ServeInChromiumTest(unittest.TestCase):
         if not os.path.exists(os.path.join(SOURCE, "tests", "browser", "node_modules", "playwright-core")):
             raise RuntimeError("playwright-core is missing: run scripts/setup (npm ci in tests/browser)")
         cls.st = Station(time_scale=TIME_SCALE)
-        # A second, earlier run of the first unit (imported) with a fit, so the device page
-        # has a fit and a trend and the compare view has two runs.
-        tmp = tempfile.mkdtemp(prefix="ats-serve-csv-")
-        with open(os.path.join(SOURCE, "fixtures", "csv", "good_two_orientation.csv"), encoding="utf-8") as f:
-            csv = f.read()
-        path = os.path.join(tmp, "earlier.csv")
-        with open(path, "w", encoding="utf-8") as f:
-            f.write(csv.replace("SN-IMP-001", SERIALS[0]).replace("SN-IMP-002", "SN-UI-OTHER"))
-        for args in (["import", path, "--db", cls.st.db], ["fit", "--run", "1", "--db", cls.st.db]):
-            r = cls.st.ats(args)
-            if r.returncode != 0:
-                raise RuntimeError("ats %s failed (%d): %s" % (args[0], r.returncode, r.stderr[-2000:]))
-        shutil.rmtree(tmp, ignore_errors=True)
+        # An earlier run of the first unit with a fit: the device page has a fit and a
+        # trend, the compare view two runs.
+        cls.st.add_earlier_run(SERIALS[0])
         docs = os.environ.get("ATS_DOCS_SCREENSHOTS")
         cls.code, cls.seen, cls.err = cls.st.drive(SERIALS, OPERATOR, LOT, artifact_dir(), docs)
 
