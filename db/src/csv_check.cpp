@@ -124,6 +124,8 @@ CsvCheck check_csv(std::string_view text, const CsvImportOptions& options) {
   }
   out.columns = layout.names;
   out.output_unit = layout.output_unit;
+  out.temperature_source =
+      meta.temperature_source != "case" && layout.has(CsvCol::temp_c) ? "device_sensor" : "case";
   out.station = options.station.empty() ? meta.station : options.station;
   out.lot = options.lot.empty() ? meta.lot : options.lot;
   out.model = options.model.empty() ? meta.model : options.model;

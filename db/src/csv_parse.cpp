@@ -33,7 +33,7 @@ struct ColSpec {
 constexpr std::array<ColSpec, kCsvColCount> kSpecs{{
     {"device", Kind::text, "a serial number", 0, 0, true},
     {"time_s", Kind::real, "a time in s", 0, kInf, true},
-    {"temp_c", Kind::real, "a temperature in degC", kCsvMinTempC, kCsvMaxTempC, true},
+    {"temp_c", Kind::real, "a temperature in degC", kCsvMinTempC, kCsvMaxTempC, false},  // or case_temp_c
     {"input_g", Kind::real, "an acceleration in g", -kCsvMaxAbsAccelG, kCsvMaxAbsAccelG, true},
     {"output", Kind::real, "a reading in the unit of the header", -kMaxAbsOutput, kMaxAbsOutput, true},
     {"case_temp_c", Kind::real, "a temperature in degC", kCsvMinTempC, kCsvMaxTempC, false},
@@ -47,8 +47,8 @@ constexpr std::array<ColSpec, kCsvColCount> kSpecs{{
     {"load_ohm", Kind::real, "a resistance in ohm", 0, kMaxLoadOhm, false},
 }};
 
-constexpr std::array<std::string_view, 7> kMetaKeys{"station", "operator", "lot",     "model",
-                                                    "started_at", "notes", "load_ohm"};
+constexpr std::array<std::string_view, 8> kMetaKeys{"station",    "operator", "lot",      "model",
+                                                    "started_at", "notes",    "load_ohm", "temperature_source"};
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -273,6 +273,11 @@ void CsvReader::read_metadata_line(std::string_view body, CsvIssueSink& issues) 
       issues.add(line_no_, "", "started_at: expected UTC ISO-8601 like 2026-11-30T08:00:00Z, got " +
                                    quote_found(value));
     }
+  } else if (key == "temperature_source") {
+    set_once(meta_.temperature_source);
+    if (!value.empty() && value != "device_sensor" && value != "case")
+      issues.add(line_no_, "", "temperature_source: expected device_sensor (temp_c is the device's own sensor) or "
+                               "case (temp_c is the case temperature), got " + quote_found(value));
   } else if (key == "load_ohm") {
     const auto v = parse_number(value);
     if (meta_.load_ohm) issues.add(line_no_, "", "metadata key 'load_ohm' given twice");
@@ -403,10 +408,21 @@ bool CsvReader::read_header(std::string_view line, CsvIssueSink& issues) {
       const bool seen_bad_output = static_cast<CsvCol>(c) == CsvCol::output && output_named;
       if (!seen_bad_output) {
         issues.add(line_no_, kSpecs[c].name,
-                   std::string("missing required column (required: device, time_s, temp_c, input_g, "
-                               "output[mA|V])"));
+                   std::string("missing required column (required: device, time_s, temp_c or case_temp_c, "
+                               "input_g, output[mA|V])"));
       }
     }
+  }
+  // A temperature: the device's sensor (temp_c), the case (case_temp_c), or with
+  // `# temperature_source: case` the case temperature in temp_c or case_temp_c (one of them).
+  const bool temp = layout_.has(CsvCol::temp_c), case_temp = layout_.has(CsvCol::case_temp_c);
+  if (meta_.temperature_source == "case" && temp && case_temp) {
+    issues.add(line_no_, "case_temp_c", "with '# temperature_source: case' temp_c is the case temperature: give it "
+                                        "in one column, temp_c or case_temp_c, not both");
+  } else if (!temp && !case_temp) {
+    issues.add(line_no_, "temp_c", "missing required column (required: device, time_s, temp_c or case_temp_c, "
+                                   "input_g, output[mA|V]): temp_c is the device's own sensor, case_temp_c the "
+                                   "case (the fit then finds the element's lag)");
   }
   layout_.field_count = fields_.size();
   return issues.count() == before;
@@ -499,6 +515,10 @@ CsvReader::Next CsvReader::next_row(CsvRow& row, CsvIssueSink& issues) {
         case CsvCol::load_ohm: row.load_ohm = *v; break;
         default: break;
       }
+    }
+    if (meta_.temperature_source == "case" && row.temp_c) {  // the file's temp_c is the case
+      row.case_temp_c = row.temp_c;
+      row.temp_c.reset();
     }
     return ok ? Next::row : Next::bad_row;
   }

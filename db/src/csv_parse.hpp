@@ -46,6 +46,7 @@ class CsvIssueSink {
 /// `# key: value` lines before the header.
 struct CsvMetadata {
   std::string station, operator_name, lot, model, started_at, notes;
+  std::string temperature_source;  ///< "" or "device_sensor": temp_c is the device's sensor; "case": the case
   std::optional<double> load_ohm;
   std::size_t started_at_line = 0;
   std::vector<std::string> comments;  ///< other '#' lines before the header, without the '#'
@@ -63,12 +64,15 @@ struct CsvLayout {
   int at(CsvCol c) const { return index[static_cast<std::size_t>(c)]; }
 };
 
-/// One decoded data row. Absent optional columns hold std::nullopt.
+/// One decoded data row. Absent optional columns hold std::nullopt. The temperatures are
+/// already mapped: temp_c is the device's own sensor (samples.dut_temp_c), case_temp_c the
+/// case / fixture (fixture_temp_c) — the temp_c column lands in case_temp_c when the file
+/// says `# temperature_source: case` (docs/csv-format.md "Temperatures").
 struct CsvRow {
   std::size_t line = 0;
   std::string_view device;  ///< points into the text or the reader's scratch
-  double time_s = 0, temp_c = 0, input_g = 0, output = 0;
-  std::optional<double> case_temp_c, pendulous_g, output_axis_g, position_deg, setpoint_c,
+  double time_s = 0, input_g = 0, output = 0;
+  std::optional<double> temp_c, case_temp_c, pendulous_g, output_axis_g, position_deg, setpoint_c,
       air_temp_c, load_ohm;
   std::int64_t cycle = 0, segment = 0;
 };

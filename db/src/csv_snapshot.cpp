@@ -77,6 +77,7 @@ std::string import_snapshot_toml(const CsvCheck& check, std::string_view source_
   t += "imported_at = " + toml_string(imported_at_utc) + "\n";
   t += std::string("started_at_from = ") + (started_at_given ? "\"file\"" : "\"import time\"") + "\n";
   t += "output_unit = " + toml_string(check.output_unit) + "\n";
+  t += "temperature_source = " + toml_string(check.temperature_source) + "\n";
   t += "columns = [";
   for (std::size_t i = 0; i < check.columns.size(); ++i) t += (i ? ", " : "") + toml_string(check.columns[i]);
   t += "]\n";

@@ -47,8 +47,9 @@ inline void bind_opt(sqlite3_stmt* st, int i, const std::optional<double>& v) {
   else sqlite3_bind_null(st, i);
 }
 
-// samples row from one CSV row (mapping in csv_import.hpp): absent pendulous_g
-// and output_axis_g are stored as 0, absent temperatures / position as NULL.
+// samples row from one CSV row (mapping in csv_import.hpp; the reader has placed the
+// temperatures): absent pendulous_g and output_axis_g are stored as 0, absent
+// temperatures / position as NULL.
 inline void bind_row(sqlite3_stmt* st, int base, RowId run_id, std::int64_t seq, RowId device_id,
                      const CsvRow& r, std::string_view unit) {
   sqlite3_bind_int64(st, base + 1, run_id);
@@ -60,7 +61,7 @@ inline void bind_row(sqlite3_stmt* st, int base, RowId run_id, std::int64_t seq,
   bind_opt(st, base + 7, r.setpoint_c);
   bind_opt(st, base + 8, r.air_temp_c);
   bind_opt(st, base + 9, r.case_temp_c);
-  sqlite3_bind_double(st, base + 10, r.temp_c);
+  bind_opt(st, base + 10, r.temp_c);
   bind_opt(st, base + 11, r.position_deg);
   sqlite3_bind_double(st, base + 12, r.output);
   sqlite3_bind_text(st, base + 13, unit.data(), static_cast<int>(unit.size()), SQLITE_STATIC);

@@ -311,6 +311,48 @@ TEST_F(CsvStore, AbsentOptionalColumnsAreStoredAsDocumented) {
   EXPECT_EQ(st.column_double(8), -1.0);
 }
 
+TEST(CsvCheck, ATemperatureIsNeededTheDeviceSensorOrTheCase) {
+  // neither temp_c nor case_temp_c: refused, naming both
+  const CsvCheck none = check_csv("device,time_s,input_g,output[mA]\nSN1,0,1,1.3\n");
+  ASSERT_FALSE(none.ok());
+  EXPECT_THAT(first_issue(none), HasSubstr("temp_c or case_temp_c"));
+  // the case temperature alone is a run whose lag the fit finds
+  const CsvCheck case_only = check_csv("device,time_s,case_temp_c,input_g,output[mA]\nSN1,0,20,1,1.3\n");
+  ASSERT_TRUE(case_only.ok()) << first_issue(case_only);
+  EXPECT_EQ(case_only.temperature_source, "case");
+  EXPECT_EQ(check_csv(std::string(kHeader) + "SN1,0,20,1,1.3\n").temperature_source, "device_sensor");
+}
+
+TEST(CsvCheck, TemperatureSourceMetadataSaysWhatTempCIsAndIsChecked) {
+  const CsvCheck c = check_csv("# temperature_source: case\n" + std::string(kHeader) + "SN1,0,20,1,1.3\n");
+  ASSERT_TRUE(c.ok()) << first_issue(c);
+  EXPECT_EQ(c.temperature_source, "case");
+  const CsvCheck both = check_csv("# temperature_source: case\ndevice,time_s,temp_c,case_temp_c,input_g,output[mA]\n"
+                                  "SN1,0,20,20,1,1.3\n");
+  ASSERT_FALSE(both.ok());
+  EXPECT_THAT(first_issue(both), HasSubstr("in one column, temp_c or case_temp_c, not both"));
+  const CsvCheck bad = check_csv("# temperature_source: fixture\n" + std::string(kHeader) + "SN1,0,20,1,1.3\n");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_THAT(first_issue(bad), HasSubstr("expected device_sensor"));
+}
+
+TEST_F(CsvStore, ACaseTemperatureIsStoredAsTheFixtureTemperatureWithNoDeviceSensor) {
+  // GIVEN the case temperature as case_temp_c, and in another file as temp_c marked case
+  const auto a = import_csv_text(db, "device,time_s,case_temp_c,input_g,output[mA]\nSN-C1,0,21.5,1,1.3\n", "a.csv");
+  const auto b = import_csv_text(
+      db, "# temperature_source: case\ndevice,time_s,temp_c,input_g,output[mA]\nSN-C2,0,22.5,1,1.3\n", "b.csv");
+  ASSERT_TRUE(a.ok() && b.ok()) << first_issue(a.check) << first_issue(b.check);
+  // THEN both land in fixture_temp_c, dut_temp_c stays NULL (the fit lags the case), and
+  // the run's snapshot says which temperature the file had
+  auto st = Statement::prepare(db, "SELECT dut_temp_c IS NULL, fixture_temp_c FROM samples ORDER BY run_id").value();
+  for (double expected : {21.5, 22.5}) {
+    ASSERT_TRUE(st.step_row());
+    EXPECT_EQ(st.column_int(0), 1);
+    EXPECT_EQ(st.column_double(1), expected);
+  }
+  EXPECT_THAT(find_run(db, b.run.id).value().plan_toml, HasSubstr("temperature_source = \"case\""));
+}
+
 TEST_F(CsvStore, VoltsAreKeptAsReadWithTheLoadInRunDevices) {
   const auto r = import_csv(db, kFixtures / "good_volts.csv");
   ASSERT_TRUE(r.ok()) << first_issue(r.check);

@@ -116,6 +116,7 @@ int run_import(ImportArgs& args) {
                                 {"guid", r.run.guid},
                                 {"station", r.check.station},
                                 {"output_unit", r.check.output_unit},
+                                {"temperature_source", r.check.temperature_source},
                                 {"samples", samples},
                                 {"content_fnv1a64", r.check.content_hash},
                                 {"devices", devices}}
@@ -125,7 +126,9 @@ int run_import(ImportArgs& args) {
   }
   std::cout << "imported " << args.file << ": run " << r.run.id << " (guid " << r.run.guid << "), "
             << r.check.devices.size() << (r.check.devices.size() == 1 ? " device, " : " devices, ") << samples
-            << " samples, output in " << r.check.output_unit << (r.check.started_at_utc.empty()
+            << " samples, output in " << r.check.output_unit
+            << (r.check.temperature_source == "case" ? ", case temperature only (the fit finds the lag)" : "")
+            << (r.check.started_at_utc.empty()
                                                                      ? " (no started_at in the file: import time used)"
                                                                      : "")
             << "\n";

@@ -12,10 +12,13 @@
 //
 //   device          -> device_id (devices.serial, upserted)
 //   time_s          -> time_s                 s since run start, >= 0, increasing per device
-//   temp_c          -> dut_temp_c             device temperature used by the model, degC
+//   temp_c          -> dut_temp_c             the device's own sensor, degC (with the metadata
+//                                             line `# temperature_source: case`: -> fixture_temp_c)
 //   input_g         -> input_g                a_i, g
 //   output[mA|V]    -> raw_value, raw_unit    the reading as given ('mA' or 'V')
 //   case_temp_c     -> fixture_temp_c         NULL when the column is absent
+// A file needs temp_c or case_temp_c (or both). With the case temperature only, the fit
+// uses it through the lag τ it finds ("case_lagged"); with the device sensor, the sensor.
 //   pendulous_g     -> pendulous_g            a_p, g; 0 when the column is absent
 //   output_axis_g   -> output_axis_g          a_o, g; 0 when the column is absent
 //   position        -> position_deg           degrees; NULL when absent
@@ -90,6 +93,9 @@ struct CsvCheck {
   // Valid when ok():
   std::vector<std::string> columns;  ///< header names as written
   std::string output_unit;           ///< "mA" or "V"
+  /// "device_sensor" (a device-sensor temperature is stored: temp_c) or "case" (only the
+  /// case temperature: the fit finds the lag)
+  std::string temperature_source;
   std::string station, lot, model, operator_name, started_at_utc, notes;  ///< metadata after options
   std::vector<std::string> comments;      ///< free '#' lines before the header (kept in the snapshot)
   std::vector<CsvDeviceSummary> devices;  ///< in order of first appearance
