@@ -19,8 +19,9 @@ Result<RowId> insert_fit(Database& db, const NewFit& fit, std::span<const RowId>
   Savepoint sp(db);
   if (!sp.status()) return std::unexpected(sp.status().error());
   auto st = Statement::prepare(
-      db, "INSERT INTO fits(model, software_version, created_at, result_json, device_id) "
-          "VALUES (?, ?, ?, ?, ?) RETURNING id");
+      db, "INSERT INTO fits(model, software_version, created_at, result_json, device_id, request_key, incomplete, "
+          "temp_min_c, temp_max_c) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, json_extract(?4, '$.temp_range_c[0]'), "
+          "json_extract(?4, '$.temp_range_c[1]')) RETURNING id");
   if (!st) return std::unexpected(st.error());
   st.value().bind(1, fit.model);
   st.value().bind(2, fit.software_version.empty() ? std::string_view(ats_software_version())
@@ -28,6 +29,9 @@ Result<RowId> insert_fit(Database& db, const NewFit& fit, std::span<const RowId>
   st.value().bind(3, fit.created_at_utc.empty() ? utc_now_iso8601() : fit.created_at_utc);
   st.value().bind(4, fit.result_json);
   st.value().bind(5, fit.device_id);
+  if (fit.request_key.empty()) st.value().bind_null(6);
+  else st.value().bind(6, fit.request_key);
+  st.value().bind(7, static_cast<RowId>(fit.incomplete ? 1 : 0));
   if (!st.value().step_row()) return std::unexpected(in_file(db, "insert fit", st.value().status().error()));
   const RowId fit_id = st.value().column_int(0);
   st.value().reset();
@@ -45,16 +49,30 @@ Result<RowId> insert_fit(Database& db, const NewFit& fit, std::span<const RowId>
 }
 
 namespace {
+constexpr std::string_view kFitColumns =
+    "SELECT id, model, result_json, software_version, created_at, device_id, coalesce(request_key, ''), incomplete, "
+    "temp_min_c, temp_max_c FROM fits ";
+
 FitRecord fit_from_row(const Statement& s) {
-  return FitRecord{s.column_int(0),  s.column_text(1), s.column_text(2),
-                   s.column_text(3), s.column_text(4), s.column_optional_int(5)};
+  return FitRecord{s.column_int(0),  s.column_text(1),          s.column_text(2),        s.column_text(3),
+                   s.column_text(4), s.column_optional_int(5),  s.column_text(6),        s.column_int(7) != 0,
+                   s.column_optional_double(8), s.column_optional_double(9)};
+}
+
+Result<std::optional<FitRecord>> one_fit(Database& db, const std::string& sql, RowId a, std::string_view b,
+                                         const char* what) {
+  auto st = Statement::prepare(db, sql);
+  if (!st) return std::unexpected(st.error());
+  st.value().bind(1, a);
+  if (!b.empty()) st.value().bind(2, b);
+  if (st.value().step_row()) return std::optional<FitRecord>(fit_from_row(st.value()));
+  if (!st.value().status()) return std::unexpected(in_file(db, what, st.value().status().error()));
+  return std::optional<FitRecord>();
 }
 }  // namespace
 
 Result<FitRecord> find_fit(Database& db, RowId fit_id) {
-  auto st = Statement::prepare(
-      db, "SELECT id, model, result_json, software_version, created_at, device_id FROM fits "
-          "WHERE id = ?");
+  auto st = Statement::prepare(db, std::string(kFitColumns) + "WHERE id = ?");
   if (!st) return std::unexpected(st.error());
   st.value().bind(1, fit_id);
   if (!st.value().step_row()) {
@@ -65,9 +83,7 @@ Result<FitRecord> find_fit(Database& db, RowId fit_id) {
 }
 
 Result<std::vector<FitRecord>> fits_for_device(Database& db, RowId device_id) {
-  auto st = Statement::prepare(
-      db, "SELECT id, model, result_json, software_version, created_at, device_id FROM fits "
-          "WHERE device_id = ? ORDER BY id");
+  auto st = Statement::prepare(db, std::string(kFitColumns) + "WHERE device_id = ? ORDER BY id");
   if (!st) return std::unexpected(st.error());
   st.value().bind(1, device_id);
   std::vector<FitRecord> out;
@@ -84,6 +100,77 @@ Result<std::vector<RowId>> fit_run_ids(Database& db, RowId fit_id) {
   while (st.value().step_row()) out.push_back(st.value().column_int(0));
   if (!st.value().status()) return std::unexpected(in_file(db, "read fit runs", st.value().status().error()));
   return out;
+}
+
+Result<std::optional<FitRecord>> find_fit_by_request(Database& db, RowId device_id, std::string_view request_key) {
+  if (request_key.empty()) return std::optional<FitRecord>();
+  return one_fit(db, std::string(kFitColumns) + "WHERE device_id = ?1 AND request_key = ?2 ORDER BY id DESC LIMIT 1",
+                 device_id, request_key, "find fit by request");
+}
+
+std::optional<FitRecord> choose_current_fit(std::span<const FitRecord> fits) {
+  const auto candidate = [](const FitRecord& f) { return !f.incomplete && f.temp_min_c && f.temp_max_c; };
+  const auto width_c = [](const FitRecord& f) { return *f.temp_max_c - *f.temp_min_c; };
+  std::optional<double> widest_c;
+  for (const auto& f : fits)
+    if (candidate(f) && (!widest_c || width_c(f) > *widest_c)) widest_c = width_c(f);
+  std::optional<FitRecord> best;
+  for (const auto& f : fits)
+    if (candidate(f) && width_c(f) >= *widest_c - kFullRangeToleranceC) best = f;  // oldest first: the last wins
+  return best;
+}
+
+Result<std::optional<CurrentFit>> current_fit(Database& db, RowId device_id) {
+  auto st = Statement::prepare(db, "SELECT fit_id, pinned_at, pinned_by FROM fit_pins WHERE device_id = ?");
+  if (!st) return std::unexpected(st.error());
+  st.value().bind(1, device_id);
+  if (st.value().step_row()) {
+    CurrentFit c;
+    const RowId fit_id = st.value().column_int(0);
+    c.pinned = true;
+    c.pinned_at_utc = st.value().column_text(1);
+    c.pinned_by = st.value().column_text(2);
+    st.value().reset();
+    auto f = find_fit(db, fit_id);
+    if (!f) return std::unexpected(f.error());
+    c.fit = std::move(f.value());
+    return std::optional<CurrentFit>(std::move(c));
+  }
+  if (!st.value().status()) return std::unexpected(in_file(db, "read fit pin", st.value().status().error()));
+  st.value().reset();
+  auto fits = fits_for_device(db, device_id);
+  if (!fits) return std::unexpected(fits.error());
+  auto chosen = choose_current_fit(fits.value());
+  if (!chosen) return std::optional<CurrentFit>();
+  return std::optional<CurrentFit>(CurrentFit{std::move(*chosen), false, {}, {}});
+}
+
+Status pin_fit(Database& db, RowId fit_id, std::string_view pinned_by) {
+  auto f = find_fit(db, fit_id);
+  if (!f) return std::unexpected(f.error());
+  if (!f.value().device_id)
+    return std::unexpected(Error{ErrorCode::invalid_argument, db.path().string() + ": fit " + std::to_string(fit_id) +
+                                                                  " describes no device (stored by schema v1)"});
+  auto st = Statement::prepare(
+      db, "INSERT INTO fit_pins(device_id, fit_id, pinned_at, pinned_by) VALUES (?, ?, ?, ?) "
+          "ON CONFLICT(device_id) DO UPDATE SET fit_id = excluded.fit_id, pinned_at = excluded.pinned_at, "
+          "pinned_by = excluded.pinned_by");
+  if (!st) return std::unexpected(st.error());
+  st.value().bind(1, *f.value().device_id);
+  st.value().bind(2, fit_id);
+  st.value().bind(3, utc_now_iso8601());
+  st.value().bind(4, pinned_by);
+  if (auto r = st.value().run(); !r) return std::unexpected(in_file(db, "pin fit", r.error()));
+  return {};
+}
+
+Result<bool> unpin_fit(Database& db, RowId device_id) {
+  auto st = Statement::prepare(db, "DELETE FROM fit_pins WHERE device_id = ? RETURNING fit_id");
+  if (!st) return std::unexpected(st.error());
+  st.value().bind(1, device_id);
+  const bool removed = st.value().step_row();
+  if (!st.value().status()) return std::unexpected(in_file(db, "unpin fit", st.value().status().error()));
+  return removed;
 }
 
 Result<RowId> insert_coefficient_set(Database& db, const NewCoefficientSet& set) {

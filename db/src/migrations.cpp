@@ -25,6 +25,10 @@ constexpr std::string_view kSchemaV3 =
 #include "schema_v3.sql.inc"
     ;
 
+constexpr std::string_view kSchemaV4 =
+#include "schema_v4.sql.inc"
+    ;
+
 constexpr std::array kMigrations{
     Migration{1, "initial schema: stations, lots, devices, runs, samples, events, fits, views",
               kSchemaV1},
@@ -32,6 +36,8 @@ constexpr std::array kMigrations{
               kSchemaV2},
     Migration{3, "trend/SPC views (series, moving range, I-MR, lot/station summaries), indexes",
               kSchemaV3},
+    Migration{4, "fit lineage: request key, incomplete mark, calibrated range, pins",
+              kSchemaV4},
 };
 static_assert(kMigrations.size() == static_cast<std::size_t>(kSchemaVersion),
               "one migration per schema version");

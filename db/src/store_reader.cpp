@@ -37,6 +37,17 @@ Result<std::vector<FitRecord>> SqliteStoreReader::fits_for_device(RowId device_i
 }
 Result<FitRecord> SqliteStoreReader::find_fit(RowId fit_id) { return db::find_fit(*db_, fit_id); }
 Result<std::vector<RowId>> SqliteStoreReader::fit_run_ids(RowId fit_id) { return db::fit_run_ids(*db_, fit_id); }
+Result<std::optional<CurrentFit>> SqliteStoreReader::current_fit(RowId device_id) {
+  return db::current_fit(*db_, device_id);
+}
+
+Result<std::optional<CurrentFit>> StoreReader::current_fit(RowId device_id) {
+  auto fits = fits_for_device(device_id);
+  if (!fits) return std::unexpected(fits.error());
+  auto chosen = choose_current_fit(fits.value());
+  if (!chosen) return std::optional<CurrentFit>();
+  return std::optional<CurrentFit>(CurrentFit{std::move(*chosen), false, {}, {}});
+}
 Result<std::vector<CoefficientSetRecord>> SqliteStoreReader::coefficient_sets_for_device(RowId device_id) {
   return db::coefficient_sets_for_device(*db_, device_id);
 }

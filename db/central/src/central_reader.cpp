@@ -11,11 +11,18 @@ constexpr const char* kRunSelect =
     "SELECT r.id, r.guid::text, r.station_id, coalesce(st.name, ''), r.operator, r.plan_path, r.plan_toml, "
     "r.status, r.software_version, ats_iso(r.started_at), ats_iso(r.ended_at), r.notes "
     "FROM runs r LEFT JOIN stations st ON st.id = r.station_id ";
+// The station's fits.incomplete and calibrated range are not carried as columns: they are
+// in result_json ("incomplete", "temp_range_c"), which the station wrote them from.
 constexpr const char* kFitSelect =
-    "SELECT id, model, result_json, software_version, ats_iso(created_at), device_id FROM fits ";
+    "SELECT id, model, result_json, software_version, ats_iso(created_at), device_id, "
+    "CASE WHEN (result_json::jsonb ->> 'incomplete') = 'true' THEN 1 ELSE 0 END, "
+    "(result_json::jsonb -> 'temp_range_c' ->> 0)::float8, (result_json::jsonb -> 'temp_range_c' ->> 1)::float8 "
+    "FROM fits ";
 
 db::FitRecord fit_from(const Rows& r, int i) {
-  return db::FitRecord{r.integer(i, 0), r.text(i, 1), r.text(i, 2), r.text(i, 3), r.text(i, 4), r.opt_integer(i, 5)};
+  return db::FitRecord{r.integer(i, 0),     r.text(i, 1),       r.text(i, 2),     r.text(i, 3),
+                       r.text(i, 4),        r.opt_integer(i, 5), std::string(),    r.integer(i, 6) != 0,
+                       r.opt_real(i, 7),    r.opt_real(i, 8)};
 }
 
 std::string id_text(db::RowId id) { return std::to_string(id); }

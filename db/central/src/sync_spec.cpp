@@ -124,6 +124,8 @@ const std::array kTables{
 };
 
 constexpr std::string_view kOwnId = "a station's own row id; the central store numbers its rows";
+constexpr std::string_view kInResultJson =
+    "a copy of result_json's \"incomplete\" / \"temp_range_c\", which the central reader reads (current fit)";
 constexpr std::string_view kLocalTime = "when this station's store first saw it; the central store records its own";
 
 constexpr std::array kNotCarried{
@@ -137,6 +139,12 @@ constexpr std::array kNotCarried{
     NotCarried{"runs", "id", kOwnId},
     NotCarried{"events", "id", kOwnId},
     NotCarried{"fits", "id", kOwnId},
+    NotCarried{"fits", "request_key", "names this store's run ids: `ats fit`'s check for a fit it already stored"},
+    NotCarried{"fits", "incomplete", kInResultJson},
+    NotCarried{"fits", "temp_min_c", kInResultJson},
+    NotCarried{"fits", "temp_max_c", kInResultJson},
+    NotCarried{"fit_pins", "*", "a station's hand choice of a current fit (`ats fit --pin`); the central store applies "
+                                "the rule to the fits it holds (docs/central-store.md)"},
     NotCarried{"coefficient_sets", "id", kOwnId},
 };
 

@@ -1,9 +1,12 @@
 // central_reader_test.cpp — the same runs give the same rows and numbers from the
 // station's SQLite store and from the central store: trend series for every scope and
 // filter (values bit for bit, same order and run numbering), the views, and everything
-// the device report and export read; unknown keys fail with the same words.
+// the device report and export read (the current fit by the same rule; a pin stays on the
+// station); unknown keys fail with the same words.
 #include "ats/db/central/store_reader.hpp"
 #include "ats/db/central/sync.hpp"
+#include "ats/db/fits.hpp"
+#include "ats/db/repository.hpp"
 #include "ats/db/trend_gen.hpp"
 #include "central_fixture.hpp"
 
@@ -201,6 +204,50 @@ TEST(CentralReader, WhatTheDeviceReportAndExportReadIsTheSameFromBothStores) {
   auto missing = pg.find_device("NOPE");
   ASSERT_FALSE(missing);
   EXPECT_EQ(missing.error().code, db::ErrorCode::not_found);
+}
+
+TEST(CentralReader, TheCurrentFitIsChosenByTheSameRuleFromBothStoresAndAPinStaysOnTheStation) {
+  // GIVEN a device with a full-range fit, a newer half-range one and a newest incomplete one
+  test::TempDir dir("ats-reader-current");
+  Database db = Database::open(dir / "s.db").value();
+  (void)testing::make_station_store(db, {});
+  const DeviceRecord dev = find_device(db, "A-2").value();
+  const auto runs = fit_run_ids(db, fits_for_device(db, dev.id).value().front().id).value();
+  const auto add = [&](const std::string& created, const std::string& range, bool incomplete) {
+    NewFit f;
+    f.model = "bias_sf";
+    f.result_json = R"({"temp_range_c":)" + range + (incomplete ? R"(,"incomplete":true})" : "}");
+    f.created_at_utc = created;
+    f.device_id = dev.id;
+    f.incomplete = incomplete;
+    return insert_fit(db, f, runs).value();
+  };
+  const RowId full = add("2026-12-01T10:00:00.000Z", "[-39.6,70.2]", false);
+  const RowId half = add("2026-12-01T11:00:00.000Z", "[17.5,74.9]", false);
+  add("2026-12-01T12:00:00.000Z", "[-40.0,70.0]", true);
+  // and the half-range one pinned on the station
+  ASSERT_TRUE(pin_fit(db, half, "alice"));
+  CentralDb central;
+  Connection c = central.connect();
+  ASSERT_TRUE(sync_store(db, c));
+  SqliteStoreReader lite(db);
+  CentralStoreReader pg(central.connect());
+  // THEN the station's current fit is its pin, the central store's the rule's choice (the
+  // full-range complete fit, read from result_json), and unpinned both stores agree
+  const auto station_pinned = lite.current_fit(dev.id).value();
+  ASSERT_TRUE(station_pinned);
+  EXPECT_EQ(station_pinned->fit.id, half);
+  EXPECT_TRUE(station_pinned->pinned);
+  const auto central_current = pg.current_fit(pg.find_device("A-2").value().id).value();
+  ASSERT_TRUE(central_current);
+  EXPECT_FALSE(central_current->pinned);
+  EXPECT_TRUE(central_current->fit.temp_min_c.has_value());
+  ASSERT_TRUE(unpin_fit(db, dev.id).value());
+  const auto station_rule = lite.current_fit(dev.id).value();
+  ASSERT_TRUE(station_rule);
+  EXPECT_EQ(station_rule->fit.id, full);
+  EXPECT_EQ(central_current->fit.result_json, station_rule->fit.result_json);
+  EXPECT_EQ(central_current->fit.created_at_utc, station_rule->fit.created_at_utc);
 }
 
 }  // namespace central_reader_test

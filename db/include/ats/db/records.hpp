@@ -161,6 +161,8 @@ struct NewFit {
   std::string software_version;  ///< empty = this build's version
   std::string created_at_utc;    ///< empty = now
   std::optional<RowId> device_id;  ///< the device this fit describes (one fit per device)
+  std::string request_key{};       ///< what the fit was made from (fits.request_key); "" = NULL
+  bool incomplete = false;         ///< a run it used was neither completed nor imported
 };
 
 struct FitRecord {
@@ -170,6 +172,9 @@ struct FitRecord {
   std::string software_version;
   std::string created_at_utc;
   std::optional<RowId> device_id;  ///< NULL only for fits stored by schema v1
+  std::string request_key{};       ///< "" when NULL (fits stored before schema v4)
+  bool incomplete = false;         ///< see NewFit
+  std::optional<double> temp_min_c{}, temp_max_c{};  ///< calibrated range (result_json temp_range_c), °C
 };
 
 struct NewCoefficientSet {

@@ -11,6 +11,7 @@
 #pragma once
 
 #include "ats/db/database.hpp"
+#include "ats/db/fits.hpp"
 #include "ats/db/records.hpp"
 #include "ats/db/trend.hpp"
 
@@ -61,6 +62,10 @@ class StoreReader {
   [[nodiscard]] virtual Result<FitRecord> find_fit(RowId fit_id) = 0;
   /// Runs a fit was made from, ascending id.
   [[nodiscard]] virtual Result<std::vector<RowId>> fit_run_ids(RowId fit_id) = 0;
+  /// The device's current fit (fits.hpp): the pin when the store has one, else
+  /// choose_current_fit() over fits_for_device() — the default, for a store that keeps no
+  /// pins (the central store: a pin is a station's choice, docs/central-store.md).
+  [[nodiscard]] virtual Result<std::optional<CurrentFit>> current_fit(RowId device_id);
   /// The device's exported coefficient sets, oldest export first.
   [[nodiscard]] virtual Result<std::vector<CoefficientSetRecord>> coefficient_sets_for_device(RowId device_id) = 0;
   /// Recorded exports whose blob is exactly `blob`, ascending id.
@@ -95,6 +100,7 @@ class SqliteStoreReader final : public StoreReader {
   Result<std::vector<FitRecord>> fits_for_device(RowId device_id) override;
   Result<FitRecord> find_fit(RowId fit_id) override;
   Result<std::vector<RowId>> fit_run_ids(RowId fit_id) override;
+  Result<std::optional<CurrentFit>> current_fit(RowId device_id) override;
   Result<std::vector<CoefficientSetRecord>> coefficient_sets_for_device(RowId device_id) override;
   Result<std::vector<RecordedExport>> exports_with_blob(std::span<const std::uint8_t> blob) override;
   Status begin() override { return db_->begin(); }
