@@ -14,6 +14,8 @@ set_target_properties(ats_coeff_c99_strict PROPERTIES C_STANDARD 99 C_STANDARD_R
                                                       C_EXTENSIONS OFF)
 target_compile_options(ats_coeff_c99_strict PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
 
+# The firmware residual (firmware_residual.cpp) runs the C reference itself.
+target_link_libraries(ats_reports PRIVATE ats_coeff_c)
 if(TARGET ats_reports_tests)
   target_link_libraries(ats_reports_tests PRIVATE ats_coeff_c)
 endif()

@@ -343,7 +343,7 @@ TEST_F(ExportCli, CheckRejectsCorruptedTruncatedAndWrongVersionBlobsWithTheReaso
   };
   std::string corrupted = blob, truncated = blob.substr(0, blob.size() - 9), version = blob;
   corrupted[190] ^= 0x10;
-  version[4] = 2;
+  version[4] = 3;
   version = with_crc(version);
   const struct { const char* name; std::string bytes; const char* reason; } cases[] = {
       {"corrupted", corrupted, "CRC_MISMATCH"}, {"truncated", truncated, "TRUNCATED"},

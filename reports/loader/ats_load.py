@@ -23,17 +23,18 @@ import struct
 import sys
 import zlib
 
-FORMAT_VERSION = 1
+FORMAT_VERSIONS = (1, 2)  # 1: K0, K1; 2: + lag, hysteresis, rate term, rate estimate
 HEADER_BYTES = 184
+V2_BLOCK_BYTES = 40  # format 2: tau_s, hysteresis_g, rate_coeff, rate_window_s, rate_deadband
 CRC_BYTES = 4
 MAX_BIAS = 8
 MAX_SCALE = 8
 EXIT_OK, EXIT_BAD_INPUT, EXIT_USAGE, EXIT_RUNTIME = 0, 1, 2, 3
 
 
-def blob_size(n_bias, n_scale):
-    """Size in bytes of a version-1 blob with n_bias b_k and n_scale s_k."""
-    return HEADER_BYTES + 8 * (n_bias + n_scale) + CRC_BYTES
+def blob_size(n_bias, n_scale, version=1):
+    """Size in bytes of a blob of `version` with n_bias b_k and n_scale s_k."""
+    return HEADER_BYTES + (V2_BLOCK_BYTES if version == 2 else 0) + 8 * (n_bias + n_scale) + CRC_BYTES
 
 
 MIN_BLOB_BYTES = blob_size(1, 0)
@@ -76,7 +77,7 @@ def _text(blob, name, off, size, required):
 
 
 def parse_blob(blob):
-    """Validates a version-1 blob in the order the C reference does; returns its fields as a dict.
+    """Validates a blob (format 1 or 2) in the order the C reference does; returns its fields.
 
     Raises BlobError(code, message) at the first failed check."""
     n = len(blob)
@@ -85,9 +86,9 @@ def parse_blob(blob):
     if blob[0:4] != b"ATSC":
         raise BlobError("BAD_MAGIC", 'bytes 0..3 are not "ATSC" (not a coefficient blob)')
     version, n_bias, n_scale, total_len, reserved = struct.unpack_from("<HBBII", blob, 4)
-    if version != FORMAT_VERSION:
+    if version not in FORMAT_VERSIONS:
         raise BlobError("UNSUPPORTED_VERSION",
-                        f"format version {version} at offset 4, expected {FORMAT_VERSION}")
+                        f"format version {version} at offset 4, expected 1 or 2")
     if not (1 <= n_bias <= MAX_BIAS) or n_scale > MAX_SCALE:
         raise BlobError("BAD_ORDER", f"n_bias {n_bias} (offset 6), n_scale {n_scale} (offset 7); "
                         "expected 1..8 and 0..8")
@@ -95,9 +96,10 @@ def parse_blob(blob):
         raise BlobError("TRUNCATED", f"{n} bytes, header declares {total_len}")
     if n > total_len:
         raise BlobError("TRAILING_BYTES", f"{n} bytes, header declares {total_len}")
-    if total_len != blob_size(n_bias, n_scale):
+    if total_len != blob_size(n_bias, n_scale, version):
         raise BlobError("SIZE_FIELD", f"total_len {total_len} (offset 8), expected "
-                        f"{blob_size(n_bias, n_scale)} for n_bias {n_bias}, n_scale {n_scale}")
+                        f"{blob_size(n_bias, n_scale, version)} for format {version}, "
+                        f"n_bias {n_bias}, n_scale {n_scale}")
     stored_crc, = struct.unpack_from("<I", blob, n - CRC_BYTES)
     computed_crc = zlib.crc32(blob[:n - CRC_BYTES]) & 0xFFFFFFFF
     if stored_crc != computed_crc:
@@ -110,19 +112,27 @@ def parse_blob(blob):
         out[name] = _text(blob, name, off, size, required=(name == "device_serial"))
     out["fit_id"], out["created_unix_s"] = struct.unpack_from("<Qq", blob, 136)
     t_ref, cal_min, cal_max, k1_ref = struct.unpack_from("<4d", blob, 152)
-    bias = list(struct.unpack_from(f"<{n_bias}d", blob, HEADER_BYTES))
-    scale = list(struct.unpack_from(f"<{n_scale}d", blob, HEADER_BYTES + 8 * n_bias))
-    names = ["t_ref_c", "cal_min_c", "cal_max_c", "k1_ref"] + \
+    v2_names = ("tau_s", "hysteresis_g", "rate_coeff_g_per_c_per_min", "rate_window_s",
+                "rate_deadband_c_per_min")
+    v2 = list(struct.unpack_from("<5d", blob, HEADER_BYTES)) if version == 2 else []
+    coeffs = HEADER_BYTES + (V2_BLOCK_BYTES if version == 2 else 0)
+    bias = list(struct.unpack_from(f"<{n_bias}d", blob, coeffs))
+    scale = list(struct.unpack_from(f"<{n_scale}d", blob, coeffs + 8 * n_bias))
+    names = ["t_ref_c", "cal_min_c", "cal_max_c", "k1_ref"] + list(v2_names[:len(v2)]) + \
         [f"bias_g[{k}]" for k in range(n_bias)] + [f"scale[{k}]" for k in range(n_scale)]
-    for name, value in zip(names, [t_ref, cal_min, cal_max, k1_ref] + bias + scale):
+    for name, value in zip(names, [t_ref, cal_min, cal_max, k1_ref] + v2 + bias + scale):
         if not math.isfinite(value):
             raise BlobError("BAD_VALUE", f"{name}: must be a finite number")
     if not k1_ref > 0:
         raise BlobError("BAD_VALUE", "k1_ref: must be > 0 (output unit per g)")
     if not cal_min < cal_max:
         raise BlobError("BAD_VALUE", "cal_min_c/cal_max_c: expected cal_min_c < cal_max_c")
+    if v2 and not (v2[0] >= 0 and v2[3] > 0 and v2[4] >= 0):
+        raise BlobError("BAD_VALUE", "tau_s must be >= 0, rate_window_s > 0 and "
+                        "rate_deadband_c_per_min >= 0")
     out.update(t_ref_c=t_ref, cal_min_c=cal_min, cal_max_c=cal_max, k1_ref=k1_ref,
                bias_g=bias, scale=scale)
+    out.update(zip(v2_names, v2))
     return out
 
 
@@ -219,7 +229,7 @@ def main(argv=None):
         prog="ats_load", description="Write an ATS coefficient blob to a unit and verify it "
         "(docs/coefficients.md).")
     ap.add_argument("--port", required=True, help="serial device of the unit, e.g. /dev/ttyUSB0")
-    ap.add_argument("--blob", required=True, help="version-1 coefficient blob (.bin)")
+    ap.add_argument("--blob", required=True, help="coefficient blob (.bin), format 1 or 2")
     ap.add_argument("--serial", required=True, help="serial number the unit must have")
     ap.add_argument("--baud", type=int, default=115200, help="baud rate (default 115200)")
     ap.add_argument("--timeout-s", type=float, default=3.0, help="per-reply timeout, s")

@@ -1,4 +1,4 @@
-// coeff_blob.cpp — encode / decode the version-1 coefficient blob (layout in coeff_blob.hpp).
+// coeff_blob.cpp — encode / decode the coefficient blob, formats 1 and 2 (layout in coeff_blob.hpp).
 #include "ats/reports/coeff_blob.hpp"
 
 #include <algorithm>
@@ -16,9 +16,27 @@ namespace {
 constexpr std::size_t kOffVersion = 4, kOffNBias = 6, kOffNScale = 7, kOffTotalLen = 8,
                       kOffReserved = 12, kOffSerial = 16, kOffModel = 48, kOffUnit = 80,
                       kOffGuid = 88, kOffFitId = 136, kOffCreated = 144, kOffTRef = 152,
-                      kOffCalMin = 160, kOffCalMax = 168, kOffK1Ref = 176;
+                      kOffCalMin = 160, kOffCalMax = 168, kOffK1Ref = 176, kOffTau = 184,
+                      kOffHyst = 192, kOffRateCoeff = 200, kOffRateWindow = 208, kOffDeadband = 216;
 constexpr std::size_t kSerialBytes = 32, kModelBytes = 32, kUnitBytes = 8, kGuidBytes = 48;
-static_assert(kOffK1Ref + 8 == kBlobHeaderBytes);
+static_assert(kOffK1Ref + 8 == kBlobHeaderBytes && kOffDeadband + 8 == kBlobHeaderBytes + kBlobV2BlockBytes);
+
+/// Where b_0 starts: after the header (format 1) or after the format-2 block.
+std::size_t coeffs_offset(std::uint16_t version) {
+  return kBlobHeaderBytes + (version == kFormatV2 ? kBlobV2BlockBytes : 0);
+}
+
+/// The format-2 fields with their offsets (format 1 has none).
+struct V2Field {
+  std::size_t off;
+  double CoefficientSet::*member;
+  const char* name;
+};
+constexpr V2Field kV2Fields[] = {{kOffTau, &CoefficientSet::tau_s, "tau_s"},
+                                 {kOffHyst, &CoefficientSet::hysteresis_g, "hysteresis_g"},
+                                 {kOffRateCoeff, &CoefficientSet::rate_coeff_g_per_c_per_min, "rate_coeff_g_per_c_per_min"},
+                                 {kOffRateWindow, &CoefficientSet::rate_window_s, "rate_window_s"},
+                                 {kOffDeadband, &CoefficientSet::rate_deadband_c_per_min, "rate_deadband_c_per_min"}};
 static_assert(kSerialBytes == kMaxSerialChars + 1 && kModelBytes == kMaxModelChars + 1 &&
               kUnitBytes == kMaxUnitChars + 1 && kGuidBytes == kMaxFitGuidChars + 1);
 constexpr std::array<std::uint8_t, 4> kMagic{'A', 'T', 'S', 'C'};
@@ -88,10 +106,10 @@ std::uint32_t crc32_ieee(std::span<const std::uint8_t> bytes) {
 CoeffResult<std::vector<std::uint8_t>> encode_blob(const CoefficientSet& set) {
   if (auto e = validate(set)) return std::unexpected(*e);
   const std::size_t nb = set.bias_g.size(), ns = set.scale.size();
-  const std::size_t total = blob_size_bytes(nb, ns);
+  const std::size_t total = blob_size_bytes(nb, ns, set.format_version);
   std::vector<std::uint8_t> out(total, 0);
   std::memcpy(out.data(), kMagic.data(), kMagic.size());
-  put_le(out, kOffVersion, kBlobFormatVersion, 2);
+  put_le(out, kOffVersion, set.format_version, 2);
   out[kOffNBias] = static_cast<std::uint8_t>(nb);
   out[kOffNScale] = static_cast<std::uint8_t>(ns);
   put_le(out, kOffTotalLen, total, 4);
@@ -106,8 +124,11 @@ CoeffResult<std::vector<std::uint8_t>> encode_blob(const CoefficientSet& set) {
   put_f64(out, kOffCalMin, set.cal_min_c);
   put_f64(out, kOffCalMax, set.cal_max_c);
   put_f64(out, kOffK1Ref, set.k1_ref);
-  for (std::size_t k = 0; k < nb; ++k) put_f64(out, kBlobHeaderBytes + 8 * k, set.bias_g[k]);
-  for (std::size_t k = 0; k < ns; ++k) put_f64(out, kBlobHeaderBytes + 8 * (nb + k), set.scale[k]);
+  if (set.format_version == kFormatV2)
+    for (const V2Field& f : kV2Fields) put_f64(out, f.off, set.*f.member);
+  const std::size_t coeffs = coeffs_offset(set.format_version);
+  for (std::size_t k = 0; k < nb; ++k) put_f64(out, coeffs + 8 * k, set.bias_g[k]);
+  for (std::size_t k = 0; k < ns; ++k) put_f64(out, coeffs + 8 * (nb + k), set.scale[k]);
   const std::size_t crc_off = total - kBlobCrcBytes;
   put_le(out, crc_off, crc32_ieee(std::span(out).first(crc_off)), 4);
   return out;
@@ -122,11 +143,10 @@ CoeffResult<CoefficientSet> decode_blob(std::span<const std::uint8_t> b) {
   if (!std::equal(kMagic.begin(), kMagic.end(), b.begin())) {
     return fail(CoeffErrorCode::bad_magic, "bytes 0..3 are not \"ATSC\" (not a coefficient blob)");
   }
-  const auto version = get_le(b, kOffVersion, 2);
-  if (version != kBlobFormatVersion) {
+  const auto version = static_cast<std::uint16_t>(get_le(b, kOffVersion, 2));
+  if (version != kFormatV1 && version != kFormatV2) {
     return fail(CoeffErrorCode::unsupported_version,
-                "format version " + std::to_string(version) + " at offset 4, expected " +
-                    std::to_string(kBlobFormatVersion));
+                "format version " + std::to_string(version) + " at offset 4, expected 1 or 2");
   }
   const std::size_t nb = b[kOffNBias], ns = b[kOffNScale];
   if (nb < 1 || nb > kMaxBiasCoeffs || ns > kMaxScaleCoeffs) {
@@ -144,11 +164,12 @@ CoeffResult<CoefficientSet> decode_blob(std::span<const std::uint8_t> b) {
                                                     " bytes, header declares " +
                                                     std::to_string(total_len));
   }
-  if (total_len != blob_size_bytes(nb, ns)) {
+  if (total_len != blob_size_bytes(nb, ns, version)) {
     return fail(CoeffErrorCode::size_field,
                 "total_len " + std::to_string(total_len) + " (offset 8), expected " +
-                    std::to_string(blob_size_bytes(nb, ns)) + " for n_bias " +
-                    std::to_string(nb) + ", n_scale " + std::to_string(ns));
+                    std::to_string(blob_size_bytes(nb, ns, version)) + " for format " +
+                    std::to_string(version) + ", n_bias " + std::to_string(nb) + ", n_scale " +
+                    std::to_string(ns));
   }
   const std::size_t crc_off = b.size() - kBlobCrcBytes;
   const auto stored = static_cast<std::uint32_t>(get_le(b, crc_off, 4));
@@ -162,6 +183,7 @@ CoeffResult<CoefficientSet> decode_blob(std::span<const std::uint8_t> b) {
     return fail(CoeffErrorCode::reserved_nonzero, "reserved field at offset 12 is not zero");
   }
   CoefficientSet s;
+  s.format_version = version;
   struct TextField {
     std::string* dst;
     std::size_t off, size;
@@ -186,8 +208,11 @@ CoeffResult<CoefficientSet> decode_blob(std::span<const std::uint8_t> b) {
   s.cal_min_c = get_f64(b, kOffCalMin);
   s.cal_max_c = get_f64(b, kOffCalMax);
   s.k1_ref = get_f64(b, kOffK1Ref);
-  for (std::size_t k = 0; k < nb; ++k) s.bias_g.push_back(get_f64(b, kBlobHeaderBytes + 8 * k));
-  for (std::size_t k = 0; k < ns; ++k) s.scale.push_back(get_f64(b, kBlobHeaderBytes + 8 * (nb + k)));
+  if (version == kFormatV2)
+    for (const V2Field& f : kV2Fields) s.*f.member = get_f64(b, f.off);
+  const std::size_t coeffs = coeffs_offset(version);
+  for (std::size_t k = 0; k < nb; ++k) s.bias_g.push_back(get_f64(b, coeffs + 8 * k));
+  for (std::size_t k = 0; k < ns; ++k) s.scale.push_back(get_f64(b, coeffs + 8 * (nb + k)));
   if (auto e = validate(s)) return fail(e->code, e->message);
   return s;
 }

@@ -3,6 +3,7 @@
 
 #include "ats/fit/fit_json.hpp"
 #include "ats/reports/coeff_blob.hpp"
+#include "ats/reports/coeff_export.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -106,6 +107,34 @@ class Reader {
   std::optional<FitRefusalError> error_;
 };
 
+/// A number at doc[key][sub] when it is one, else nullopt.
+std::optional<double> number_at(const json& doc, const char* key, const char* sub) {
+  if (!doc.is_object() || !doc.contains(key) || !doc[key].is_object()) return std::nullopt;
+  const json& o = doc[key];
+  if (!o.contains(sub) || !o[sub].is_number()) return std::nullopt;
+  return o[sub].get<double>();
+}
+
+/// Value of an estimated coefficient object, else 0.
+double estimated_or_zero(const json* c) {
+  if (c == nullptr || !c->is_object() || text(*c, "status") != "estimated") return 0.0;
+  return c->contains("value") && (*c)["value"].is_number() ? (*c)["value"].get<double>() : 0.0;
+}
+
+/// τ (only for the lagged case temperature), h, c and the trailing rate estimate (see the
+/// header's mapping). Non-finite values are left for validate() to refuse.
+void fill_dynamic_terms(const json& doc, CoefficientSet& set) {
+  if (text(doc, "temperature_source") == "case_lagged")
+    set.tau_s = number_at(doc, "tau_s", "value").value_or(0.0);
+  const json* hyst = doc.contains("hysteresis") && doc["hysteresis"].is_object() ? &doc["hysteresis"] : nullptr;
+  set.hysteresis_g = estimated_or_zero(hyst && hyst->contains("h") ? &(*hyst)["h"] : nullptr);
+  set.rate_coeff_g_per_c_per_min = estimated_or_zero(hyst && hyst->contains("c") ? &(*hyst)["c"] : nullptr);
+  const fit::FitOptions defaults;
+  set.rate_window_s = number_at(doc, "firmware_rate", "window_s").value_or(defaults.rate_window_s);
+  set.rate_deadband_c_per_min =
+      number_at(doc, "firmware_rate", "deadband_c_per_min").value_or(defaults.rate_deadband_c_per_min);
+}
+
 std::string where_of(const FitProvenance& p) {
   return "fit " + std::to_string(p.fit_id) + " (" + p.device_serial + ")";
 }
@@ -197,6 +226,9 @@ SetFromFit coefficient_set_from_fit_json(const json& doc, const FitProvenance& p
                                           std::to_string(kMaxScaleCoeffs));
     return std::unexpected(r.error());
   }
+  fill_dynamic_terms(doc, set);
+  set.format_version = p.format_version.value_or(has_dynamic_terms(set) ? kFormatV2 : kFormatV1);
+  if (set.format_version == kFormatV1) set = as_format_1(std::move(set));
   for (const double v : {set.t_ref_c, set.cal_min_c, set.cal_max_c}) {
     if (!std::isfinite(v)) {
       r.refuse(FitRefusal::non_finite, "t_ref_c or temp_range_c is not finite");
@@ -226,15 +258,30 @@ std::string fit_identity(const db::FitRecord& fit) {
   return time + "/" + hex;
 }
 
+std::optional<std::int64_t> unix_seconds_of(std::string_view utc) {
+  // "YYYY-MM-DDTHH:MM:SS" then an optional ".fff…" then "Z"
+  if (utc.size() < 20 || utc.back() != 'Z') return std::nullopt;
+  const std::string_view tail = utc.substr(19, utc.size() - 20);
+  if (!tail.empty() && (tail[0] != '.' || tail.size() < 2 ||
+                        tail.substr(1).find_first_not_of("0123456789") != std::string_view::npos))
+    return std::nullopt;
+  return parse_utc(std::string(utc.substr(0, 19)) + "Z");
+}
+
 SetFromFit coefficient_set_from_fit_record(const db::FitRecord& fit, const db::DeviceRecord& device,
-                                           std::int64_t created_unix_s) {
+                                           std::optional<std::uint16_t> format_version) {
   FitProvenance p;
   p.fit_id = static_cast<std::uint64_t>(fit.id);
   p.fit_guid = fit_identity(fit);
   p.device_serial = device.serial;
   p.model = device.model;
-  p.created_unix_s = created_unix_s;
+  p.format_version = format_version;
   const std::string where = where_of(p);
+  const auto created = unix_seconds_of(fit.created_at_utc);
+  if (!created)
+    return std::unexpected(FitRefusalError{FitRefusal::bad_fit_json, where + ": fits.created_at '" + fit.created_at_utc +
+                                                                         "' is not YYYY-MM-DDTHH:MM:SS[.fff]Z"});
+  p.created_unix_s = *created;
   if (fit.device_id && *fit.device_id != device.id) {
     return std::unexpected(FitRefusalError{FitRefusal::serial_mismatch,
                                            where + ": the fit belongs to device id " + std::to_string(*fit.device_id) +
@@ -247,12 +294,22 @@ SetFromFit coefficient_set_from_fit_record(const db::FitRecord& fit, const db::D
   return coefficient_set_from_fit_json(doc, p);
 }
 
-std::vector<std::string> not_exported_terms(const json& doc) {
+std::vector<std::string> compensated_terms(const CoefficientSet& set) {
+  std::vector<std::string> out{"K0", "K1"};
+  if (set.tau_s > 0.0) out.push_back("tau");
+  if (set.hysteresis_g != 0.0) out.push_back("h");
+  if (set.rate_coeff_g_per_c_per_min != 0.0) out.push_back("c");
+  return out;
+}
+
+std::vector<std::string> not_exported_terms(const json& doc, std::uint16_t format_version) {
   std::vector<std::string> out;
-  auto add = [&](const json* c) {
+  const bool lagged = text(doc, "temperature_source") == "case_lagged";
+  auto add = [&](const json* c, bool carried_when_estimated = false) {
     if (c == nullptr || !c->is_object()) return;
     const std::string status = text(*c, "status");
     if (status != "estimated" && status != "undetermined") return;
+    if (status == "estimated" && carried_when_estimated && format_version == kFormatV2) return;
     std::string line = text(*c, "name") + " " + status;
     if (status == "undetermined" && !text(*c, "reason").empty()) line += " (" + text(*c, "reason") + ")";
     out.push_back(line);
@@ -264,10 +321,10 @@ std::vector<std::string> not_exported_terms(const json& doc) {
   add(at(doc, "k2"));
   add(at(doc, "delta_o"));
   add(at(doc, "delta_p"));
-  add(at(doc, "tau_s"));
+  add(at(doc, "tau_s"), lagged);
   if (const json* h = at(doc, "hysteresis")) {
-    add(at(*h, "h"));
-    add(at(*h, "c"));
+    add(at(*h, "h"), true);
+    add(at(*h, "c"), true);
   }
   return out;
 }

@@ -9,7 +9,17 @@ namespace ats::reports {
 namespace {
 
 constexpr const char* kFormatName = "ats.coefficients";
-constexpr int kJsonFormatVersion = 1;
+
+/// Keys of format 2 only, with the set member each fills.
+struct V2Key {
+  const char* key;
+  double CoefficientSet::*member;
+};
+constexpr V2Key kV2Keys[] = {{"tau_s", &CoefficientSet::tau_s},
+                             {"hysteresis_g", &CoefficientSet::hysteresis_g},
+                             {"rate_coeff_g_per_c_per_min", &CoefficientSet::rate_coeff_g_per_c_per_min},
+                             {"rate_window_s", &CoefficientSet::rate_window_s},
+                             {"rate_deadband_c_per_min", &CoefficientSet::rate_deadband_c_per_min}};
 
 CoeffError json_error(std::string_view source, const std::string& msg) {
   return CoeffError{CoeffErrorCode::bad_json, std::string(source) + ": " + msg};
@@ -84,9 +94,9 @@ std::optional<std::int64_t> parse_utc(std::string_view text) {
 }
 
 nlohmann::json to_json(const CoefficientSet& set) {
-  return nlohmann::json{
+  nlohmann::json doc{
       {"format", kFormatName},
-      {"format_version", kJsonFormatVersion},
+      {"format_version", set.format_version},
       {"device_serial", set.device_serial},
       {"model", set.model},
       {"output_unit", set.output_unit},
@@ -100,28 +110,40 @@ nlohmann::json to_json(const CoefficientSet& set) {
       {"fit_guid", set.fit_guid},
       {"created_utc", format_utc(set.created_unix_s)},
   };
+  if (set.format_version == kFormatV2)
+    for (const V2Key& k : kV2Keys) doc[k.key] = set.*k.member;
+  return doc;
 }
 
 CoeffResult<CoefficientSet> coefficient_set_from_json(const nlohmann::json& doc,
                                                       std::string_view src) {
   if (!doc.is_object()) return std::unexpected(json_error(src, "expected a JSON object at top level"));
-  static const std::set<std::string> known{
+  if (!doc.contains("format_version") || !doc["format_version"].is_number_integer() ||
+      (doc["format_version"].get<long long>() != kFormatV1 && doc["format_version"].get<long long>() != kFormatV2)) {
+    return std::unexpected(json_error(src, "\"format_version\": expected the integer 1 or 2"));
+  }
+  const auto version = static_cast<std::uint16_t>(doc["format_version"].get<long long>());
+  std::set<std::string> known{
       "format",   "format_version", "device_serial", "model",  "output_unit",
       "t_ref_c",  "cal_min_c",      "cal_max_c",     "bias_g", "k1_ref",
       "scale",    "fit_id",         "fit_guid",      "created_utc", "comment"};
+  if (version == kFormatV2)
+    for (const V2Key& k : kV2Keys) known.insert(k.key);
   for (const auto& item : doc.items()) {
-    if (!known.contains(item.key())) return std::unexpected(json_error(src, "unknown key \"" + item.key() + "\""));
+    if (!known.contains(item.key()))
+      return std::unexpected(json_error(src, "unknown key \"" + item.key() + "\" for format_version " +
+                                                 std::to_string(version)));
   }
   std::string format;
   if (auto e = read_string(doc, "format", format, src)) return std::unexpected(*e);
   if (format != kFormatName) {
     return std::unexpected(json_error(src, "\"format\": \"" + format + "\", expected \"" + kFormatName + "\""));
   }
-  if (!doc.contains("format_version") || !doc["format_version"].is_number_integer() ||
-      doc["format_version"].get<long long>() != kJsonFormatVersion) {
-    return std::unexpected(json_error(src, "\"format_version\": expected the integer 1"));
-  }
   CoefficientSet s;
+  s.format_version = version;
+  if (version == kFormatV2)
+    for (const V2Key& k : kV2Keys)
+      if (auto e = read_number(doc, k.key, s.*k.member, src)) return std::unexpected(*e);
   if (auto e = read_string(doc, "device_serial", s.device_serial, src)) return std::unexpected(*e);
   if (auto e = read_string(doc, "model", s.model, src)) return std::unexpected(*e);
   if (auto e = read_string(doc, "output_unit", s.output_unit, src)) return std::unexpected(*e);

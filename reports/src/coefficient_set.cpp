@@ -1,7 +1,8 @@
 // coefficient_set.cpp — validation, forward model and compensation of a CoefficientSet.
 //
 // This is the station-side model the C reference (reports/firmware/ats_coeff.c) is checked
-// against; it is written independently (explicit powers, not Horner) on purpose.
+// against; it is written independently (explicit powers, not Horner; std::exp for the lag; a
+// checkpoint list for the rate) on purpose.
 #include "ats/reports/coefficient_set.hpp"
 
 #include <algorithm>
@@ -25,6 +26,7 @@ std::string_view to_string(CoeffErrorCode code) {
     case CoeffErrorCode::serial_mismatch: return "SERIAL_MISMATCH";
     case CoeffErrorCode::bad_input: return "BAD_INPUT";
     case CoeffErrorCode::scale_not_positive: return "SCALE_NOT_POSITIVE";
+    case CoeffErrorCode::time_not_increasing: return "TIME_NOT_INCREASING";
     case CoeffErrorCode::bad_json: return "BAD_JSON";
   }
   return "UNKNOWN";
@@ -60,9 +62,33 @@ std::optional<CoeffError> check_finite(double value, const std::string& field) {
   return std::nullopt;
 }
 
+std::optional<CoeffError> validate_format_2_fields(const CoefficientSet& set) {
+  const std::pair<double, const char*> fields[] = {{set.tau_s, "tau_s"},
+                                                   {set.hysteresis_g, "hysteresis_g"},
+                                                   {set.rate_coeff_g_per_c_per_min, "rate_coeff_g_per_c_per_min"},
+                                                   {set.rate_window_s, "rate_window_s"},
+                                                   {set.rate_deadband_c_per_min, "rate_deadband_c_per_min"}};
+  for (const auto& [v, name] : fields) {
+    if (set.format_version == kFormatV1 && v != 0.0)
+      return CoeffError{CoeffErrorCode::bad_value,
+                        std::string(name) + ": blob format 1 cannot carry it (expected 0, or format_version 2)"};
+    if (auto e = check_finite(v, name)) return e;
+  }
+  if (set.format_version == kFormatV1) return std::nullopt;
+  if (!(set.tau_s >= 0.0)) return CoeffError{CoeffErrorCode::bad_value, "tau_s: must be >= 0 s (0: no lag)"};
+  if (!(set.rate_window_s > 0.0))
+    return CoeffError{CoeffErrorCode::bad_value, "rate_window_s: must be > 0 s in format 2"};
+  if (!(set.rate_deadband_c_per_min >= 0.0))
+    return CoeffError{CoeffErrorCode::bad_value, "rate_deadband_c_per_min: must be >= 0"};
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::optional<CoeffError> validate(const CoefficientSet& set) {
+  if (set.format_version != kFormatV1 && set.format_version != kFormatV2)
+    return CoeffError{CoeffErrorCode::unsupported_version,
+                      "format_version: " + std::to_string(set.format_version) + ", expected 1 or 2"};
   if (auto e = check_text(set.device_serial, "device_serial", kMaxSerialChars, true)) return e;
   if (auto e = check_text(set.model, "model", kMaxModelChars, false)) return e;
   if (auto e = check_text(set.output_unit, "output_unit", kMaxUnitChars, false)) return e;
@@ -93,7 +119,23 @@ std::optional<CoeffError> validate(const CoefficientSet& set) {
   if (!(set.cal_min_c < set.cal_max_c)) {
     return CoeffError{CoeffErrorCode::bad_value, "cal_min_c/cal_max_c: expected cal_min_c < cal_max_c"};
   }
-  return std::nullopt;
+  return validate_format_2_fields(set);
+}
+
+bool has_dynamic_terms(const CoefficientSet& set) {
+  return set.tau_s > 0.0 || set.hysteresis_g != 0.0 || set.rate_coeff_g_per_c_per_min != 0.0;
+}
+
+CoefficientSet as_format_1(CoefficientSet set) {
+  set.format_version = kFormatV1;
+  set.tau_s = set.hysteresis_g = set.rate_coeff_g_per_c_per_min = 0.0;
+  set.rate_window_s = set.rate_deadband_c_per_min = 0.0;
+  return set;
+}
+
+unsigned Compensated::flags() const {
+  return (temp_below_range ? 1u : 0u) | (temp_above_range ? 2u : 0u) | (terms_ignored ? 4u : 0u) |
+         (rate_warmup ? 8u : 0u);
 }
 
 // K0(T) = Σ_{k=0..n} b_k · (T − T_ref)^k
@@ -121,6 +163,25 @@ double predict_output(const CoefficientSet& set, double accel_g, double temp_c) 
   return scale_factor_at(set, temp_c) * (bias_at_g(set, temp_c) + accel_g);
 }
 
+namespace {
+// a_i = (output − offset) / K1(T) − K0(T), T = model_temp_c clipped to [cal_min_c, cal_max_c]
+// and flagged; fills accel_g, the temperatures and the range flags of r.
+std::optional<CoeffError> polynomial_compensation(const CoefficientSet& set, double output, double offset,
+                                                  double model_temp_c, Compensated& r) {
+  r.model_temp_c = model_temp_c;
+  r.temp_below_range = model_temp_c < set.cal_min_c;
+  r.temp_above_range = model_temp_c > set.cal_max_c;
+  r.temp_used_c = std::clamp(model_temp_c, set.cal_min_c, set.cal_max_c);
+  const double k1 = scale_factor_at(set, r.temp_used_c);
+  if (!(k1 > 0.0)) {
+    return CoeffError{CoeffErrorCode::scale_not_positive, "compensate: K1(T) = " + std::to_string(k1) + " at T = " +
+                                                              std::to_string(r.temp_used_c) + " degC, expected > 0"};
+  }
+  r.accel_g = (output - offset) / k1 - bias_at_g(set, r.temp_used_c);
+  return std::nullopt;
+}
+}  // namespace
+
 // a_i = output / K1(T) − K0(T), T clipped to [cal_min_c, cal_max_c] and flagged.
 CoeffResult<Compensated> compensate(const CoefficientSet& set, double output, double temp_c) {
   if (!std::isfinite(output) || !std::isfinite(temp_c)) {
@@ -128,16 +189,63 @@ CoeffResult<Compensated> compensate(const CoefficientSet& set, double output, do
                                       "compensate: output and temp_c must be finite numbers"});
   }
   Compensated r;
-  r.temp_below_range = temp_c < set.cal_min_c;
-  r.temp_above_range = temp_c > set.cal_max_c;
-  r.temp_used_c = std::clamp(temp_c, set.cal_min_c, set.cal_max_c);
-  const double k1 = scale_factor_at(set, r.temp_used_c);
-  if (!(k1 > 0.0)) {
-    return std::unexpected(CoeffError{CoeffErrorCode::scale_not_positive,
-                                      "compensate: K1(T) = " + std::to_string(k1) + " at T = " +
-                                          std::to_string(r.temp_used_c) + " degC, expected > 0"});
+  r.terms_ignored = has_dynamic_terms(set);
+  if (auto e = polynomial_compensation(set, output, 0.0, temp_c, r)) return std::unexpected(*e);
+  return r;
+}
+
+FirmwareCompensator::FirmwareCompensator(CoefficientSet set) : set_(std::move(set)) {}
+
+void FirmwareCompensator::reset() {
+  started_ = false;
+  checkpoints_.clear();
+}
+
+// T_i = c_i + (T_{i−1} − c_{i−1})·e^{−h/τ} − (c_i − c_{i−1})·(τ/h)·(1 − e^{−h/τ}); T_0 = c_0;
+// T = c when τ = 0 or h = 0. rate over checkpoints (see the header); then
+// a_i = (output − K1_ref·(h·branch + c·rate)) / K1(T) − K0(T).
+CoeffResult<Compensated> FirmwareCompensator::step(double time_s, double output, double temp_c) {
+  if (!std::isfinite(time_s) || !std::isfinite(output) || !std::isfinite(temp_c))
+    return std::unexpected(CoeffError{CoeffErrorCode::bad_input, "step: time_s, output and temp_c must be finite"});
+  if (started_ && time_s < last_time_s_)
+    return std::unexpected(CoeffError{CoeffErrorCode::time_not_increasing,
+                                      "step: time " + std::to_string(time_s) + " s is before the previous reading (" +
+                                          std::to_string(last_time_s_) + " s)"});
+  double model_c = temp_c;
+  const double h = time_s - last_time_s_;
+  if (started_ && set_.tau_s > 0.0 && h > 0.0) {
+    const double alpha = std::exp(-h / set_.tau_s);
+    model_c = temp_c + (model_c_ - last_read_c_) * alpha - (temp_c - last_read_c_) * (set_.tau_s / h) * -std::expm1(-h / set_.tau_s);
   }
-  r.accel_g = output / k1 - bias_at_g(set, r.temp_used_c);
+  std::vector<Checkpoint> cps = checkpoints_;
+  Compensated r;
+  if (set_.rate_window_s > 0.0) {
+    const double window = set_.rate_window_s;
+    if (cps.empty() || time_s - cps.back().time_s >= window / static_cast<double>(kRateSlots)) {
+      cps.push_back({time_s, model_c});
+      if (cps.size() > kRateSlots) cps.erase(cps.begin());
+    }
+    const Checkpoint* ref = &cps.front();
+    for (auto it = cps.rbegin(); it != cps.rend(); ++it) {
+      if (time_s - it->time_s >= window) {
+        ref = &*it;
+        break;
+      }
+    }
+    const double span = time_s - ref->time_s;
+    r.rate_warmup = !(span >= window / 2.0);
+    r.rate_c_per_min = r.rate_warmup ? 0.0 : (model_c - ref->temp_c) / span * 60.0;
+    r.branch = r.rate_c_per_min > set_.rate_deadband_c_per_min    ? 1
+               : r.rate_c_per_min < -set_.rate_deadband_c_per_min ? -1
+                                                                  : 0;
+  }
+  const double dynamic_g = set_.hysteresis_g * r.branch + set_.rate_coeff_g_per_c_per_min * r.rate_c_per_min;
+  if (auto e = polynomial_compensation(set_, output, set_.k1_ref * dynamic_g, model_c, r)) return std::unexpected(*e);
+  started_ = true;
+  last_time_s_ = time_s;
+  last_read_c_ = temp_c;
+  model_c_ = model_c;
+  checkpoints_ = std::move(cps);
   return r;
 }
 

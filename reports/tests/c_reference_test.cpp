@@ -102,7 +102,7 @@ TEST(CReference, NullArgumentsAreReportedNotDereferenced) {
 
 TEST(CReference, EveryStatusHasADistinctNameAndAText) {
   std::set<std::string> names;
-  for (int st = ATS_COEFF_OK; st <= ATS_COEFF_ERR_SCALE_NOT_POSITIVE; ++st) {
+  for (int st = ATS_COEFF_OK; st <= ATS_COEFF_ERR_TIME_NOT_INCREASING; ++st) {
     const auto s = static_cast<ats_coeff_status>(st);
     EXPECT_TRUE(names.insert(ats_coeff_status_name(s)).second) << st;
     EXPECT_STRNE(ats_coeff_status_name(s), "UNKNOWN") << st;

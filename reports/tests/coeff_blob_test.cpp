@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <string_view>
 
 namespace ats::reports {
@@ -104,6 +105,42 @@ TEST(CoeffBlob, WrongVersionMessageNamesTheVersionFound) {
   auto r = decode_blob(b);
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("format version 7"), std::string::npos) << r.error().message;
+}
+
+TEST(CoeffBlob, Format2PutsTauHysteresisAndTheRateEstimateBeforeTheCoefficients) {
+  const CoefficientSet set = testing::example_v2_set();
+  auto blob = encode_blob(set);
+  ASSERT_TRUE(blob) << blob.error().message;
+  const Bytes& b = blob.value();
+  EXPECT_EQ(b[4], 2);
+  EXPECT_EQ(b.size(), blob_size_bytes(4, 3, kFormatV2));
+  EXPECT_EQ(b.size(), 228u + 8u * 7u);  // docs/coefficients.md: 228 + 8·(n_bias + n_scale)
+  auto f64_at = [&](std::size_t off) {
+    std::uint64_t v = 0;
+    for (std::size_t i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(b[off + i]) << (8 * i);
+    return std::bit_cast<double>(v);
+  };
+  EXPECT_EQ(f64_at(184), set.tau_s);
+  EXPECT_EQ(f64_at(192), set.hysteresis_g);
+  EXPECT_EQ(f64_at(208), set.rate_window_s);
+  EXPECT_EQ(f64_at(224), set.bias_g[0]);  // b_0 after the 40-byte format-2 block
+  EXPECT_EQ(decode_blob(b).value(), set);
+}
+
+TEST(CoeffBlob, Format1CannotCarryFormat2TermsAndFormat2NeedsARateWindow) {
+  CoefficientSet v1 = example_set();
+  v1.hysteresis_g = 5e-6;  // a format-1 set with h: the blob would silently drop it
+  auto r = encode_blob(v1);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("hysteresis_g: blob format 1 cannot carry it"), std::string::npos)
+      << r.error().message;
+  CoefficientSet v2 = testing::example_v2_set();
+  v2.rate_window_s = 0.0;
+  EXPECT_EQ(encode_blob(v2).error().code, CoeffErrorCode::bad_value);
+  v2 = testing::example_v2_set();
+  v2.format_version = 3;
+  EXPECT_EQ(encode_blob(v2).error().code, CoeffErrorCode::unsupported_version);
+  EXPECT_EQ(encode_blob(as_format_1(testing::example_v2_set())).value(), encode_blob(example_set()).value());
 }
 
 TEST(CoeffBlob, EncoderRefusesSetsTheFormatCannotHold) {

@@ -30,6 +30,24 @@ TEST(CoeffJson, DocumentCarriesFormatNameVersionAndUtcTime) {
   EXPECT_EQ(doc["bias_g"].size(), 4u);
 }
 
+TEST(CoeffJson, Format2DocumentCarriesItsFiveKeysAndFormat1RefusesThem) {
+  const CoefficientSet s = testing::example_v2_set();
+  const auto doc = to_json(s);
+  EXPECT_EQ(doc["format_version"], 2);
+  EXPECT_EQ(doc["tau_s"], 600.0);
+  EXPECT_EQ(doc["rate_window_s"], 120.0);
+  EXPECT_EQ(coefficient_set_from_json(doc, "v2.json").value(), s);
+  auto as_v1 = doc;
+  as_v1["format_version"] = 1;
+  const auto r = coefficient_set_from_json(as_v1, "v1.json");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("unknown key"), std::string::npos) << r.error().message;
+  auto missing = doc;
+  missing.erase("rate_deadband_c_per_min");
+  EXPECT_NE(coefficient_set_from_json(missing, "m.json").error().message.find("rate_deadband_c_per_min"),
+            std::string::npos);
+}
+
 TEST(CoeffJson, MissingOrMistypedOrUnknownKeysAreNamedInTheError) {
   struct Case {
     const char* name;
@@ -52,7 +70,7 @@ TEST(CoeffJson, MissingOrMistypedOrUnknownKeysAreNamedInTheError) {
        "\"created_utc\"", CoeffErrorCode::bad_json},
       {"other format", [](nlohmann::json& d) { d["format"] = "ats.plan"; }, "\"format\"",
        CoeffErrorCode::bad_json},
-      {"version 2", [](nlohmann::json& d) { d["format_version"] = 2; }, "\"format_version\"",
+      {"version 3", [](nlohmann::json& d) { d["format_version"] = 3; }, "\"format_version\"",
        CoeffErrorCode::bad_json},
       {"serial too long", [](nlohmann::json& d) { d["device_serial"] = std::string(40, 'x'); },
        "device_serial", CoeffErrorCode::bad_string},

@@ -35,16 +35,27 @@ def coefficient_set(serial):
     }
 
 
+def coefficient_set_v2(serial):
+    """coefficient_set(serial) as blob format 2: the element lags the case by 600 s, h = 12 µg on
+    the heating / cooling branch, a rate term of 0.5 µg/(°C/min), the unit's rate estimate over
+    120 s with a 0.05 °C/min deadband (DOMAIN.md magnitudes)."""
+    s = coefficient_set(serial)
+    s.update(format_version=2, tau_s=600.0, hysteresis_g=12e-6, rate_coeff_g_per_c_per_min=0.5e-6,
+             rate_window_s=120.0, rate_deadband_c_per_min=0.05)
+    return s
+
+
 def run(args, **kw):
     return subprocess.run(args, capture_output=True, text=True, timeout=60, **kw)
 
 
-def make_blob(tmpdir, serial, name="unit"):
-    """Writes <name>.json and, with ats_blob_tool, <name>.bin; returns (json_path, blob_path)."""
+def make_blob(tmpdir, serial, name="unit", v2=False):
+    """Writes <name>.json (format 1, or 2 with `v2`) and, with ats_blob_tool, <name>.bin;
+    returns (json_path, blob_path)."""
     json_path = os.path.join(tmpdir, name + ".json")
     blob_path = os.path.join(tmpdir, name + ".bin")
     with open(json_path, "w") as f:
-        json.dump(coefficient_set(serial), f)
+        json.dump(coefficient_set_v2(serial) if v2 else coefficient_set(serial), f)
     r = run([BLOB_TOOL, "blob", "--json", json_path, "--out", blob_path])
     if r.returncode != 0:
         raise RuntimeError(f"ats_blob_tool blob failed: {r.stderr}")
@@ -66,7 +77,7 @@ def damaged(blob, kind):
     if kind == "truncated":
         return bytes(b[:-9]), "TRUNCATED"
     if kind == "wrong_version":
-        b[4] = 2
+        b[4] = 3
         return fix_crc(b), "UNSUPPORTED_VERSION"
     if kind == "bad_magic":
         b[0:4] = b"ATSX"

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -152,7 +153,7 @@ TEST(CoeffFromFit, TermsFirmwareDoesNotCompensateDoNotBlockTheExportButAreListed
   ASSERT_EQ(f.k2.status, fit::TermStatus::undetermined);
   const auto doc = fit::to_json(f);
   EXPECT_TRUE(coefficient_set_from_fit_json(doc, provenance()));
-  const auto terms = not_exported_terms(doc);
+  const auto terms = not_exported_terms(doc, kFormatV2);
   bool k2_listed = false;
   for (const auto& t : terms) k2_listed = k2_listed || t.rfind("K2 undetermined (", 0) == 0;
   EXPECT_TRUE(k2_listed) << "terms listed: " << terms.size();
@@ -240,26 +241,96 @@ TEST(CoeffFromFit, EachKindOfBadFitDocumentIsRefusedWithItsOwnReason) {
   }
 }
 
-TEST(CoeffFromFit, DatabaseRowOfAnotherDeviceOrWithBrokenJsonIsRefused) {
+/// The fits row of two_orientation_fit() as the database holds it, for device 7.
+db::FitRecord stored_fit_of_device_7() {
   db::FitRecord rec;
   rec.id = 12;
   rec.result_json = fit::to_json(two_orientation_fit()).dump();
   rec.created_at_utc = "2026-12-13T18:20:00.123Z";
   rec.device_id = 7;
+  return rec;
+}
+
+TEST(CoeffFromFit, DatabaseRowOfAnotherDeviceOrWithBrokenJsonIsRefused) {
+  db::FitRecord rec = stored_fit_of_device_7();
   db::DeviceRecord dev{7, "QA-0001", "QPA-14", std::nullopt, ""};
-  const auto ok = coefficient_set_from_fit_record(rec, dev, 1797177600);
+  const auto ok = coefficient_set_from_fit_record(rec, dev);
   ASSERT_TRUE(ok) << ok.error().message;
   EXPECT_EQ(ok.value().fit_guid, fit_identity(rec));
 
   db::DeviceRecord other{8, "QA-0001", "QPA-14", std::nullopt, ""};
-  const auto wrong = coefficient_set_from_fit_record(rec, other, 0);
+  const auto wrong = coefficient_set_from_fit_record(rec, other);
   ASSERT_FALSE(wrong);
   EXPECT_EQ(wrong.error().code, FitRefusal::serial_mismatch);
 
+  rec.created_at_utc = "yesterday";
+  const auto undated = coefficient_set_from_fit_record(rec, dev);
+  ASSERT_FALSE(undated);
+  EXPECT_NE(undated.error().message.find("fits.created_at 'yesterday'"), std::string::npos);
+  rec.created_at_utc = "2026-12-13T18:20:00.123Z";
+
   rec.result_json = "{\"bias\": [";
-  const auto broken = coefficient_set_from_fit_record(rec, dev, 0);
+  const auto broken = coefficient_set_from_fit_record(rec, dev);
   ASSERT_FALSE(broken);
   EXPECT_EQ(broken.error().code, FitRefusal::bad_fit_json);
+}
+
+TEST(CoeffFromFit, TheSameStoredFitAlwaysGivesTheSameBytesStampedWithTheFitsTime) {
+  db::FitRecord rec = stored_fit_of_device_7();
+  const db::DeviceRecord dev{7, "QA-0001", "QPA-14", std::nullopt, ""};
+  const auto a = coefficient_set_from_fit_record(rec, dev);
+  ASSERT_TRUE(a) << a.error().message;
+  EXPECT_EQ(a.value().created_unix_s, 1797186000);  // 2026-12-13T18:20:00Z, fraction dropped
+  const auto b = coefficient_set_from_fit_record(rec, dev);
+  EXPECT_EQ(encode_blob(a.value()).value(), encode_blob(b.value()).value());
+  EXPECT_EQ(unix_seconds_of("2026-12-13T18:20:00Z"), 1797186000);
+  EXPECT_FALSE(unix_seconds_of("2026-12-13T18:20:00.Z"));
+  EXPECT_FALSE(unix_seconds_of("2026-12-13 18:20:00Z"));
+}
+
+TEST(CoeffFromFit, AFitThatFoundHysteresisBecomesAFormat2SetCarryingItUnlessFormat1IsAsked) {
+  // GIVEN a stored fit document with h estimated (device sensor: no τ)
+  auto doc = fit::to_json(two_orientation_fit());
+  doc["hysteresis"]["h"]["status"] = "estimated";
+  doc["hysteresis"]["h"]["value"] = 11.5e-6;
+  doc["firmware_rate"] = {{"window_s", 90.0}, {"deadband_c_per_min", 0.07}};
+  // WHEN converted THEN format 2 with h and the fit's rate settings, τ 0 (the sensor is read)
+  const auto v2 = coefficient_set_from_fit_json(doc, provenance());
+  ASSERT_TRUE(v2) << v2.error().message;
+  EXPECT_EQ(v2.value().format_version, kFormatV2);
+  EXPECT_EQ(v2.value().hysteresis_g, 11.5e-6);
+  EXPECT_EQ(v2.value().tau_s, 0.0);
+  EXPECT_EQ(v2.value().rate_window_s, 90.0);
+  EXPECT_EQ(v2.value().rate_deadband_c_per_min, 0.07);
+  EXPECT_EQ(compensated_terms(v2.value()), (std::vector<std::string>{"K0", "K1", "h"}));
+  // format 1 asked: h is dropped, and listed as not compensated
+  FitProvenance p = provenance();
+  p.format_version = kFormatV1;
+  const auto v1 = coefficient_set_from_fit_json(doc, p);
+  ASSERT_TRUE(v1) << v1.error().message;
+  EXPECT_EQ(v1.value(), as_format_1(v2.value()));
+  const auto dropped = not_exported_terms(doc, kFormatV1);
+  EXPECT_NE(std::find(dropped.begin(), dropped.end(), "h estimated"), dropped.end());
+  const auto kept = not_exported_terms(doc, kFormatV2);
+  EXPECT_EQ(std::find(kept.begin(), kept.end(), "h estimated"), kept.end());
+}
+
+TEST(CoeffFromFit, TauTravelsOnlyWithTheLaggedCaseTemperature) {
+  auto doc = fit::to_json(two_orientation_fit());
+  doc["tau_s"]["status"] = "estimated";
+  doc["tau_s"]["value"] = 600.0;
+  doc["hysteresis"]["h"]["status"] = "not_modelled";
+  doc["hysteresis"]["h"]["value"] = nullptr;
+  doc["temperature_source"] = "case_lagged";
+  const auto lagged = coefficient_set_from_fit_json(doc, provenance());
+  ASSERT_TRUE(lagged) << lagged.error().message;
+  EXPECT_EQ(lagged.value().tau_s, 600.0);
+  EXPECT_EQ(lagged.value().format_version, kFormatV2);
+  doc["temperature_source"] = "device_sensor";  // the sensor is read: firmware must not lag it
+  const auto sensor = coefficient_set_from_fit_json(doc, provenance());
+  ASSERT_TRUE(sensor) << sensor.error().message;
+  EXPECT_EQ(sensor.value().tau_s, 0.0);
+  EXPECT_EQ(sensor.value().format_version, kFormatV1);
 }
 
 TEST(CoeffFromFit, FitIdentityIsTheFitTimeAndAHashThatChangesWithTheStoredJson) {

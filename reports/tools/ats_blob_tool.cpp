@@ -1,6 +1,6 @@
 // ats_blob_tool — coefficient sets for firmware, from a JSON CoefficientSet (docs/coefficients.md).
 //
-//   ats_blob_tool blob   --json SET.json --out SET.bin     encode the version-1 blob
+//   ats_blob_tool blob   --json SET.json --out SET.bin     encode the blob (format of the set)
 //   ats_blob_tool header --json SET.json --out SET.h       C99 header for firmware builds
 //   ats_blob_tool json   --blob SET.bin [--out SET.json]   decode a blob (C++ decoder) to JSON
 //   ats_blob_tool dump   --blob SET.bin                    annotated hex dump, field by field
@@ -8,13 +8,20 @@
 //        simulated dataset + the C++ model's expected compensation of every reading:
 //        temperatures cal_min−M .. cal_max+M by S, a_i ∈ {−1, −0.5, 0, +0.5, +1} g,
 //        output = K1(T)·(K0(T)+a_i) (unclipped instrument), expected = compensate(output, T).
+//   ats_blob_tool series --json SET.json --out SERIES.csv [--interval-s S]
+//        a simulated thermal cycle (soak, ramps at ±1 °C/min to beyond both ends of the range,
+//        soaks) of an instrument obeying the set's full format-2 model (lag τ behind the case,
+//        ±h on the branch of its element rate), one reading every S s alternating a_i = ±1 g,
+//        with the C++ FirmwareCompensator's expected step() result for each reading.
 // Exit codes: 0 ok, 1 bad input (message names file and field), 2 usage, 3 I/O failure.
 #include "ats/reports/coeff_blob.hpp"
 #include "ats/reports/coeff_export.hpp"
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -83,11 +90,11 @@ std::string text_at(const std::vector<std::uint8_t>& b, std::size_t off, std::si
   return "\"" + s + "\"";
 }
 
-// Field table of a decoded, valid blob (offsets of format version 1).
+// Field table of a decoded, valid blob (offsets of its format version).
 std::vector<Field> fields_of(const std::vector<std::uint8_t>& b, const CoefficientSet& s) {
   std::vector<Field> f{
       {0, 4, "magic", "\"ATSC\""},
-      {4, 2, "format_version (u16)", std::to_string(kBlobFormatVersion)},
+      {4, 2, "format_version (u16)", std::to_string(s.format_version)},
       {6, 1, "n_bias (u8)", std::to_string(s.bias_g.size())},
       {7, 1, "n_scale (u8)", std::to_string(s.scale.size())},
       {8, 4, "total_len (u32)", std::to_string(b.size())},
@@ -105,6 +112,17 @@ std::vector<Field> fields_of(const std::vector<std::uint8_t>& b, const Coefficie
       {176, 8, "k1_ref (f64, " + s.output_unit + "/g)", g17(s.k1_ref)},
   };
   std::size_t off = kBlobHeaderBytes;
+  if (s.format_version == kFormatV2) {
+    const std::pair<const char*, double> v2[] = {{"tau_s (f64, s)", s.tau_s},
+                                                 {"hysteresis_g (f64, g)", s.hysteresis_g},
+                                                 {"rate_coeff (f64, g/(degC/min))", s.rate_coeff_g_per_c_per_min},
+                                                 {"rate_window_s (f64, s)", s.rate_window_s},
+                                                 {"rate_deadband (f64, degC/min)", s.rate_deadband_c_per_min}};
+    for (const auto& [name, value] : v2) {
+      f.push_back({off, 8, name, g17(value)});
+      off += 8;
+    }
+  }
   for (std::size_t k = 0; k < s.bias_g.size(); ++k, off += 8) {
     f.push_back({off, 8, "b_" + std::to_string(k) + " (f64, g/degC^" + std::to_string(k) + ")",
                  g17(s.bias_g[k])});
@@ -226,10 +244,86 @@ int cmd_grid(const std::string& json_path, const std::string& out_path, double s
       const double output = predict_output(*set, a, temp_c);
       auto c = compensate(*set, output, temp_c);
       if (!c) return fail(c.error());
-      const unsigned flags = (c.value().temp_below_range ? 1u : 0u) | (c.value().temp_above_range ? 2u : 0u);
+      const unsigned flags = c.value().flags();
       o << g17(temp_c) << ',' << g17(a) << ',' << g17(output) << ',' << g17(c.value().accel_g)
         << ',' << flags << ',' << g17(c.value().temp_used_c) << '\n';
     }
+  }
+  const std::string text = o.str();
+  return write_file(out_path, text.data(), text.size());
+}
+
+/// Case temperature of the simulated cycle at time t_s: 30 min soak at T_ref, ramp at
+/// 1 °C/min to cal_max + 5 °C, 30 min soak, ramp to cal_min − 5 °C, 30 min soak, back to T_ref.
+struct Cycle {
+  std::vector<std::pair<double, double>> knots;  ///< (time_s, temp_c), linear between
+  explicit Cycle(const CoefficientSet& s) {
+    constexpr double kSoakS = 1800.0, kRateCPerS = 1.0 / 60.0, kBeyondC = 5.0;
+    double t = 0.0, temp = s.t_ref_c;
+    auto to = [&](double target, double hold_s) {
+      t += std::abs(target - temp) / kRateCPerS;
+      temp = target;
+      knots.push_back({t, temp});
+      t += hold_s;
+      knots.push_back({t, temp});
+    };
+    knots.push_back({0.0, temp});
+    t = kSoakS;
+    knots.push_back({t, temp});
+    to(s.cal_max_c + kBeyondC, kSoakS);
+    to(s.cal_min_c - kBeyondC, kSoakS);
+    to(s.t_ref_c, kSoakS);
+  }
+  double end_s() const { return knots.back().first; }
+  double case_c(double t_s) const {
+    for (std::size_t i = 1; i < knots.size(); ++i)
+      if (t_s <= knots[i].first)
+        return knots[i - 1].second + (knots[i].second - knots[i - 1].second) * (t_s - knots[i - 1].first) /
+                                         std::max(knots[i].first - knots[i - 1].first, 1e-9);
+    return knots.back().second;
+  }
+};
+
+int cmd_series(const std::string& json_path, const std::string& out_path, double interval_s) {
+  if (!(interval_s > 0.0)) {
+    std::cerr << "series: --interval-s must be > 0\n";
+    return kExitBadInput;
+  }
+  int rc = kExitOk;
+  auto set = load_json(json_path, rc);
+  if (!set) return rc;
+  const Cycle cycle(*set);
+  // The instrument: element temperature lags the case by τ (small Euler sub-steps, independent
+  // of the firmware's exact step), output = K1(T)·(K0(T) + a_i + h·sign(element rate)).
+  constexpr int kSubSteps = 100;
+  double element_c = cycle.case_c(0.0), previous_c = element_c;
+  FirmwareCompensator unit(*set);
+  std::ostringstream o;
+  o << "time_s,case_temp_c,accel_true_g,output,expected_accel_g,expected_flags,expected_temp_used_c,"
+       "expected_rate_c_per_min,expected_branch\n";
+  for (int i = 0;; ++i) {
+    const double t = interval_s * i;
+    if (t > cycle.end_s()) break;
+    if (i > 0) {
+      previous_c = element_c;
+      for (int k = 1; k <= kSubSteps; ++k) {
+        const double ts = t - interval_s + interval_s * k / kSubSteps;
+        element_c += set->tau_s > 0.0 ? (cycle.case_c(ts) - element_c) * (interval_s / kSubSteps) / set->tau_s
+                                      : cycle.case_c(ts) - element_c;
+      }
+    }
+    const double rate_c_per_min = (element_c - previous_c) / interval_s * 60.0;
+    const double branch = rate_c_per_min > set->rate_deadband_c_per_min ? 1.0
+                          : rate_c_per_min < -set->rate_deadband_c_per_min ? -1.0 : 0.0;
+    const double a = i % 2 == 0 ? 1.0 : -1.0;
+    const double output = predict_output(*set, a, element_c) +
+                          set->k1_ref * (set->hysteresis_g * branch + set->rate_coeff_g_per_c_per_min * rate_c_per_min);
+    const double case_c = cycle.case_c(t);
+    auto c = unit.step(t, output, case_c);
+    if (!c) return fail(c.error());
+    o << g17(t) << ',' << g17(case_c) << ',' << g17(a) << ',' << g17(output) << ',' << g17(c.value().accel_g) << ','
+      << c.value().flags() << ',' << g17(c.value().temp_used_c) << ',' << g17(c.value().rate_c_per_min) << ','
+      << c.value().branch << '\n';
   }
   const std::string text = o.str();
   return write_file(out_path, text.data(), text.size());
@@ -241,9 +335,9 @@ int main(int argc, char** argv) {
   CLI::App app{"ats_blob_tool: coefficient sets for firmware (docs/coefficients.md)"};
   app.require_subcommand(1);
   std::string json_path, blob_path, out_path;
-  double step_c = 5.0, margin_c = 15.0;
+  double step_c = 5.0, margin_c = 15.0, interval_s = 10.0;
 
-  auto* blob = app.add_subcommand("blob", "encode a JSON CoefficientSet as a version-1 blob");
+  auto* blob = app.add_subcommand("blob", "encode a JSON CoefficientSet as a blob (the set's format version)");
   blob->add_option("--json", json_path, "CoefficientSet JSON")->required()->check(CLI::ExistingFile);
   blob->add_option("--out", out_path, "blob file to write")->required();
   auto* header = app.add_subcommand("header", "write a C99 header for firmware builds");
@@ -261,7 +355,13 @@ int main(int argc, char** argv) {
   grid->add_option("--margin-c", margin_c, "degC beyond the calibrated range on each side")
       ->capture_default_str();
 
+  auto* series = app.add_subcommand("series", "simulated thermal cycle + expected time-series compensation (CSV)");
+  series->add_option("--json", json_path, "CoefficientSet JSON")->required()->check(CLI::ExistingFile);
+  series->add_option("--out", out_path, "CSV file to write")->required();
+  series->add_option("--interval-s", interval_s, "time between readings, s")->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
+  if (*series) return cmd_series(json_path, out_path, interval_s);
   if (*blob) return cmd_blob(json_path, out_path);
   if (*header) return cmd_header(json_path, out_path);
   if (*json) return cmd_json(blob_path, out_path);

@@ -11,11 +11,16 @@
  *   CRC?                 -> OK <crc32 hex>              | ERR NO_COEFFS ...
  *   READ                 -> OK <len> <hex>              | ERR NO_COEFFS ...
  *   COMP <output> <temp_c> -> OK <accel_g> <flags> <temp_used_c> | ERR <NAME> <reason>
+ *   STEP <time_s> <output> <temp_c>
+ *                        -> OK <accel_g> <flags> <temp_used_c> <rate_c_per_min> <branch>
+ *                           (time-series compensation with the unit's state: lag, hysteresis)
+ *   RESET                -> OK RESET   (forget the time series: as at power-on)
  *   ERASE                -> OK ERASED
  *
  * Every blob is checked by the C reference (ats_coeff_parse, with this unit's serial) before
  * it replaces the stored one, so a rejected LOAD leaves the previous coefficients in place.
- * Compensation is ats_coeff_compensate() exactly as firmware would run it. */
+ * Compensation is ats_coeff_compensate() / ats_coeff_compensate_step() exactly as firmware
+ * would run it; a successful LOAD, ERASE and RESET start a new time series (state re-initialised). */
 #include "ats_coeff.h"
 
 #include <errno.h>
@@ -34,6 +39,7 @@ typedef struct unit {
   uint8_t blob[ATS_COEFF_MAX_BLOB_BYTES];
   size_t blob_len;     /* 0: no coefficients loaded */
   ats_coeff_set set;   /* parsed from blob when blob_len > 0 */
+  ats_comp_state state; /* time series of STEP */
   size_t pending_load; /* > 0: next line is the hex payload of this many bytes */
 } unit;
 
@@ -94,6 +100,7 @@ static void handle_payload(unit* u, const char* line) {
   memcpy(u->blob, buf, len);
   u->blob_len = len;
   u->set = parsed;
+  ats_comp_state_init(&u->state);
   snprintf(out, sizeof out, "OK LOADED %lu %08lX", (unsigned long)len, (unsigned long)parsed.crc32);
   reply(u, out);
 }
@@ -148,12 +155,43 @@ static void handle_command(unit* u, char* line) {
     }
     snprintf(out, sizeof out, "OK %.17g %u %.17g", r.accel_g, r.flags, r.temp_used_c);
     reply(u, out);
+  } else if (strncmp(line, "STEP ", 5) == 0) {
+    double v[3];
+    char *p = line + 5, *end = NULL;
+    int i;
+    ats_comp_result r;
+    ats_coeff_status st;
+    for (i = 0; i < 3; ++i, p = end) {
+      v[i] = strtod(p, &end);
+      if (end == p) break;
+    }
+    if (i < 3 || *end != '\0') {
+      reply(u, "ERR BAD_ARGS STEP expects <time_s> <output> <temp_c> as three numbers");
+      return;
+    }
+    if (u->blob_len == 0) {
+      reply(u, "ERR NO_COEFFS no coefficients loaded");
+      return;
+    }
+    st = ats_coeff_compensate_step(&u->set, &u->state, v[0], v[1], v[2], &r);
+    if (st != ATS_COEFF_OK) {
+      reply_status(u, st);
+      return;
+    }
+    snprintf(out, sizeof out, "OK %.17g %u %.17g %.17g %d", r.accel_g, r.flags, r.temp_used_c,
+             r.rate_c_per_min, r.branch);
+    reply(u, out);
+  } else if (strcmp(line, "RESET") == 0) {
+    ats_comp_state_init(&u->state);
+    reply(u, "OK RESET");
   } else if (strcmp(line, "ERASE") == 0) {
     u->blob_len = 0;
     memset(&u->set, 0, sizeof u->set);
+    ats_comp_state_init(&u->state);
     reply(u, "OK ERASED");
   } else {
-    snprintf(out, sizeof out, "ERR UNKNOWN_COMMAND expected ID?, LOAD, CRC?, READ, COMP or ERASE");
+    snprintf(out, sizeof out,
+             "ERR UNKNOWN_COMMAND expected ID?, LOAD, CRC?, READ, COMP, STEP, RESET or ERASE");
     reply(u, out);
   }
 }

@@ -153,8 +153,7 @@ int run_export(const ExportArgs& a) {
     fit = fits.value().back();  // ascending id: the latest
   }
 
-  const std::int64_t now_s = static_cast<std::int64_t>(std::time(nullptr));
-  const auto set = reports::coefficient_set_from_fit_record(fit, dev.value(), now_s);
+  const auto set = reports::coefficient_set_from_fit_record(fit, dev.value());
   if (!set) return fail(kExitBadInput, set.error().message + "; nothing written");
   const auto blob = reports::encode_blob(set.value());
   if (!blob) return fail(kExitBadInput, "fit " + std::to_string(fit.id) + ": " + blob.error().message);
@@ -189,7 +188,7 @@ int run_export(const ExportArgs& a) {
   db::NewCoefficientSet row;
   row.fit_id = fit.id;
   row.device_id = dev.value().id;
-  row.format = "ats-coef-v" + std::to_string(reports::kBlobFormatVersion) + "-" + a.format;
+  row.format = "ats-coef-v" + std::to_string(set.value().format_version) + "-" + a.format;
   row.blob.assign(bin.begin(), bin.end());
   row.exported_by = exporter(a.by);
   row.crc32 = crc;
@@ -233,7 +232,7 @@ int run_export(const ExportArgs& a) {
        << a.format << ", " << content.size() << " bytes; blob CRC-32 " << hex32(crc) << "), recorded as coefficient set "
        << id.value() << " by " << row.exported_by << "\n";
   const auto doc = nlohmann::json::parse(fit.result_json, nullptr, false);
-  const auto skipped = reports::not_exported_terms(doc);
+  const auto skipped = reports::not_exported_terms(doc, s.format_version);
   if (!skipped.empty()) {
     info << "ats export: not compensated by firmware:";
     for (std::size_t i = 0; i < skipped.size(); ++i) info << (i ? "; " : " ") << skipped[i];
@@ -326,7 +325,7 @@ int run_check(const ExportArgs& a) {
               << "\n";
     return kExitOk;
   }
-  std::cout << a.check << ": valid coefficient blob, format version " << reports::kBlobFormatVersion << ", "
+  std::cout << a.check << ": valid coefficient blob, format version " << s.format_version << ", "
             << bytes.size() << " bytes, CRC-32 " << hex32(crc) << "\n"
             << "  device_serial  " << s.device_serial << "\n"
             << "  model          " << s.model << "\n"

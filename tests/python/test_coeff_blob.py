@@ -34,6 +34,21 @@ class CoeffBlobReadersTest(unittest.TestCase):
         self.assertEqual(fields["created_unix_s"], 1797177600)
         self.assertEqual(fields["size_bytes"], fx.ats_load.blob_size(4, 3))
 
+    def test_python_parser_reads_a_format2_blob_as_the_cpp_encoder_wrote_it(self):
+        _, blob_path = fx.make_blob(self.tmp.name, SERIAL, name="v2", v2=True)
+        with open(blob_path, "rb") as f:
+            blob = f.read()
+        fields = fx.ats_load.parse_blob(blob)
+        expected = fx.coefficient_set_v2(SERIAL)
+        for key in ("tau_s", "hysteresis_g", "rate_coeff_g_per_c_per_min", "rate_window_s",
+                    "rate_deadband_c_per_min", "bias_g", "scale", "k1_ref"):
+            self.assertEqual(fields[key], expected[key], key)
+        self.assertEqual(fields["format_version"], 2)
+        self.assertEqual(fields["size_bytes"], fx.ats_load.blob_size(4, 3, 2))
+        r = fx.run([fx.BLOB_TOOL, "json", "--blob", blob_path])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(json.loads(r.stdout), expected)
+
     def test_cpp_decoder_turns_the_blob_back_into_the_same_json(self):
         r = fx.run([fx.BLOB_TOOL, "json", "--blob", self.blob_path])
         self.assertEqual(r.returncode, 0, r.stderr)

@@ -75,6 +75,37 @@ class LoaderTest(unittest.TestCase):
         self.assertGreater(flagged, 0, "the dataset must leave the calibrated range")
         self.assertLess(flagged, len(rows))
 
+    def test_a_format2_unit_compensates_a_thermal_cycle_step_by_step_like_the_cpp_model(self):
+        # GIVEN a format-2 blob (lag, hysteresis, rate term) and the C++ FirmwareCompensator's
+        # expected time-series compensation of a simulated cycle read every 10 s
+        json_path, blob_path = fx.make_blob(self.tmp.name, UNIT_SERIAL, name="v2", v2=True)
+        series_path = os.path.join(self.tmp.name, "series.csv")
+        r = fx.run([fx.BLOB_TOOL, "series", "--json", json_path, "--out", series_path])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        # WHEN the loader writes it and the unit is given every reading with its time
+        r = self.load(blob_path)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(series_path) as f:
+            header = f.readline().strip().split(",")
+            rows = [dict(zip(header, line.strip().split(","))) for line in f if line.strip()]
+        self.assertGreater(len(rows), 1000)
+        branches = set()
+        with self.unit_session() as u:
+            self.assertEqual(u.command("RESET"), "RESET")
+            for row in rows:
+                reply = u.command(f"STEP {row['time_s']} {row['output']} {row['case_temp_c']}").split()
+                accel_g, flags, branch = float(reply[0]), int(reply[1]), int(reply[4])
+                # THEN the unit (the C reference) agrees with the C++ model, branch and flags too
+                self.assertLessEqual(abs(accel_g - float(row["expected_accel_g"])), AGREEMENT_G, row)
+                self.assertEqual(flags, int(row["expected_flags"]), row)
+                self.assertEqual(branch, int(row["expected_branch"]), row)
+                branches.add(branch)
+        self.assertEqual(branches, {-1, 0, 1}, "the cycle heats, soaks and cools")
+        # the stateless COMP on this set says it ignores the format-2 terms (flag 4)
+        with self.unit_session() as u:
+            reply = u.command(f"COMP {rows[0]['output']} {rows[0]['case_temp_c']}").split()
+            self.assertEqual(int(reply[1]) & 4, 4)
+
     def test_loader_reports_success_only_after_reading_the_blob_back(self):
         r = fx.run([fx.PYTHON, fx.LOADER, "--port", self.unit.port, "--blob", self.blob_path,
                     "--serial", UNIT_SERIAL, "--json"])

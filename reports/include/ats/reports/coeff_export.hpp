@@ -5,6 +5,8 @@
 //     "output_unit": "mA", "t_ref_c": 20.0, "cal_min_c": -40.0, "cal_max_c": 70.0,
 //     "bias_g": [b_0, b_1, …], "k1_ref": 1.3, "scale": [s_1, s_2, …],
 //     "fit_id": 42, "fit_guid": "…", "created_utc": "2026-12-13T18:00:00Z" }
+// format_version 2 adds "tau_s", "hysteresis_g", "rate_coeff_g_per_c_per_min",
+// "rate_window_s", "rate_deadband_c_per_min" (required in 2, refused in 1).
 // Numbers are written so that they read back bit-exactly.
 #pragma once
 
@@ -32,9 +34,10 @@ nlohmann::json to_json(const CoefficientSet& set);
 [[nodiscard]] CoeffResult<CoefficientSet> coefficient_set_from_json_text(std::string_view text,
                                                                          std::string_view source = "json");
 
-/// A self-contained C99 header: macros for every scalar field, `static const double`
-/// arrays of b_k and s_k (round-trip exact), and the encoded blob as `static const
-/// unsigned char ats_coeff_blob[]` ready for ats_coeff_parse(). Fails like encode_blob().
+/// A self-contained C99 header: macros for every scalar field (format 2: also τ, h, c and the
+/// rate estimate), `static const double` arrays of b_k and s_k (round-trip exact), and the
+/// encoded blob as `static const unsigned char ats_coeff_blob[]` ready for ats_coeff_parse().
+/// Fails like encode_blob().
 [[nodiscard]] CoeffResult<std::string> to_c_header(const CoefficientSet& set);
 
 /// "YYYY-MM-DDTHH:MM:SSZ" for seconds since 1970-01-01Z (proleptic Gregorian).

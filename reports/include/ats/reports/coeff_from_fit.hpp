@@ -12,14 +12,27 @@
 //                                                       "temp_range_c" [min, max]   → cal_min_c, cal_max_c
 //     output unit                                       "output_unit"               → output_unit
 //
+//     format 2 only (blob format 2 carries what the fit found of the lag and the hysteresis):
+//     lag τ (only when T is the lagged case temperature)  "tau_s".value when "temperature_source"
+//                                                          is "case_lagged"            → tau_s (else 0)
+//     hysteresis h, rate term c                           "hysteresis.h/c".value when
+//                                                          estimated                   → hysteresis_g,
+//                                                                                 rate_coeff_g_per_c_per_min
+//     the unit's trailing rate estimate                   "firmware_rate" {window_s,
+//                                                          deadband_c_per_min}, else the fit's
+//                                                          defaults (FitOptions)       → rate_window_s,
+//                                                                                 rate_deadband_c_per_min
+//
+// The format is 2 when the fit found τ, h or c (else 1), unless the caller asks for one.
 // Serial and model come from the database's devices row, fit_id from the fits row and
 // fit_guid from fit_identity() (fit time + CRC-32 of the stored JSON), created_unix_s from
-// the caller (the export time). Values are copied bit-exactly (the stored JSON reads back to
-// the same doubles), so compensate() on the set equals ats::fit::compensate() on the fit.
+// the fit's creation time: the same fit always gives the same bytes. Values are copied
+// bit-exactly (the stored JSON reads back to the same doubles), so compensate() on the set
+// equals ats::fit::compensate() on the fit.
 //
-// Only b_k, K1_ref and s_k travel to firmware. K2, δo, δp, τ, h and c are not compensated
-// there (coefficient_set.hpp), so their status (often "undetermined" for a ±1 g run) does
-// not block an export; not_exported_terms() lists them so the caller can say so.
+// K2, δo and δp never travel to firmware, and τ, h, c not in format 1 (coefficient_set.hpp),
+// so their status (often "undetermined" for a ±1 g run) does not block an export;
+// not_exported_terms() lists them so the caller can say so.
 #pragma once
 
 #include "ats/db/records.hpp"
@@ -30,6 +43,7 @@
 
 #include <cstdint>
 #include <expected>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -65,7 +79,9 @@ struct FitProvenance {
   std::string fit_guid;             ///< identity written into the blob (fit_identity())
   std::string device_serial;        ///< devices.serial of fits.device_id; must equal the JSON's
   std::string model;                ///< devices.model
-  std::int64_t created_unix_s = 0;  ///< when the set is made (export time), s since 1970Z
+  std::int64_t created_unix_s = 0;  ///< when the fit was made, s since 1970Z (fits.created_at)
+  /// Blob format to build: empty = 2 when the fit found τ, h or c, else 1.
+  std::optional<std::uint16_t> format_version;
 };
 
 /// Builds the set from a fit document as written by ats::fit::to_json(). Checks, in order,
@@ -82,9 +98,15 @@ struct FitProvenance {
 
 /// Same, from a fits row and the devices row it belongs to: parses result_json
 /// (bad_fit_json on a syntax error), refuses a fit whose device_id is another device
-/// (serial_mismatch), and fills FitProvenance from the rows (fit_guid = fit_identity(fit)).
+/// (serial_mismatch) or whose created_at is not an ISO-8601 UTC time (bad_fit_json), and
+/// fills FitProvenance from the rows (fit_guid = fit_identity(fit), created_unix_s =
+/// fits.created_at to the second).
 [[nodiscard]] SetFromFit coefficient_set_from_fit_record(const db::FitRecord& fit, const db::DeviceRecord& device,
-                                                         std::int64_t created_unix_s);
+                                                         std::optional<std::uint16_t> format_version = {});
+
+/// Seconds since 1970-01-01Z of an ATS time stamp "YYYY-MM-DDTHH:MM:SS[.fff]Z" (fraction
+/// dropped); nullopt for anything else.
+std::optional<std::int64_t> unix_seconds_of(std::string_view utc_iso8601);
 
 /// The fit's identity as carried by the blob's fit_guid field (≤ 47 characters):
 /// "<fits.created_at>/<CRC-32 of result_json, 8 hex>", e.g. "2026-12-13T18:20:00.123Z/1A2B3C4D".
@@ -92,10 +114,15 @@ struct FitProvenance {
 /// JSON changes it.
 std::string fit_identity(const db::FitRecord& fit);
 
-/// Terms of the fit document that the blob does not carry, with their status, e.g.
-/// {"K2 undetermined (2 orientation(s), …)", "tau estimated", "h estimated"}; terms absent
+/// Terms of the fit document that a blob of `format_version` does not carry, with their
+/// status, e.g. {"K2 undetermined (2 orientation(s), …)", "tau estimated", "h estimated"}
+/// (τ, h, c estimated are carried by format 2, so listed only for format 1); terms absent
 /// from the document or not_modelled are left out. For telling the user what firmware will
 /// not compensate. Never fails (a malformed document gives fewer entries).
-std::vector<std::string> not_exported_terms(const nlohmann::json& fit_doc);
+std::vector<std::string> not_exported_terms(const nlohmann::json& fit_doc, std::uint16_t format_version);
+
+/// What a set makes firmware compensate, e.g. {"K0", "K1", "tau", "h"} ("tau", "h", "c" when
+/// non-zero).
+std::vector<std::string> compensated_terms(const CoefficientSet& set);
 
 }  // namespace ats::reports

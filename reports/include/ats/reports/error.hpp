@@ -17,7 +17,7 @@ namespace ats::reports {
 enum class CoeffErrorCode {
   too_short,            ///< fewer bytes than the smallest valid blob
   bad_magic,            ///< bytes 0..3 are not "ATSC"
-  unsupported_version,  ///< blob format version is not kBlobFormatVersion
+  unsupported_version,  ///< blob / set format version is neither 1 nor 2
   bad_order,            ///< too many / too few b_k or s_k
   truncated,            ///< fewer bytes than the blob header declares
   trailing_bytes,       ///< more bytes than the blob header declares
@@ -29,6 +29,7 @@ enum class CoeffErrorCode {
   serial_mismatch,      ///< coefficients are for another device serial number
   bad_input,            ///< compensate(): output or temperature not finite
   scale_not_positive,   ///< compensate(): K1(T) <= 0
+  time_not_increasing,  ///< FirmwareCompensator::step(): time earlier than the previous reading
   bad_json,             ///< JSON document malformed, field missing or of the wrong type
 };
 
