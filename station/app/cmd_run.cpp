@@ -26,6 +26,7 @@
 #include "ats/db/database.hpp"
 #include "ats/db/repository.hpp"
 #include "ats/db/sample_writer.hpp"
+#include "ats/station/instruments/scanner.hpp"
 #include "ats/station/run/engine.hpp"
 #include "ats/station/plan/plan.hpp"
 #include "ats/station/run/progress.hpp"
@@ -187,6 +188,13 @@ int run_command(const RunArgs& a) {
     if (!ref) return fail(app::kExitRuntime, ref.error().message);
     run_id = ref.value().id;
     guid = ref.value().guid;
+  }
+  // A virtual rig draws its devices' run-to-run state from the run's GUID (docs/instruments.md).
+  if (links.clock_name.rfind("rig", 0) == 0) {
+    if (auto* scpi = dynamic_cast<station::ScpiScanner*>(links.scanner.get()))
+      if (auto st = scpi->announce_rig_run(guid); !st && !a.json)
+        std::cerr << "ats run: the rig's scanner did not take the run GUID (" << st.error().message
+                  << "): its devices keep their previous run-to-run state\n";
   }
   auto device_ids = station::register_run_devices(dbh, run_id, plan);
   if (!device_ids) return fail(app::kExitRuntime, device_ids.error().message);

@@ -128,6 +128,12 @@ Status ScpiScanner::check_error_queue(const std::string& context) {
                    std::to_string(options_.max_queue_errors) + " reads after " + context + ": " + errors);
 }
 
+Status ScpiScanner::announce_rig_run(const std::string& guid) {
+  port_.discard_input();
+  if (auto s = send("SYSTem:RIG:RUN \"" + guid + "\""); !s) return s;
+  return check_error_queue("SYSTem:RIG:RUN");
+}
+
 Status ScpiScanner::configure(const ScanConfig& config) {
   if (auto s = validate(config); !s) return s;
   config_.reset();

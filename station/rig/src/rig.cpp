@@ -67,6 +67,14 @@ struct VirtualRig::Parts : public ScanSource {
         [&](thermal::SimulatedController& m) { return m.device_temp_c(i); });
   }
 
+  // Run seed = FNV-1a 64 of the GUID text: the same run, the same draws.
+  void announce_run(std::string_view guid) override {
+    std::uint64_t h = 0xcbf29ce484222325ULL;
+    for (unsigned char c : guid) h = (h ^ c) * 0x100000001b3ULL;
+    std::lock_guard lock(mutex);
+    for (auto& a : accels) a.set_run_seed(h);
+  }
+
   double value(int channel, ChannelKind kind, double time_s) override {
     std::lock_guard lock(mutex);
     if (kind == ChannelKind::volts_dc) {

@@ -126,6 +126,16 @@ void SimScannerServer::handle(const std::string& line) {
     }
   } else if (c.query && header_matches(c.header, "READ")) {
     handle_read();
+  } else if (!c.query && header_matches(c.header, "SYSTem:RIG:RUN")) {
+    // Rig only (no instrument has it): which station run starts; the GUID, quoted.
+    std::string guid = c.args;
+    if (guid.size() >= 2 && guid.front() == '"' && guid.back() == '"') guid = guid.substr(1, guid.size() - 2);
+    if (guid.empty()) {
+      std::lock_guard lock(mutex_);
+      error(-109, "Missing parameter");
+    } else {
+      source_.announce_run(guid);
+    }
   } else {
     std::lock_guard lock(mutex_);
     error(-113, "Undefined header");

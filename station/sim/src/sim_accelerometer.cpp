@@ -18,14 +18,19 @@ std::uint64_t splitmix64(std::uint64_t x) {
 
 enum Stream : std::uint64_t { kBiasScatter = 1, kSfScatter = 2, kBiasWalk = 3, kSfWalk = 4, kNoise = 5 };
 
-/// Independent generator for (seed, run, stream): the draws of run n do not depend on other runs.
-std::mt19937_64 rng_for(std::uint64_t seed, int run, Stream stream) {
-  const std::uint64_t key = splitmix64(seed) ^ splitmix64((static_cast<std::uint64_t>(run) << 8) | stream);
+// Keeps a run seed's mixing apart from the device seed's (any odd 64-bit constant).
+constexpr std::uint64_t kRunSeedSalt = 0xd1b54a32d192ed03ULL;
+
+/// Independent generator for (seed, run seed, run, stream): the draws of run n do not
+/// depend on other runs; run seed 0 leaves the device's own draws (as before run seeds).
+std::mt19937_64 rng_for(std::uint64_t seed, int run, Stream stream, std::uint64_t run_seed = 0) {
+  std::uint64_t key = splitmix64(seed) ^ splitmix64((static_cast<std::uint64_t>(run) << 8) | stream);
+  if (run_seed != 0) key ^= splitmix64(run_seed ^ kRunSeedSalt);
   return std::mt19937_64(splitmix64(key));
 }
 
-double standard_normal(std::uint64_t seed, int run, Stream stream) {
-  auto rng = rng_for(seed, run, stream);
+double standard_normal(std::uint64_t seed, int run, Stream stream, std::uint64_t run_seed = 0) {
+  auto rng = rng_for(seed, run, stream, run_seed);
   return std::normal_distribution<double>(0.0, 1.0)(rng);
 }
 
@@ -91,10 +96,12 @@ void SimAccelerometer::start_run(int run_number) {
     walk_bias_ug += r.bias_walk_ug_per_run * standard_normal(p.seed, k, kBiasWalk);
     walk_sf_ppm += r.sf_walk_ppm_per_run * standard_normal(p.seed, k, kSfWalk);
   }
-  const double bias_ug = walk_bias_ug + training_sigma(r.bias_sigma_initial_ug, r.bias_sigma_final_ug, r.n_settle_runs,
-                                                       run_number) * standard_normal(p.seed, run_number, kBiasScatter);
-  const double sf_ppm = walk_sf_ppm + training_sigma(r.sf_sigma_initial_ppm, r.sf_sigma_final_ppm, r.n_settle_runs,
-                                                     run_number) * standard_normal(p.seed, run_number, kSfScatter);
+  const double bias_ug =
+      walk_bias_ug + training_sigma(r.bias_sigma_initial_ug, r.bias_sigma_final_ug, r.n_settle_runs, run_number) *
+                         standard_normal(p.seed, run_number, kBiasScatter, run_seed_);
+  const double sf_ppm =
+      walk_sf_ppm + training_sigma(r.sf_sigma_initial_ppm, r.sf_sigma_final_ppm, r.n_settle_runs, run_number) *
+                        standard_normal(p.seed, run_number, kSfScatter, run_seed_);
   AccelTruth t;
   t.run_number = run_number;
   t.t_ref_c = p.t_ref_c;
@@ -113,9 +120,15 @@ void SimAccelerometer::start_run(int run_number) {
   t.bias_run_offset_g = bias_ug * 1e-6;
   t.sf_run_offset_ppm = sf_ppm;
   truth_ = t;
-  noise_rng_ = rng_for(p.seed, run_number, kNoise);
+  noise_rng_ = rng_for(p.seed, run_number, kNoise, run_seed_);
   started_ = false;
   element_rate_c_per_s_ = 0;
+}
+
+void SimAccelerometer::set_run_seed(std::uint64_t run_seed) {
+  if (run_seed == run_seed_) return;  // the same station run (resumed): the device goes on as it is
+  run_seed_ = run_seed;
+  start_run(truth_.run_number);
 }
 
 // Exact first-order lag for a case temperature linear in time over [t0, t1]:

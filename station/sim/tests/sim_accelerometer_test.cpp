@@ -198,5 +198,55 @@ TEST(SimAccelerometer, ARunsDrawDependsOnlyOnSeedAndRunNumber) {
   EXPECT_EQ(a.truth().run_number, 5);
 }
 
+TEST(SimAccelerometer, EachStationRunSeedDrawsItsOwnRunToRunStateAndNoise) {
+  // GIVEN one device in two station runs (two GUIDs' seeds) and again in the first
+  SimAccelerometer first(scattering_device(7)), second(scattering_device(7)), again(scattering_device(7));
+  first.set_run_seed(0x1111);
+  second.set_run_seed(0x2222);
+  again.set_run_seed(0x1111);
+  // THEN the runs scatter, the same run seed reproduces its run, and seed 0 is the device alone
+  EXPECT_NE(first.truth().bias_run_offset_g, second.truth().bias_run_offset_g);
+  EXPECT_NE(first.truth().sf_run_offset_ppm, second.truth().sf_run_offset_ppm);
+  EXPECT_EQ(first.truth().bias_g[0], again.truth().bias_g[0]);
+  auto p = scattering_device(7);
+  p.noise_ug = 5;
+  SimAccelerometer n1(p), n2(p), n0(p), plain(p);
+  n1.set_run_seed(0x1111);
+  n2.set_run_seed(0x2222);
+  n0.set_run_seed(0);
+  EXPECT_NE(n1.output_ma(0, 20, 1, 0, 0), n2.output_ma(0, 20, 1, 0, 0));
+  EXPECT_EQ(n0.output_ma(0, 20, 1, 0, 0), plain.output_ma(0, 20, 1, 0, 0));
+  EXPECT_EQ(n0.truth().bias_g[0], plain.truth().bias_g[0]);
+  // over many run seeds the scatter is the device model's σ at that training state
+  constexpr int kRuns = 800;
+  const double kRelTol = 4.0 / std::sqrt(2.0 * kRuns);  // as RunToRunScatterShrinksWithTraining
+  std::vector<double> bias_ug;
+  for (int r = 1; r <= kRuns; ++r) {
+    SimAccelerometer dev(scattering_device(7));
+    dev.set_run_seed(static_cast<std::uint64_t>(r) * 0x9e3779b97f4a7c15ULL);
+    bias_ug.push_back(dev.truth().bias_run_offset_g * 1e6);
+  }
+  EXPECT_NEAR(sample_std(bias_ug), training_sigma(20, 3, 4, 0), training_sigma(20, 3, 4, 0) * kRelTol);
+}
+
+TEST(SimAccelerometer, AnnouncingTheSameRunSeedAgainLeavesTheDeviceAsItIs) {
+  // GIVEN two copies of a lagging, noisy device in the same station run, heated for a while
+  auto p = scattering_device(7);
+  p.noise_ug = 5;
+  p.tau_s = 600;
+  SimAccelerometer resumed(p), untouched(p);
+  resumed.set_run_seed(0x1111);
+  untouched.set_run_seed(0x1111);
+  for (double t = 0; t <= 600; t += 10) {
+    (void)resumed.output_ma(t, 20 + t / 60, 1, 0, 0);
+    (void)untouched.output_ma(t, 20 + t / 60, 1, 0, 0);
+  }
+  // WHEN the run is announced again (ats run --resume) to one of them
+  resumed.set_run_seed(0x1111);
+  // THEN it goes on exactly as the other: same lag state, same noise sequence, same draws
+  EXPECT_EQ(resumed.output_ma(610, 30.2, 1, 0, 0), untouched.output_ma(610, 30.2, 1, 0, 0));
+  EXPECT_EQ(resumed.truth().bias_g[0], untouched.truth().bias_g[0]);
+}
+
 }  // namespace
 }  // namespace ats::station

@@ -110,6 +110,12 @@ class ScpiScanner final : public Scanner {
   std::string endpoint() const override;
 
   const std::string& identity() const { return identity_; }
+
+  /// Tell a virtual rig's scanner which station run starts: `SYSTem:RIG:RUN "<guid>"`
+  /// (docs/instruments.md); its simulated devices then draw that run's run-to-run state.
+  /// Rig only — the station sends it when its clock probe found a rig: an instrument would
+  /// queue error -113. Fails like the other commands (and with the queued error).
+  [[nodiscard]] thermal::Status announce_rig_run(const std::string& guid);
   /// Raw text of the last line received (for diagnostics).
   const std::string& last_raw_reply() const { return last_raw_; }
 

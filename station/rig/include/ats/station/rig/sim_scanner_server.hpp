@@ -28,6 +28,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace ats::station {
@@ -44,6 +45,9 @@ class ScanSource {
   /// Called from the server thread with the server's state locked: do not call
   /// back into the SimScannerServer from here.
   virtual double value(int channel, ChannelKind kind, double time_s) = 0;
+  /// The station announced run `guid` (rig-only command `SYSTem:RIG:RUN "<guid>"`):
+  /// the simulated devices draw that run's run-to-run state. Default: ignored.
+  virtual void announce_run(std::string_view guid) { (void)guid; }
 };
 
 /// Faults the next READ? suffers (one each time inject_fault is called).

@@ -19,7 +19,10 @@
 //     K1_ref(n) = K1_ref · (1 + 1e-6 · (W_s(n) + σ_run,s(n) · z_s(n)))
 //     W(n) = Σ_{k=1..n} σ_walk · w_k                  random walk across runs
 // with z, w standard normal draws that depend only on (seed, n) — so
-// start_run(n) gives the same device whatever ran before.
+// start_run(n) gives the same device whatever ran before. A run seed (set_run_seed:
+// the rig derives it from the station's run GUID) enters the scatter z(n) and the
+// noise: every station run draws a new run-to-run state, the same GUID the same one;
+// run seed 0 is the device alone (the walk W(n) never depends on it).
 #pragma once
 
 #include <cstdint>
@@ -101,10 +104,16 @@ class SimAccelerometer {
   /// validate with load_devices_toml() for a clear message first.
   explicit SimAccelerometer(SimAccelerometerParams params);
 
-  /// Begin run `run_number` (≥ 0): draw its bias / SF offsets from (seed, run)
-  /// and reset the thermal state: the next call sets the element temperature to
+  /// Begin run `run_number` (≥ 0): draw its bias / SF offsets from (seed, run seed,
+  /// run) and reset the thermal state: the next call sets the element temperature to
   /// the case temperature (equilibrium at turn-on) and starts that run's time.
   void start_run(int run_number);
+
+  /// The station run this is part of (0: none): restarts the current run number with
+  /// draws from (seed, run_seed, run) — see the file comment. The seed it already has (a
+  /// resumed run announced again) changes nothing: the device goes on as it is.
+  void set_run_seed(std::uint64_t run_seed);
+  std::uint64_t run_seed() const { return run_seed_; }
 
   /// Output current, mA, at `time_s` (run time, non-decreasing: an earlier time
   /// than the previous call is a programmer error, std::invalid_argument) with
@@ -128,6 +137,7 @@ class SimAccelerometer {
   SimAccelerometerParams params_;
   AccelTruth truth_;
   std::mt19937_64 noise_rng_;
+  std::uint64_t run_seed_ = 0;
   bool started_ = false;  ///< thermal state initialised in this run
   double last_time_s_ = 0;
   double last_case_temp_c_ = 0;
