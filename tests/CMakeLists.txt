@@ -3,7 +3,8 @@
 file(GLOB e2e_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 if(e2e_tests)
   add_executable(ats_e2e_tests ${e2e_tests})
-  target_link_libraries(ats_e2e_tests PRIVATE ats_station_jobs ats_station_run ats_station_rig ats_reports ats_test_support GTest::gtest_main GTest::gmock)
+  target_link_libraries(ats_e2e_tests PRIVATE ats_station_jobs ats_station_run ats_station_rig ats_reports ats_coeff_c
+                      ats_test_support GTest::gtest_main GTest::gmock)
   target_compile_definitions(ats_e2e_tests PRIVATE
     ATS_SOURCE_DIR="${ATS_SOURCE_DIR}"
     ATS_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")

@@ -138,8 +138,10 @@ class ExportCli : public ::testing::Test {
     run_id = run.value().id;
   }
 
-  /// Adds a device with serial `serial` and, when `fit` is not empty, one fit row for it.
-  db::RowId add_device(const std::string& serial, const std::string& fit = "", db::RowId* fit_id = nullptr) {
+  /// Adds a device with serial `serial` and, when `fit` is not empty, one fit row for it
+  /// (`incomplete`: as `ats fit --allow-incomplete` stores a fit of an aborted run).
+  db::RowId add_device(const std::string& serial, const std::string& fit = "", db::RowId* fit_id = nullptr,
+                       bool incomplete = false) {
     auto d = db::Database::open(db_file);
     auto dev = db::upsert_device(d.value(), db::DeviceInfo{serial, "QPA-14", "L1"});
     EXPECT_TRUE(dev);
@@ -148,7 +150,12 @@ class ExportCli : public ::testing::Test {
       for (std::size_t at; (at = text.find(kSerial)) != std::string::npos && serial != kSerial;)
         text.replace(at, std::string(kSerial).size(), serial);
       const db::RowId runs[] = {run_id};
-      auto id = db::insert_fit(d.value(), db::NewFit{"poly_bias_sf", text, "", "", dev.value()}, runs);
+      db::NewFit nf;
+      nf.model = "poly_bias_sf";
+      nf.result_json = text;
+      nf.device_id = dev.value();
+      nf.incomplete = incomplete;
+      auto id = db::insert_fit(d.value(), nf, runs);
       EXPECT_TRUE(id) << (id ? "" : id.error().message);
       if (fit_id != nullptr && id) *fit_id = id.value();
     }
@@ -208,7 +215,7 @@ TEST_F(ExportCli, EachFormatIsWrittenAndRecordedWithTheBlobItCarriesItsCrcPathAn
   }
 }
 
-TEST_F(ExportCli, DefaultIsTheLatestFitWrittenUnderOutExportBySerialAndFitAndExportedByUser) {
+TEST_F(ExportCli, DefaultIsTheCurrentFitWrittenUnderOutExportBySerialAndFitAndExportedByUser) {
   db::RowId first = 0, latest = 0;
   const db::RowId dev = add_device(kSerial, good_fit(), &first);
   add_device(kSerial, good_fit(), &latest);
@@ -227,6 +234,59 @@ TEST_F(ExportCli, DefaultIsTheLatestFitWrittenUnderOutExportBySerialAndFitAndExp
   std::size_t entries = 0;
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(expected.parent_path())) ++entries;
   EXPECT_EQ(entries, 1u);
+}
+
+TEST_F(ExportCli, TheSameFitExportsTheSameBytesStampedWithTheFitsTime) {
+  const db::RowId dev = add_device(kSerial, good_fit());
+  ASSERT_EQ(ats({"--device", kSerial, "--format", "bin", "-o", (dir.path / "a.bin").string()}).code, 0);
+  ::sleep(1);  // a second later: an export stamped with its own time would differ
+  ASSERT_EQ(ats({"--device", kSerial, "--format", "bin", "-o", (dir.path / "b.bin").string()}).code, 0);
+  EXPECT_EQ(slurp(dir.path / "a.bin"), slurp(dir.path / "b.bin"));
+  const auto rows = exports(dev);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].crc32, rows[1].crc32);
+  auto d = db::Database::open(db_file);
+  const auto fit = db::fits_for_device(d.value(), dev).value().front();
+  EXPECT_EQ(reports::format_utc(decode(rows[0].blob).created_unix_s), fit.created_at_utc.substr(0, 19) + "Z");
+}
+
+TEST_F(ExportCli, TheCurrentFitIsTheFullRangeOneNotANewerHalfRangeFit) {
+  // GIVEN a full-range fit, then a newer one whose data covered only 17.5 .. 74.9 °C
+  db::RowId full = 0, half = 0;
+  add_device(kSerial, good_fit(), &full);
+  auto half_fit = nlohmann::json::parse(good_fit());
+  half_fit["temp_range_c"] = {17.5, 74.9};
+  add_device(kSerial, half_fit.dump(), &half);
+  ASSERT_GT(half, full);
+  // WHEN exported without --fit THEN the full-range fit goes out
+  const Ran r = ats({"--device", kSerial, "--format", "bin", "-o", (dir.path / "u.bin").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(decode(slurp(dir.path / "u.bin")).fit_id, static_cast<std::uint64_t>(full));
+  // and asking for the other one says it is not the current fit
+  const Ran other = ats({"--device", kSerial, "--fit", std::to_string(half), "--format", "bin", "-o",
+                         (dir.path / "h.bin").string()});
+  ASSERT_EQ(other.code, 0) << other.err;
+  EXPECT_NE(other.out.find("is not the device's current fit (fit " + std::to_string(full)), std::string::npos)
+      << other.out;
+}
+
+TEST_F(ExportCli, AnIncompleteFitIsExportedOnlyWithForce) {
+  db::RowId fit_id = 0;
+  const db::RowId dev = add_device(kSerial, good_fit(), &fit_id, /*incomplete=*/true);
+  const fs::path out = dir.path / "x.bin";
+  const Ran plain = ats({"--device", kSerial, "--format", "bin", "-o", out.string()});
+  EXPECT_EQ(plain.code, 1);
+  EXPECT_NE(plain.err.find("has only incomplete fits"), std::string::npos) << plain.err;
+  const Ran named = ats({"--device", kSerial, "--fit", std::to_string(fit_id), "--format", "bin", "-o", out.string()});
+  EXPECT_EQ(named.code, 1);
+  EXPECT_NE(named.err.find("is incomplete"), std::string::npos) << named.err;
+  EXPECT_NE(named.err.find("--force"), std::string::npos) << named.err;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_TRUE(exports(dev).empty());
+  const Ran forced = ats({"--device", kSerial, "--fit", std::to_string(fit_id), "--format", "bin", "--force", "-o",
+                          out.string()});
+  EXPECT_EQ(forced.code, 0) << forced.err;
+  EXPECT_EQ(exports(dev).size(), 1u);
 }
 
 TEST_F(ExportCli, StdoutExportCarriesTheBlobAndIsRecordedWithAnEmptyPath) {

@@ -56,8 +56,9 @@ void add_coefficients(HtmlPage& page, db::StoreReader& store, const db::FitRecor
   std::string run_text;
   if (runs)
     for (auto id : runs.value()) run_text += (run_text.empty() ? "" : ", ") + std::to_string(id);
-  page.add_paragraph("Fit " + std::to_string(rec.id) + " (" + rec.model + "), created " + rec.created_at_utc +
-                     " by ATS " + rec.software_version + ", from run(s) " + (run_text.empty() ? "—" : run_text) + ".");
+  page.add_paragraph("Fit " + std::to_string(rec.id) + " (" + rec.model + "), the device's current fit (the one "
+                     "`ats export` exports), created " + rec.created_at_utc + " by ATS " + rec.software_version +
+                     ", from run(s) " + (run_text.empty() ? "—" : run_text) + ".");
   if (!parsed) {
     page.add_note("The stored fit could not be read: " + parsed.error().message, "fail");
     return;
@@ -107,6 +108,8 @@ db::Result<DeviceReport> build_device_report(db::StoreReader& store, std::string
   if (!names) return std::unexpected(names.error());
   auto fits = store.fits_for_device(dev.id);
   if (!fits) return std::unexpected(fits.error());
+  auto current = store.current_fit(dev.id);
+  if (!current) return std::unexpected(current.error());
   auto sets = store.coefficient_sets_for_device(dev.id);
   if (!sets) return std::unexpected(sets.error());
 
@@ -191,9 +194,11 @@ db::Result<DeviceReport> build_device_report(db::StoreReader& store, std::string
   }
   if (!st.rows.empty()) page.add_table(std::move(st));
 
-  page.add_heading("Latest coefficients");
+  page.add_heading("Current coefficients");
   if (fits.value().empty()) page.add_paragraph("No fit stored for this device.");
-  else add_coefficients(page, store, fits.value().back());
+  else if (!current.value())
+    page.add_note("No current fit: every stored fit is incomplete (fitted with --allow-incomplete).", "warn");
+  else add_coefficients(page, store, current.value()->fit);
 
   page.add_heading("Exported coefficient sets");
   if (sets.value().empty()) {

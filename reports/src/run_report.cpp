@@ -32,17 +32,43 @@ std::string coefficient_text(const fit::Coefficient& c) {
   return s + " " + c.unit;
 }
 
-/// The newest fit of the device that used `run_id`.
-db::Result<std::optional<db::FitRecord>> fit_for_run(db::Database& db, db::RowId device_id, db::RowId run_id) {
+/// The fit shown for `run_id`: the device's current fit when it used the run (the fit
+/// `ats export` exports), else the newest complete fit that used it, else the newest that did.
+db::Result<std::optional<db::FitRecord>> fit_for_run(db::Database& db, db::RowId device_id, db::RowId run_id,
+                                                     const std::optional<db::RowId>& current_id) {
   auto fits = db::fits_for_device(db, device_id);
   if (!fits) return std::unexpected(fits.error());
+  std::optional<db::FitRecord> newest, newest_complete;
   for (auto it = fits.value().rbegin(); it != fits.value().rend(); ++it) {
     auto runs = db::fit_run_ids(db, it->id);
     if (!runs) return std::unexpected(runs.error());
-    if (std::find(runs.value().begin(), runs.value().end(), run_id) != runs.value().end())
-      return std::optional<db::FitRecord>(*it);
+    if (std::find(runs.value().begin(), runs.value().end(), run_id) == runs.value().end()) continue;
+    if (current_id && it->id == *current_id) return std::optional<db::FitRecord>(*it);
+    if (!newest) newest = *it;
+    if (!newest_complete && !it->incomplete) newest_complete = *it;
   }
-  return std::optional<db::FitRecord>();
+  return newest_complete ? newest_complete : newest;
+}
+
+const nlohmann::json& member_of(const nlohmann::json& j, const char* key) {
+  static const nlohmann::json null_json;
+  return j.is_object() && j.contains(key) ? j[key] : null_json;
+}
+
+/// "6.1 / 21 (format 2: K0, K1, h)" from the fit's stored firmware residual, or why there is none.
+std::string firmware_residual_text(const nlohmann::json& doc) {
+  const auto& fw = member_of(doc, "firmware_residual");
+  if (!fw.is_object()) return "not stored (fit made before firmware residuals)";
+  if (!fw.value("available", false)) return "none: " + fw.value("reason", std::string("?"));
+  std::string terms;
+  for (const auto& t : fw.value("terms", nlohmann::json::array()))
+    if (t.is_string()) terms += (terms.empty() ? "" : ", ") + t.get<std::string>();
+  std::string s = format_number(fw.value("rms_ug", kNaN), 4) + " / " + format_number(fw.value("max_abs_ug", kNaN), 4) +
+                  " (format " + std::to_string(fw.value("format_version", 0)) + ": " + terms + ")";
+  if (fw.contains("v2") && fw["v1"].is_object())
+    s += "; format 1: " + format_number(fw["v1"].value("rms_ug", kNaN), 4) + " / " +
+         format_number(fw["v1"].value("max_abs_ug", kNaN), 4);
+  return s;
 }
 
 db::Result<RunDeviceView> load_device(db::Database& db, const db::RunDevice& rd, db::RowId run_id) {
@@ -67,10 +93,15 @@ db::Result<RunDeviceView> load_device(db::Database& db, const db::RunDevice& rd,
     in.case_temp_c = s.fixture_temp_c;
     v.inputs.push_back(in);
   }
-  auto fr = fit_for_run(db, rd.device_id, run_id);
+  auto cur = db::current_fit(db, rd.device_id);
+  if (!cur) return std::unexpected(cur.error());
+  if (cur.value()) v.current_fit_id = cur.value()->fit.id;
+  auto fr = fit_for_run(db, rd.device_id, run_id, v.current_fit_id);
   if (!fr) return std::unexpected(fr.error());
   v.fit_record = fr.value();
   if (v.fit_record) {
+    v.fit_doc = nlohmann::json::parse(v.fit_record->result_json, nullptr, false);
+    if (v.fit_doc.is_discarded()) v.fit_doc = nullptr;
     auto parsed = fit_result_from_json_text(v.fit_record->result_json);
     if (!parsed) {
       v.fit_error = parsed.error().message;
@@ -184,11 +215,26 @@ void add_verdict_section(HtmlPage& page, const std::vector<db::EventRecord>& eve
     page.add_paragraph("The plan has no [acceptance] section: no pass/fail limits apply to the fit.");
     return;
   }
-  HtmlTable ft{{"device", "check", "fit value", "limit", "unit", "result", "note"}, {}, "Stored fit against [acceptance]", {}};
+  HtmlTable ft{{"device", "fit", "check", "fit value", "limit", "unit", "result", "note"}, {},
+               "Stored fit against [acceptance] (residual: the firmware residual of the exported blob)", {}};
   for (const auto& d : devices) {
     if (!d.fit) continue;
+    const std::string fit_id = std::to_string(d.fit_record->id);
+    // The fit's own acceptance as stored (the numbers the verdict recorded), when it has one.
+    const auto& stored = member_of(member_of(d.fit_doc, "acceptance"), "checks");
+    if (stored.is_array() && !stored.empty()) {
+      for (const auto& c : stored) {
+        if (!c.is_object()) continue;
+        const std::string status = c.value("status", std::string("?"));
+        ft.rows.push_back({d.device.serial, fit_id, c.value("name", std::string("?")),
+                           format_number(c.value("value", kNaN), 4), format_number(c.value("limit", kNaN), 4),
+                           c.value("unit", std::string()), status, c.value("detail", std::string())});
+        ft.row_tones.push_back(status == "pass" ? "pass" : status == "fail" ? "fail" : "warn");
+      }
+      continue;
+    }
     for (const auto& a : acceptance_checks(*d.fit, limits)) {
-      ft.rows.push_back({d.device.serial, a.name, format_number(a.value, 4), format_number(a.limit, 4), a.unit,
+      ft.rows.push_back({d.device.serial, fit_id, a.name, format_number(a.value, 4), format_number(a.limit, 4), a.unit,
                          a.pass ? "pass" : "fail", a.detail});
       ft.row_tones.push_back(a.pass ? "pass" : "fail");
     }
@@ -196,22 +242,34 @@ void add_verdict_section(HtmlPage& page, const std::vector<db::EventRecord>& eve
   if (!ft.rows.empty()) page.add_table(std::move(ft));
 }
 
+/// "3 (bias_sf_lag_hyst, current)" / "2 (…, not current: 5)" / "4 (…, incomplete)".
+std::string fit_label(const RunDeviceView& d) {
+  std::string s = std::to_string(d.fit_record->id) + " (" + d.fit_record->model;
+  if (d.current_fit_id && *d.current_fit_id == d.fit_record->id) s += ", current";
+  else if (d.current_fit_id) s += ", not the current fit " + std::to_string(*d.current_fit_id);
+  if (d.fit_record->incomplete) s += ", incomplete";
+  return s + ")";
+}
+
 void add_fit_table(HtmlPage& page, const std::vector<RunDeviceView>& devices) {
-  HtmlTable t{{"device", "fit", "created", "T source", "T_ref (°C)", "range (°C)", "orders n/m", "b_k", "K1_ref", "s_k",
-               "τ", "h", "residual rms (µg)"},
-              {}, "Stored fits that include this run", {}};
+  HtmlTable t{{"device", "fit", "created", "firmware residual rms / max (µg)", "full-model residual rms (µg)", "T source",
+               "T_ref (°C)", "range (°C)", "orders n/m", "b_k", "K1_ref", "s_k", "τ", "h"},
+              {},
+              "Stored fits that include this run: first what firmware delivers with the exported blob, then the "
+              "residual of the full fitted model",
+              {}};
   for (const auto& d : devices) {
     if (!d.fit || !d.fit_record) continue;
     const fit::FitResult& f = *d.fit;
     std::string b, s;
     for (const auto& c : f.bias) b += (b.empty() ? "" : "; ") + c.name + " " + coefficient_text(c);
     for (const auto& c : f.sf) s += (s.empty() ? "" : "; ") + c.name + " " + coefficient_text(c);
-    t.rows.push_back({d.device.serial, std::to_string(d.fit_record->id) + " (" + d.fit_record->model + ")",
-                      d.fit_record->created_at_utc, f.temperature_source, format_number(f.t_ref_c),
+    t.rows.push_back({d.device.serial, fit_label(d), d.fit_record->created_at_utc, firmware_residual_text(d.fit_doc),
+                      format_number(f.residual_rms_ug, 4), f.temperature_source, format_number(f.t_ref_c),
                       format_number(f.temp_min_c, 4) + " … " + format_number(f.temp_max_c, 4),
                       std::to_string(f.bias_order) + "/" + std::to_string(f.sf_order), b.empty() ? "—" : b,
                       coefficient_text(f.k1_ref), s.empty() ? "—" : s, coefficient_text(f.tau_s),
-                      coefficient_text(f.hysteresis_g), format_number(f.residual_rms_ug, 4)});
+                      coefficient_text(f.hysteresis_g)});
   }
   if (!t.rows.empty()) page.add_table(std::move(t));
 }
@@ -281,7 +339,7 @@ db::Result<RunReport> build_run_report(db::Database& db, db::RowId run_id, const
                        opt_text(d.placement.channel),
                        d.placement.load_ohm ? format_number(*d.placement.load_ohm) : "—",
                        std::to_string(d.samples.size()), d.output_unit,
-                       d.fit ? "fit " + std::to_string(d.fit_record->id)
+                       d.fit ? "fit " + fit_label(d)
                              : d.fit_record ? "unreadable fit " + std::to_string(d.fit_record->id) : "none"});
   }
   page.add_table(std::move(dt));

@@ -7,6 +7,8 @@
 #include "ats/reports/run_report.hpp"
 #include "ats/reports/run_report_model.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <optional>
 #include <string>
 #include <vector>
@@ -20,7 +22,10 @@ struct RunDeviceView {
   std::vector<db::Sample> samples;  ///< by seq
   std::string output_unit;          ///< "mA" after conversion, else the raw unit
   std::vector<ModelInput> inputs;   ///< one per sample, same order
-  std::optional<db::FitRecord> fit_record;  ///< newest stored fit of the device that used this run
+  std::optional<db::FitRecord> fit_record;  ///< the device's current fit when it used this run, else
+                                            ///< the newest complete fit that did, else the newest that did
+  std::optional<db::RowId> current_fit_id;  ///< the device's current fit (db::current_fit), if any
+  nlohmann::json fit_doc;                   ///< fit_record's result_json parsed (null when unreadable)
   std::optional<fit::FitResult> fit;        ///< parsed fit_record (nullopt when it did not parse)
   std::string fit_error;                    ///< why fit is missing although fit_record exists
   std::vector<ModelPoint> model;            ///< evaluate_fit(*fit, inputs) when fit is set

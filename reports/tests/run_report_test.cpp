@@ -137,11 +137,47 @@ TEST(RunReport, VerdictTableShowsStoredVerdictsLimitsAndTheFitAgainstAcceptance)
   EXPECT_NE(html.find("abs_bias: |b0| 6.1 mg &gt; 5 mg"), std::string::npos);
   EXPECT_NE(html.find("<td>max_abs_bias_mg</td><td>5</td><td>mg</td>"), std::string::npos);
   // fit: |b0| = 1 mg ≤ 5 mg passes; |b1| = 20 µg/°C > 10 µg/°C fails; residual 4.5 µg ≤ 20 passes
-  EXPECT_NE(html.find("<td>SN-T1</td><td>abs_bias</td><td>1</td><td>5</td><td>mg</td><td>pass</td>"),
+  // (the device's only fit, fit 1)
+  EXPECT_NE(html.find("<td>SN-T1</td><td>1</td><td>abs_bias</td><td>1</td><td>5</td><td>mg</td><td>pass</td>"),
             std::string::npos);
-  EXPECT_NE(html.find("<td>SN-T1</td><td>bias_tc</td><td>20</td><td>10</td><td>µg/°C</td><td>fail</td>"),
+  EXPECT_NE(html.find("<td>SN-T1</td><td>1</td><td>bias_tc</td><td>20</td><td>10</td><td>µg/°C</td><td>fail</td>"),
             std::string::npos);
-  EXPECT_NE(html.find("<td>SN-T1</td><td>residual</td><td>4.5</td><td>20</td><td>µg</td><td>pass</td>"),
+  EXPECT_NE(html.find("<td>SN-T1</td><td>1</td><td>residual</td><td>4.5</td><td>20</td><td>µg</td><td>pass</td>"),
+            std::string::npos);
+}
+
+TEST(RunReport, AFitWithItsFirmwareResidualShowsItFirstAndItsStoredAcceptanceNumbers) {
+  // GIVEN the run fitted again, the new fit storing what `ats fit` stores: the firmware
+  // residual and the acceptance judged on it (docs/fit-json.md)
+  TempStore store;
+  const Built first = build(store, true);
+  auto db = db::Database::open(store.db_path()).value();
+  auto doc = fit::to_json(testing::known_fit("SN-T1"));
+  doc["firmware_residual"] = {{"available", true}, {"format_version", 2}, {"terms", {"K0", "K1", "h"}},
+                              {"rms_ug", 6.25}, {"max_abs_ug", 21.5}, {"v1", {{"rms_ug", 18.75}, {"max_abs_ug", 37.5}}},
+                              {"v2", {{"rms_ug", 6.25}, {"max_abs_ug", 21.5}}}};
+  doc["acceptance"] = {{"overall", "fail"},
+                       {"checks",
+                        {{{"name", "residual"}, {"status", "fail"}, {"value", 6.25}, {"limit", 5.0}, {"unit", "ug"},
+                          {"detail", "firmware residual (blob format 2: K0, K1, h) rms 6.25 ug (limit 5)"}}}}};
+  db::NewFit nf;
+  nf.model = "bias_sf_lag_hyst";
+  nf.result_json = doc.dump();
+  nf.device_id = first.run.device1;
+  const db::RowId runs[] = {first.run.run_id};
+  const db::RowId id = db::insert_fit(db, nf, runs).value();
+  // WHEN the report is built THEN it shows the new (current) fit: firmware residual first,
+  // with format 1's beside it, then the full model's; the acceptance as stored with the fit
+  const auto r = build_run_report(db, first.run.run_id);
+  ASSERT_TRUE(r) << r.error().message;
+  const std::string& html = r.value().html;
+  const std::string fit_id = std::to_string(id);
+  EXPECT_NE(html.find("<td>" + fit_id + " (bias_sf_lag_hyst, current)</td>"), std::string::npos);
+  EXPECT_NE(html.find("<td>6.25 / 21.5 (format 2: K0, K1, h); format 1: 18.75 / 37.5</td><td>4.5</td>"),
+            std::string::npos);
+  EXPECT_LT(html.find("firmware residual rms / max"), html.find("full-model residual rms"));
+  EXPECT_NE(html.find("<td>SN-T1</td><td>" + fit_id + "</td><td>residual</td><td>6.25</td><td>5</td><td>ug</td>"
+                      "<td>fail</td>"),
             std::string::npos);
 }
 

@@ -1,10 +1,14 @@
 // cmd_export.cpp — coefficient sets for firmware, from the fits in the database.
 //
-//   ats export --device SN [--fit ID] --format json|c|bin [-o FILE|-] [--by NAME] [--db FILE]
-//       builds the set from the device's latest fit (or fit ID, which must be that device's),
-//       writes it atomically (temporary file + rename; nothing on any error; default
-//       out/export/<SN>-fit<ID>.<json|h|bin>; "-" = stdout) and records the export in
-//       coefficient_sets (fit, blob bytes, format, CRC-32, path, who, when) in the same step.
+//   ats export --device SN [--fit ID] --format json|c|bin [--blob-version 1|2] [--force]
+//              [-o FILE|-] [--by NAME] [--db FILE]
+//       builds the set from the device's current fit (StoreReader::current_fit: pinned, else the newest
+//       full-range complete fit; or fit ID, which must be that device's; an incomplete fit
+//       only with --force), in blob format 2 when the fit found τ, h or c (else 1, or as
+//       --blob-version says), writes it atomically (temporary file + rename; nothing on any
+//       error; default out/export/<SN>-fit<ID>.<json|h|bin>; "-" = stdout) and records the
+//       export in coefficient_sets (fit, blob bytes, format, CRC-32, path, who, when) in the
+//       same step. The same fit always gives the same bytes (created = the fit's time).
 //   ats export --list --device SN [--json] [--db FILE]      what was exported when, by whom, CRC
 //   ats export --check FILE [--serial SN] [--json] [--db FILE]
 //       decodes a blob (e.g. read back from a unit) and prints it, or the reason it is rejected;
@@ -21,6 +25,7 @@
 #include "ats/reports/coeff_blob.hpp"
 #include "ats/reports/coeff_export.hpp"
 #include "ats/reports/coeff_from_fit.hpp"
+#include "ats/station/jobs/fit_lineage.hpp"
 
 #include <nlohmann/json.hpp>
 #include <pwd.h>
@@ -49,7 +54,8 @@ using app::kExitUsage;
 struct ExportArgs {
   std::string device, format, output, by, db, check, serial;
   db::RowId fit_id = 0;
-  bool fit_given = false, list = false, json = false;
+  int blob_version = 0;  ///< 0: from the fit
+  bool fit_given = false, list = false, json = false, force = false;
 };
 
 int fail(int code, const std::string& message) {
@@ -100,6 +106,33 @@ int db_fail(const db::Error& e) {
 
 // ---- ats export --device SN --format F --------------------------------------------------
 
+std::string fmt3(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+/// "firmware residual of this blob (format 2: K0, K1, h) 6.1 µg rms, 21 µg max over the fit's
+/// runs (format 1 would give 18.8 µg rms)", from the fit's stored firmware_residual.
+std::string firmware_line(const nlohmann::json& doc, std::uint16_t format_version) {
+  const auto fw = doc.is_object() && doc.contains("firmware_residual") ? doc["firmware_residual"] : nlohmann::json();
+  if (!fw.is_object() || !fw.value("available", false))
+    return "firmware residual: not stored with this fit (fit it again with this ATS to see it)";
+  const std::string mine = format_version == reports::kFormatV2 ? "v2" : "v1";
+  if (!fw.contains(mine)) return "firmware residual: not stored for blob format " + std::to_string(format_version);
+  const auto& r = fw[mine];
+  std::string terms;
+  for (const auto& t : r.value("terms", nlohmann::json::array())) terms += (terms.empty() ? "" : ", ") + t.get<std::string>();
+  std::string s = "firmware residual of this blob (format " + std::to_string(format_version) + ": " + terms + ") " +
+                  fmt3(r.value("rms_ug", NAN)) + " µg rms, " + fmt3(r.value("max_abs_ug", NAN)) +
+                  " µg max over the fit's runs";
+  const std::string other = mine == "v2" ? "v1" : "v2";
+  if (fw.contains(other))
+    s += " (format " + std::string(other == "v2" ? "2" : "1") + " would give " + fmt3(fw[other].value("rms_ug", NAN)) +
+         " µg rms" + (other == "v2" ? "; [acceptance] judged format 2" : "") + ")";
+  return s;
+}
+
 /// Writes `bytes` to a temporary file beside `final_path` (flushed and fsync'ed); "" on failure.
 fs::path write_temp(const fs::path& final_path, const std::string& bytes, std::string& why) {
   std::error_code ec;
@@ -134,6 +167,8 @@ int run_export(const ExportArgs& a) {
   if (!dev) return fail(kExitBadInput, "device " + a.device + " is not in " + file + "; nothing written");
   auto fits = store.fits_for_device(dev.value().id);
   if (!fits) return db_fail(fits.error());
+  auto current = store.current_fit(dev.value().id);
+  if (!current) return db_fail(current.error());
   db::FitRecord fit;
   if (a.fit_given) {
     auto f = store.find_fit(a.fit_id);
@@ -149,11 +184,20 @@ int run_export(const ExportArgs& a) {
   } else if (fits.value().empty()) {
     return fail(kExitBadInput, "device " + a.device + " has no fit in " + file + " (fit it first: ats fit)" +
                                    "; nothing written");
+  } else if (!current.value()) {
+    return fail(kExitBadInput, "device " + a.device + " has only incomplete fits (of runs neither completed nor "
+                                   "imported); give one with --fit ID --force, or fit a completed run; nothing written");
   } else {
-    fit = fits.value().back();  // ascending id: the latest
+    fit = current.value()->fit;
   }
+  if (fit.incomplete && !a.force)
+    return fail(kExitBadInput, "fit " + std::to_string(fit.id) + " (" + a.device +
+                                   ") is incomplete: a run it used was neither completed nor imported when fitted "
+                                   "(--allow-incomplete); --force to export it anyway; nothing written");
 
-  const auto set = reports::coefficient_set_from_fit_record(fit, dev.value());
+  std::optional<std::uint16_t> version;
+  if (a.blob_version != 0) version = static_cast<std::uint16_t>(a.blob_version);
+  const auto set = reports::coefficient_set_from_fit_record(fit, dev.value(), version);
   if (!set) return fail(kExitBadInput, set.error().message + "; nothing written");
   const auto blob = reports::encode_blob(set.value());
   if (!blob) return fail(kExitBadInput, "fit " + std::to_string(fit.id) + ": " + blob.error().message);
@@ -226,12 +270,20 @@ int run_export(const ExportArgs& a) {
 
   const reports::CoefficientSet& s = set.value();
   std::ostream& info = to_stdout ? std::cerr : std::cout;
+  std::string dynamic;
+  for (const auto& t : reports::compensated_terms(s))
+    if (t != "K0" && t != "K1") dynamic += ", " + t;
   info << "ats export: " << a.device << " fit " << fit.id << " (" << s.bias_g.size() << " b_k, K1_ref, "
-       << s.scale.size() << " s_k; T_ref " << num(s.t_ref_c) << " degC, calibrated " << num(s.cal_min_c) << " .. "
-       << num(s.cal_max_c) << " degC) -> " << (to_stdout ? std::string("stdout") : out.string()) << " ("
-       << a.format << ", " << content.size() << " bytes; blob CRC-32 " << hex32(crc) << "), recorded as coefficient set "
+       << s.scale.size() << " s_k" << dynamic << "; T_ref " << num(s.t_ref_c) << " degC, calibrated "
+       << num(s.cal_min_c) << " .. " << num(s.cal_max_c) << " degC) -> "
+       << (to_stdout ? std::string("stdout") : out.string()) << " (" << a.format << ", " << content.size()
+       << " bytes; blob format " << s.format_version << ", CRC-32 " << hex32(crc) << "), recorded as coefficient set "
        << id.value() << " by " << row.exported_by << "\n";
   const auto doc = nlohmann::json::parse(fit.result_json, nullptr, false);
+  info << "ats export: " << firmware_line(doc, s.format_version) << "\n";
+  if (current.value() && current.value()->fit.id != fit.id)
+    info << "ats export: fit " << fit.id << " is not the device's current fit ("
+         << station::describe_current_fit(*current.value()) << ")\n";
   const auto skipped = reports::not_exported_terms(doc, s.format_version);
   if (!skipped.empty()) {
     info << "ats export: not compensated by firmware:";
@@ -339,6 +391,12 @@ int run_check(const ExportArgs& a) {
               << "\n";
   for (std::size_t k = 0; k < s.scale.size(); ++k)
     std::cout << "  s" << k + 1 << "             " << num(s.scale[k]) << " 1/degC^" << k + 1 << "\n";
+  if (s.format_version == reports::kFormatV2)
+    std::cout << "  tau            " << num(s.tau_s) << " s\n"
+              << "  h              " << num(s.hysteresis_g) << " g\n"
+              << "  c              " << num(s.rate_coeff_g_per_c_per_min) << " g/(degC/min)\n"
+              << "  rate window    " << num(s.rate_window_s) << " s, deadband " << num(s.rate_deadband_c_per_min)
+              << " degC/min\n";
   if (!recorded)
     std::cout << "  recorded       not looked up (cannot read " << db_name(a) << ")\n";
   else if (recorded->empty())
@@ -357,7 +415,13 @@ ATS_REGISTER_COMMAND("export", 60, [](CLI::App& app) {
   auto* sub = app.add_subcommand("export", "Export a device's fitted coefficients for firmware (JSON, C header, "
                                            "blob), list exports, or check a blob");
   auto* device = sub->add_option("--device", a->device, "device serial number");
-  auto* fit = sub->add_option("--fit", a->fit_id, "fit id (default: the device's latest fit); must be that device's");
+  auto* fit = sub->add_option("--fit", a->fit_id,
+                              "fit id (default: the device's current fit, see `ats fit --pin`); must be that device's");
+  auto* blob_version = sub->add_option("--blob-version", a->blob_version,
+                                       "blob format: 2 carries the lag and hysteresis, 1 only K0 and K1 "
+                                       "(default: 2 when the fit found tau, h or c, else 1)")
+                           ->check(CLI::IsMember({1, 2}));
+  auto* force = sub->add_flag("--force", a->force, "export an incomplete fit (of a run neither completed nor imported)");
   auto* format = sub->add_option("--format", a->format, "json (tools), c (C99 header), bin (blob for the loader)")
                      ->check(CLI::IsMember({"json", "c", "bin"}));
   auto* output = sub->add_option("-o,--output", a->output,
@@ -370,8 +434,8 @@ ATS_REGISTER_COMMAND("export", 60, [](CLI::App& app) {
   sub->add_flag("--json", a->json, "with --list / --check: print JSON");
   sub->add_option("--db", a->db, "database file (default: $ATS_DB, else out/ats.db), or the central store "
                                  "postgresql://… (the login needs the exporter role to record an export)");
-  for (CLI::Option* o : {device, fit, format, output, by, list}) check->excludes(o);
-  for (CLI::Option* o : {fit, format, output, by}) list->excludes(o);
+  for (CLI::Option* o : {device, fit, format, output, by, list, blob_version, force}) check->excludes(o);
+  for (CLI::Option* o : {fit, format, output, by, blob_version, force}) list->excludes(o);
   serial->needs(check);
   ats::app::set_run(sub, [a, fit] {
     a->fit_given = fit->count() > 0;

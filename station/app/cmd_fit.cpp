@@ -1,17 +1,28 @@
 // cmd_fit.cpp — `ats fit`: fit the temperature model of devices from stored runs and store the fits.
 //
 //   ats fit --run ID | --device SN [--model M] [--bias-order N [--sf-order N]]
-//           [--order-select bic|cv] [--t-ref C] [--nominal-k1 MA_PER_G] [--json] [--db FILE]
+//           [--order-select bic|cv] [--t-ref C] [--nominal-k1 MA_PER_G] [--allow-incomplete]
+//           [--json] [--db FILE]
+//   ats fit --pin FIT [--by NAME] [--db FILE]        make FIT its device's current fit
+//   ats fit --unpin --device SN [--db FILE]          let the rule choose again
 //
 // Prints one table per device (or, with --json, an array of per-device objects:
-// docs/fit-json.md). Exit codes: 0 every device fitted and stored; 1 bad input
-// (unknown run/device, a run without samples, cv with < 3 runs, a device whose fit
-// failed — the others are still stored); 2 usage; 3 the store could not be read/written.
+// docs/fit-json.md). The same runs fitted with the same options give the stored fit back
+// (said so, nothing stored). Exit codes: 0 every device fitted and stored (or found stored);
+// 1 bad input (unknown run/device/fit, a run neither completed nor imported without
+// --allow-incomplete, a run without samples, cv with < 3 runs, a device whose fit failed —
+// the others are still stored); 2 usage; 3 the store could not be read/written.
 #include "command_registry.hpp"
 
 #include "ats/db/database.hpp"
+#include "ats/db/fits.hpp"
+#include "ats/db/repository.hpp"
 #include "ats/fit/fit_types.hpp"
 #include "ats/station/jobs/fit_job.hpp"
+#include "ats/station/jobs/fit_lineage.hpp"
+
+#include <pwd.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -34,6 +45,10 @@ struct FitArgs {
   double t_ref_c = NAN;
   double nominal_k1 = NAN;
   bool json = false;
+  bool allow_incomplete = false;
+  ats::db::RowId pin = 0;
+  bool unpin = false;
+  std::string by;
 };
 
 std::string fmt(const char* f, double v) {
@@ -57,18 +72,37 @@ std::string power_unit(const char* base, std::size_t k) {
   return std::string(base) + "/°C" + (k > 1 ? "^" + std::to_string(k) : "");
 }
 
+/// "firmware residual rms 6.1 µg, max 21 µg (blob format 2: K0, K1, h; format 1: 18.8 µg rms)".
+std::string firmware_text(const nlohmann::json& fw) {
+  if (!fw.is_object()) return "not computed";
+  if (!fw.value("available", false)) return "none: " + fw.value("reason", std::string("?"));
+  std::string terms;
+  for (const auto& t : fw.value("terms", nlohmann::json::array())) terms += (terms.empty() ? "" : ", ") + t.get<std::string>();
+  std::string s = "rms " + fmt("%.3g", fw.value("rms_ug", NAN)) + " µg, max " + fmt("%.3g", fw.value("max_abs_ug", NAN)) +
+                  " µg (blob format " + std::to_string(fw.value("format_version", 0)) + ": " + terms;
+  if (fw.contains("v2") && fw.contains("v1"))
+    s += "; format 1 without them: rms " + fmt("%.3g", fw["v1"].value("rms_ug", NAN)) + " µg, max " +
+         fmt("%.3g", fw["v1"].value("max_abs_ug", NAN)) + " µg";
+  return s + ")";
+}
+
 void print_table(const DeviceFit& d) {
   const auto& r = d.result;
   std::string runs;
   for (auto id : d.run_ids) runs += (runs.empty() ? "" : ",") + std::to_string(id);
   std::cout << "device " << d.serial << "  fit " << (d.fit_id ? std::to_string(*d.fit_id) : "-") << "  runs " << runs
-            << "  model " << d.json.value("fit_model", "") << "\n";
+            << "  model " << d.json.value("fit_model", "") << (d.incomplete ? "  INCOMPLETE (not exported without --force)" : "")
+            << "\n";
+  if (d.reused)
+    std::cout << "  stored        already fitted from these runs with these options (created "
+              << d.created_at_utc << "): the stored fit, nothing new stored\n";
   std::printf("  data          %d samples, %d run(s), T = %s, T_ref %.1f °C, range %.1f … %.1f °C\n", r.n_samples,
               r.n_runs, r.temperature_source.c_str(), r.t_ref_c, r.temp_min_c, r.temp_max_c);
   std::string score = r.order_score ? fmt("%.6g", *r.order_score) : "-";
   if (r.order_method == "cv") score += " µg (held-out RMS)";
+  const auto& order = d.json.contains("order") ? d.json["order"] : nlohmann::json::object();
   std::printf("  orders        bias %d, sf %d  (%s, score %s, %zu candidates)\n", r.bias_order, r.sf_order,
-              r.order_method.c_str(), score.c_str(), r.order_candidates.size());
+              r.order_method.c_str(), score.c_str(), order.value("candidates", nlohmann::json::array()).size());
   for (std::size_t k = 0; k < r.bias.size(); ++k)
     std::printf("  %-13s %s\n", r.bias[k].name.c_str(), coef_text(r.bias[k], 1e6, power_unit("µg", k)).c_str());
   if (r.scale_factor_determined) {
@@ -82,9 +116,15 @@ void print_table(const DeviceFit& d) {
   }
   std::printf("  %-13s %s\n", "tau", coef_text(r.tau_s, 1.0, "s", "%.4g").c_str());
   std::printf("  %-13s %s\n", "hysteresis h", coef_text(r.hysteresis_g, 1e6, "µg").c_str());
-  std::printf("  %-13s rms %.3g µg, max %.3g µg, σ %.3g µg\n", "residual", r.residual_rms_ug, r.residual_max_ug,
-              r.residual_sigma_ug);
-  std::printf("  %-13s %zu (robust loss %s)\n", "outliers", r.outliers.size(), r.robust_loss.c_str());
+  std::printf("  %-13s %s\n", "firmware res.", firmware_text(d.json.value("firmware_residual", nlohmann::json())).c_str());
+  std::printf("  %-13s rms %.3g µg, max %.3g µg, σ %.3g µg (full model, not all of it in firmware)\n", "model resid.",
+              r.residual_rms_ug, r.residual_max_ug, r.residual_sigma_ug);
+  const auto& robust = d.json.contains("robust") ? d.json["robust"] : nlohmann::json::object();
+  std::printf("  %-13s %zu (robust loss %s)\n", "outliers", robust.value("outliers", nlohmann::json::array()).size(),
+              r.robust_loss.c_str());
+  for (const auto& c : d.acceptance)
+    std::printf("  %-13s %s %s: %s\n", "acceptance", c.name.c_str(), ats::station::to_string(c.status).c_str(),
+                c.detail.c_str());
   for (const auto* u : r.undetermined()) std::printf("  %-13s %s: %s\n", "undetermined", u->name.c_str(), u->reason.c_str());
   for (const auto& pr : d.json["per_run"]) {
     std::string line = "run " + std::to_string(pr["run_id"].get<long long>()) + ": ";
@@ -111,6 +151,50 @@ void print_table(const DeviceFit& d) {
     std::printf(", training %s\n", b["training"]["settled"].get<bool>() ? "settled" : "not settled");
   }
   for (const auto& s : d.skipped) std::printf("  %-13s %s\n", "skipped", s.c_str());
+  if (d.current) std::printf("  %-13s %s\n", "current", ats::station::describe_current_fit(*d.current).c_str());
+}
+
+/// Who pins: --by, else $USER / $LOGNAME, else the account name.
+std::string who(const std::string& by) {
+  if (!by.empty()) return by;
+  for (const char* var : {"USER", "LOGNAME"})
+    if (const char* v = std::getenv(var); v != nullptr && *v != '\0') return v;
+  if (const passwd* pw = getpwuid(geteuid()); pw != nullptr && pw->pw_name != nullptr) return pw->pw_name;
+  return "unknown";
+}
+
+int run_pin(const FitArgs& a, ats::db::Database& store) {
+  namespace db = ats::db;
+  if (a.pin > 0) {
+    auto f = db::find_fit(store, a.pin);
+    if (!f) {
+      std::cerr << "ats fit: --pin " << a.pin << ": " << f.error().message << "\n";
+      return f.error().code == db::ErrorCode::not_found ? ats::app::kExitBadInput : ats::app::kExitRuntime;
+    }
+    if (auto s = ats::station::pin_current_fit(store, a.pin, who(a.by)); !s) {
+      std::cerr << "ats fit: --pin " << a.pin << ": " << s.error().message << "\n";
+      return s.error().code == db::ErrorCode::invalid_argument ? ats::app::kExitBadInput : ats::app::kExitRuntime;
+    }
+    auto dev = db::find_device(store, *f.value().device_id);
+    std::cout << "ats fit: fit " << a.pin << " is now the current fit of "
+              << (dev ? dev.value().serial : "device " + std::to_string(*f.value().device_id))
+              << (f.value().incomplete ? " (an incomplete fit: `ats export` still needs --force)" : "") << "\n";
+    return ats::app::kExitOk;
+  }
+  auto dev = db::find_device(store, a.device);
+  if (!dev) {
+    std::cerr << "ats fit: --unpin: " << dev.error().message << "\n";
+    return dev.error().code == db::ErrorCode::not_found ? ats::app::kExitBadInput : ats::app::kExitRuntime;
+  }
+  auto removed = ats::station::unpin_current_fit(store, dev.value().id);
+  if (!removed) {
+    std::cerr << "ats fit: --unpin: " << removed.error().message << "\n";
+    return ats::app::kExitRuntime;
+  }
+  auto cur = db::current_fit(store, dev.value().id);
+  std::cout << "ats fit: " << a.device << (removed.value() ? ": pin removed" : ": had no pinned fit") << "; current: "
+            << (cur && cur.value() ? ats::station::describe_current_fit(*cur.value()) : std::string("none")) << "\n";
+  return ats::app::kExitOk;
 }
 
 int run_fit(const FitArgs& a) {
@@ -129,6 +213,7 @@ int run_fit(const FitArgs& a) {
   req.order_select = a.order_select == "cv" ? ats::station::OrderSelect::cv : ats::station::OrderSelect::bic;
   if (std::isfinite(a.t_ref_c)) req.t_ref_c = a.t_ref_c;
   if (std::isfinite(a.nominal_k1)) req.nominal_k1_per_g = a.nominal_k1;
+  req.allow_incomplete = a.allow_incomplete;
 
   const auto path = a.db_path.empty() ? ats::db::default_database_path() : std::filesystem::path(a.db_path);
   if (!std::filesystem::exists(path)) {
@@ -140,6 +225,7 @@ int run_fit(const FitArgs& a) {
     std::cerr << "ats fit: " << db.error().message << "\n";
     return ats::app::kExitRuntime;
   }
+  if (a.pin > 0 || a.unpin) return run_pin(a, db.value());
   const auto res = ats::station::run_fit_job(db.value(), req);
   if (res.failure != ats::station::FitJobFailure::none) {
     std::cerr << "ats fit: " << res.message << "\n";
@@ -178,11 +264,24 @@ ATS_REGISTER_COMMAND("fit", 50, [](CLI::App& app) {
   sub->add_option("--t-ref", a->t_ref_c, "reference temperature T_ref, °C (default: plan [fit] t_ref_c, else 25)");
   sub->add_option("--nominal-k1", a->nominal_k1,
                   "K1 for devices read at one orientation, mA/g (default: the device's last fitted K1_ref, else 1.3)");
+  sub->add_flag("--allow-incomplete", a->allow_incomplete,
+                "also fit runs that are not completed (running, aborted, interrupted); the fit is marked "
+                "incomplete and `ats export` refuses it without --force");
+  auto* pin = sub->add_option("--pin", a->pin, "make fit FIT (fits.id) its device's current fit (export, reports, trend)")
+                  ->check(CLI::PositiveNumber);
+  auto* unpin = sub->add_flag("--unpin", a->unpin, "with --device SN: remove its pin (the rule chooses the current fit)");
+  auto* by = sub->add_option("--by", a->by, "with --pin: who pins (default: $USER)");
   sub->add_flag("--json", a->json, "print the fits as JSON (docs/fit-json.md)");
   sub->add_option("--db", a->db_path, "database file (default: $ATS_DB, else out/ats.db)");
+  pin->excludes(run)->excludes(dev)->excludes(unpin);
+  by->needs(pin);
   ats::app::set_run(sub, [a] {
-    if ((a->run_id > 0) == !a->device.empty()) {
-      std::cerr << "ats fit: give exactly one of --run ID or --device SN\n";
+    if (a->unpin && a->device.empty()) {
+      std::cerr << "ats fit: --unpin needs --device SN\n";
+      return ats::app::kExitUsage;
+    }
+    if (a->pin == 0 && !a->unpin && (a->run_id > 0) == !a->device.empty()) {
+      std::cerr << "ats fit: give exactly one of --run ID or --device SN (or --pin FIT)\n";
       return ats::app::kExitUsage;
     }
     return run_fit(*a);

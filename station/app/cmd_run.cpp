@@ -5,8 +5,11 @@
 // Validates the plan (every error, then exit 1, before anything moves),
 // checks the sampling interval against one sample's duration, connects the
 // chamber, scanner and positioner, creates the run (GUID) and runs the engine
-// (station/include/ats/station/run/engine.hpp) to its end, then prints a verdict
-// per device. --resume continues an interrupted run from where its data ends,
+// (station/include/ats/station/run/engine.hpp) to its end, then — when the plan
+// has [acceptance] — fits every device and judges the fit (station/jobs
+// run_acceptance.hpp: the firmware residual of the blob `ats export` would
+// write), then prints a verdict per device (the station's checks, then the
+// acceptance checks). --resume continues an interrupted run from where its data ends,
 // with the same GUID and the plan snapshot stored with it.
 //
 // Operator actions (documented in docs/run-engine.md):
@@ -27,6 +30,7 @@
 #include "ats/db/repository.hpp"
 #include "ats/db/sample_writer.hpp"
 #include "ats/station/instruments/scanner.hpp"
+#include "ats/station/jobs/run_acceptance.hpp"
 #include "ats/station/run/engine.hpp"
 #include "ats/station/plan/plan.hpp"
 #include "ats/station/run/progress.hpp"
@@ -234,16 +238,29 @@ int run_command(const RunArgs& a) {
   printer.finish();
   const auto closed = writer.value()->close();
 
+  // [acceptance] is judged on each device's fit of the run, recorded as an event per device.
+  std::vector<station::DeviceVerdict> verdicts = sum.verdicts;
+  if (closed && sum.final_state == RunState::completed && plan.acceptance) {
+    if (!a.json) std::cout << "fitting " << verdicts.size() << " device(s) for [acceptance] …" << std::endl;
+    const auto acc = station::accept_run(dbh, run_id, sum.run_time_s);
+    if (acc.failure != station::FitJobFailure::none)
+      return fail(acc.failure == station::FitJobFailure::runtime ? app::kExitRuntime : app::kExitBadInput,
+                  "acceptance: " + acc.message);
+    for (const auto& d : acc.devices) {
+      for (auto& v : verdicts) {
+        if (v.serial != d.verdict.serial) continue;
+        v.checks.insert(v.checks.end(), d.verdict.checks.begin(), d.verdict.checks.end());
+        v.overall = station::overall_of(v.checks);
+      }
+    }
+  }
+
   bool any_fail = false;
-  for (const auto& v : sum.verdicts) {
+  for (const auto& v : verdicts) {
     any_fail = any_fail || v.overall == station::OverallVerdict::fail;
     if (a.json) {
-      nlohmann::json checks = nlohmann::json::array();
-      for (const auto& c : v.checks)
-        checks.push_back({{"name", c.name}, {"status", station::to_string(c.status)}, {"value", c.value},
-                          {"limit", c.limit}, {"unit", c.unit}, {"detail", c.detail}});
       std::cout << nlohmann::json{{"type", "verdict"}, {"serial", v.serial}, {"verdict", station::to_string(v.overall)},
-                                  {"checks", checks}}.dump() << "\n";
+                                  {"checks", station::to_json(v.checks)}}.dump() << "\n";
     } else {
       std::cout << station::format_verdict_line(v) << "\n";
     }

@@ -4,11 +4,13 @@
 #include "ats/db/fit_samples.hpp"
 #include "ats/db/fits.hpp"
 #include "ats/db/repository.hpp"
-#include "ats/db/statement.hpp"
 #include "ats/fit/fit_json.hpp"
 #include "ats/fit/thermal_fit.hpp"
+#include "ats/reports/run_report_model.hpp"
+#include "ats/station/jobs/fit_lineage.hpp"
 #include "ats/station/plan/plan.hpp"
 #include "ats/version.h"
+#include "fit_job_firmware.hpp"
 #include "fit_job_stability.hpp"
 
 #include <map>
@@ -23,6 +25,8 @@ constexpr double kPerPpm = 1e-6;
 struct RunUse {
   db::RowId run_id = 0;
   std::string guid, started_at_utc;
+  db::RunStatus status = db::RunStatus::completed;
+  std::string source;  ///< "station" or "import"
   db::DeviceRunSamples samples;
 };
 
@@ -33,20 +37,24 @@ struct Target {
   std::vector<std::string> skipped;
 };
 
-/// Settings the run's plan snapshot contributes ([fit], [training]).
+/// Settings the run's plan snapshot contributes ([fit], [training], [acceptance]).
 struct PlanDefaults {
   std::optional<FitConfig> fit;
   TrainingConfig training;
+  std::optional<AcceptanceLimits> acceptance;
+  db::RowId run_id = 0;  ///< whose plan snapshot
 };
 
 PlanDefaults plan_defaults(db::Database& db, db::RowId run_id) {
   PlanDefaults d;
+  d.run_id = run_id;
   auto run = db::find_run(db, run_id);
   if (!run || run.value().plan_toml.empty()) return d;
   const auto loaded = load_plan_text(run.value().plan_toml, "run " + std::to_string(run_id) + " plan snapshot");
   if (!loaded.ok()) return d;  // imported or older plans: library defaults
   d.fit = loaded.plan->fit;
   if (loaded.plan->training) d.training = *loaded.plan->training;
+  d.acceptance = loaded.plan->acceptance;
   return d;
 }
 
@@ -106,12 +114,65 @@ FitModel model_for(const FitJobRequest& req, const PlanDefaults& pd) {
   return FitModel::bias_sf_lag_hyst;
 }
 
-/// Fit one device, fill DeviceFit (not stored yet).
-DeviceFit fit_device(db::Database& db, const Target& tg, const FitJobRequest& req, const PlanDefaults& pd) {
+/// Options and where the nominal K1 came from, for one device.
+struct DeviceOptions {
+  fit::FitOptions options;
+  std::string k1_source;
+};
+
+DeviceOptions device_options(db::Database& db, const Target& tg, const FitJobRequest& req, const PlanDefaults& pd) {
+  DeviceOptions d;
+  d.options = options_for(req, model_for(req, pd), pd, static_cast<int>(tg.runs.size()));
+  const auto [k1_nominal, k1_source] = nominal_k1(db, tg.device_id, req);
+  d.options.nominal_k1_per_g = k1_nominal;
+  d.k1_source = k1_source;
+  return d;
+}
+
+std::vector<LineageRun> lineage_of(const Target& tg) {
+  std::vector<LineageRun> out;
+  for (const auto& r : tg.runs)
+    out.push_back({r.run_id, r.status, r.source, static_cast<std::int64_t>(r.samples.samples.size())});
+  return out;
+}
+
+bool incomplete(const Target& tg) {
+  for (const auto& r : tg.runs)
+    if (!run_usable(r.status, r.source)) return true;
+  return false;
+}
+
+/// The stored fit returned instead of fitting again (same request key).
+DeviceFit reused_fit(const Target& tg, const db::FitRecord& rec) {
   DeviceFit out;
   out.device_id = tg.device_id;
   out.serial = tg.serial;
   out.skipped = tg.skipped;
+  for (const auto& r : tg.runs) out.run_ids.push_back(r.run_id);
+  out.json = nlohmann::json::parse(rec.result_json, nullptr, false);
+  auto parsed = reports::fit_result_from_json(out.json);
+  if (out.json.is_discarded() || !parsed) {
+    out.error = "fit " + std::to_string(rec.id) + " (stored for these runs and options) is unreadable: " +
+                (parsed ? std::string("not JSON") : parsed.error().message);
+    return out;
+  }
+  out.result = parsed.value();
+  out.fit_id = rec.id;
+  out.json["fit_id"] = rec.id;
+  out.reused = true;
+  out.created_at_utc = rec.created_at_utc;
+  out.incomplete = rec.incomplete;
+  out.ok = true;
+  return out;
+}
+
+/// Fit one device, fill DeviceFit (not stored yet).
+DeviceFit fit_device(const Target& tg, const FitJobRequest& req, const PlanDefaults& pd, const DeviceOptions& dopt) {
+  DeviceFit out;
+  out.device_id = tg.device_id;
+  out.serial = tg.serial;
+  out.skipped = tg.skipped;
+  out.incomplete = incomplete(tg);
   const FitModel model = model_for(req, pd);
   fit::FitDataset data;
   data.device_serial = tg.serial;
@@ -139,9 +200,7 @@ DeviceFit fit_device(db::Database& db, const Target& tg, const FitJobRequest& re
     out.error = "device " + tg.serial + ": no samples with a temperature in run(s) " + runs_text;
     return out;
   }
-  fit::FitOptions o = options_for(req, model, pd, static_cast<int>(tg.runs.size()));
-  const auto [k1_nominal, k1_source] = nominal_k1(db, tg.device_id, req);
-  o.nominal_k1_per_g = k1_nominal;
+  const fit::FitOptions& o = dopt.options;
   auto pooled = fit::fit_thermal_model(data, o);
   if (!pooled) {
     out.error = pooled.error().message;
@@ -197,12 +256,14 @@ DeviceFit fit_device(db::Database& db, const Target& tg, const FitJobRequest& re
   nlohmann::json runs = nlohmann::json::array();
   for (std::size_t r = 0; r < tg.runs.size(); ++r)
     runs.push_back({{"run_id", tg.runs[r].run_id}, {"run_index", r}, {"guid", tg.runs[r].guid},
-                    {"started_at_utc", tg.runs[r].started_at_utc},
+                    {"started_at_utc", tg.runs[r].started_at_utc}, {"status", db::to_string(tg.runs[r].status)},
+                    {"source", tg.runs[r].source},
                     {"skipped_no_temperature", tg.runs[r].samples.skipped_no_temperature}});
   j["runs"] = runs;
+  j["incomplete"] = out.incomplete;
   j["skipped_runs"] = tg.skipped;
   j["per_run"] = per_json;
-  if (!res.scale_factor_determined) j["nominal_k1_source"] = k1_source;
+  if (!res.scale_factor_determined) j["nominal_k1_source"] = dopt.k1_source;
   if (tg.runs.size() >= 2) {
     const auto& t = pd.training;
     const double k1 = res.k1_ref.value.value_or(res.nominal_k1_used.value_or(kDefaultNominalK1MaPerG));
@@ -211,43 +272,48 @@ DeviceFit fit_device(db::Database& db, const Target& tg, const FitJobRequest& re
         {"sf_tref", detail::across_runs_json(sf_pts, t.last_n, t.sf_spread_limit_ppm * kPerPpm * k1,
                                              res.output_unit + "/g")}};
   }
+  // What firmware will deliver with this fit, and what [acceptance] makes of it.
+  j["firmware_rate"] = {{"window_s", o.rate_window_s}, {"deadband_c_per_min", o.rate_deadband_c_per_min}};
+  std::vector<const db::DeviceRunSamples*> samples;
+  for (const auto& r : tg.runs) samples.push_back(&r.samples);
+  const auto fw = detail::firmware_figures(res, j, samples, o.temp_bin_width_c);
+  j["firmware_residual"] = fw.json;
+  if (pd.acceptance) {
+    out.acceptance = acceptance_checks(fw.acceptance, *pd.acceptance);
+    j["acceptance"] = {{"limits_from", "run " + std::to_string(pd.run_id) + " plan snapshot [acceptance]"},
+                       {"overall", to_string(overall_of(out.acceptance))},
+                       {"checks", to_json(out.acceptance)}};
+  }
   out.json = std::move(j);
   out.ok = true;
   return out;
 }
 
-/// Store one device's fit and its run parameters in one transaction.
-db::Status store(db::Database& db, DeviceFit& d, FitModel model, const std::string& version) {
+/// Store one device's fit and (when it is complete) its run parameters in one transaction,
+/// then make the device's parameters follow its current fit (fit_lineage.hpp).
+db::Status store(db::Database& db, DeviceFit& d, FitModel model, const std::string& version, const std::string& key) {
   if (auto s = db.begin(); !s) return s;
   auto undo = [&](const db::Error& e) {
     (void)db.rollback();
     return std::unexpected(e);
   };
-  // Parameters of an earlier fit of the same (run, device) would survive a term that is now
-  // undetermined: the fit's own names are replaced as a set.
-  auto del = db::Statement::prepare(
-      db, "DELETE FROM run_parameters WHERE run_id = ? AND device_id = ? AND (name LIKE 'bias\\_%' ESCAPE '\\' "
-          "OR name LIKE 'sf\\_%' ESCAPE '\\' OR name IN ('tau_s', 'hysteresis_g', 'residual_rms_ug'))");
-  if (!del) return undo(del.error());
-  for (db::RowId run : d.run_ids) {
-    del.value().bind(1, run);
-    del.value().bind(2, d.device_id);
-    if (auto s = del.value().run(); !s) return undo(s.error());
-    del.value().reset();
-  }
   db::NewFit nf;
   nf.model = std::string(to_string(model));
   nf.result_json = d.json.dump();
   nf.software_version = version;
   nf.device_id = d.device_id;
+  nf.request_key = key;
+  nf.incomplete = d.incomplete;
   auto id = db::insert_fit(db, nf, d.run_ids);
   if (!id) return undo(id.error());
   for (auto& p : d.run_parameters) p.fit_id = id.value();
-  if (auto s = db::put_run_parameters(db, d.run_parameters); !s) return undo(s.error());
+  // An incomplete fit never feeds the trend (unless pinned, which applies it then).
+  if (!d.incomplete)
+    if (auto s = replace_fit_parameters(db, d.device_id, d.run_ids, d.run_parameters); !s) return undo(s.error());
   if (auto s = db.commit(); !s) return undo(s.error());
   d.fit_id = id.value();
   d.json["fit_id"] = id.value();
-  return {};
+  return apply_current_fit_parameters(db, d.device_id);
 }
 
 }  // namespace
@@ -282,6 +348,10 @@ FitJobResult run_fit_job(db::Database& db, const FitJobRequest& req) {
     if (!devs) return fail(FitJobFailure::runtime, devs.error().message);
     auto run = db::find_run(db, *req.run_id);
     if (!run) return fail(FitJobFailure::runtime, run.error().message);
+    auto source = db::run_source(db, *req.run_id);
+    if (!source) return fail(FitJobFailure::runtime, source.error().message);
+    if (!run_usable(run.value().status, source.value()) && !req.allow_incomplete)
+      return fail(FitJobFailure::bad_input, file + ": " + unusable_run_reason(*req.run_id, run.value().status));
     std::size_t total = 0;
     for (const auto& [id, s] : all.value()) total += s.samples.size();
     if (devs.value().empty() || total == 0)
@@ -290,7 +360,8 @@ FitJobResult run_fit_job(db::Database& db, const FitJobRequest& req) {
                       (devs.value().empty() ? " (no devices registered)" : " with a temperature"));
     for (const auto& d : devs.value()) {
       Target t{d.device_id, d.serial, {}, {}};
-      t.runs.push_back({*req.run_id, run.value().guid, run.value().started_at_utc, all.value()[d.device_id]});
+      t.runs.push_back({*req.run_id, run.value().guid, run.value().started_at_utc, run.value().status, source.value(),
+                        all.value()[d.device_id]});
       targets.push_back(std::move(t));
     }
   } else {
@@ -306,12 +377,13 @@ FitJobResult run_fit_job(db::Database& db, const FitJobRequest& req) {
       const std::string id = "run " + std::to_string(r.run_id);
       if (r.sample_count == 0) {
         t.skipped.push_back(id + ": no samples of this device");
-      } else if (r.status != db::RunStatus::completed && r.source != "import") {
-        t.skipped.push_back(id + ": status " + std::string(db::to_string(r.status)) + " (only completed or imported runs)");
+      } else if (!run_usable(r.status, r.source) && !req.allow_incomplete) {
+        t.skipped.push_back(id + ": status " + std::string(db::to_string(r.status)) +
+                            " (only completed or imported runs; --allow-incomplete to use it)");
       } else {
         auto s = db::read_device_fit_samples(db, r.run_id, dev.value().id);
         if (!s) return fail(kind_of(s.error()), s.error().message);
-        t.runs.push_back({r.run_id, r.guid, r.started_at_utc, std::move(s.value())});
+        t.runs.push_back({r.run_id, r.guid, r.started_at_utc, r.status, r.source, std::move(s.value())});
       }
     }
     if (t.runs.empty()) {
@@ -333,10 +405,25 @@ FitJobResult run_fit_job(db::Database& db, const FitJobRequest& req) {
   const std::string version = req.software_version.empty() ? std::string(ats_software_version()) : req.software_version;
   FitJobResult out;
   for (const Target& t : targets) {
-    DeviceFit d = fit_device(db, t, req, pd);
-    if (d.ok) {
-      if (auto s = store(db, d, model, version); !s)
+    const DeviceOptions dopt = device_options(db, t, req, pd);
+    // The nominal K1 enters the key as asked (--nominal-k1, else automatic), not as found:
+    // the automatic one follows the device's newest fit, which this very fit becomes.
+    fit::FitOptions keyed = dopt.options;
+    keyed.nominal_k1_per_g = req.nominal_k1_per_g;
+    const std::string key = request_key(lineage_of(t), to_string(model), keyed, version);
+    auto stored = db::find_fit_by_request(db, t.device_id, key);
+    if (!stored) return fail(FitJobFailure::runtime, stored.error().message);
+    DeviceFit d = stored.value() ? reused_fit(t, *stored.value()) : fit_device(t, req, pd, dopt);
+    if (d.ok && !d.reused) {
+      if (auto s = store(db, d, model, version, key); !s)
         return fail(FitJobFailure::runtime, "storing the fit of " + d.serial + ": " + s.error().message);
+    }
+    if (d.ok && d.reused && d.json.contains("acceptance"))
+      d.acceptance = checks_from_json(d.json["acceptance"].value("checks", nlohmann::json::array()));
+    if (d.ok) {
+      auto cur = db::current_fit(db, d.device_id);
+      if (!cur) return fail(FitJobFailure::runtime, cur.error().message);
+      d.current = cur.value();
     }
     out.devices.push_back(std::move(d));
   }

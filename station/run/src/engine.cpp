@@ -475,7 +475,7 @@ RunSummary RunEngine::run() {
         verdicts = m.verdicts();
         for (const auto& v : verdicts)
           m.event(v.overall == OverallVerdict::pass ? db::EventKind::info : db::EventKind::warning,
-                  "verdict " + format_verdict_line(v));
+                  "verdict " + format_verdict_line(v), to_json(v).dump());
         m.go(S::completed, "verdict computed for " + std::to_string(plan_.devices.size()) + " device(s)");
         break;
       }

@@ -1,102 +1,125 @@
+// engine_verdict_test.cpp — the verdict: the end-of-run checks over a run's readings, and the
+// acceptance checks over the numbers of a fit (the firmware residual above all), stored with
+// their values.
 #include "ats/station/run/verdict.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 
 namespace ats::station {
 namespace {
 
-// Known instrument (DOMAIN.md illustrative values).
-constexpr double kK1_ma_per_g = 1.3;
-constexpr double kB0_g = 1.2e-3;
-constexpr double kB1_g_per_c = 20e-6;
-constexpr double kB2_g_per_c2 = 0.05e-6;
-constexpr double kS1_per_c = 150e-6;
-constexpr double kS2_per_c2 = 0.2e-6;
-constexpr double kNoise_ug = 5.0;
-constexpr double kTref_c = 25.0;
 
-/// Readings over a −40..+70 °C sweep, alternating a_i = +1 and −1 (0° and 180°).
-DeviceData synthetic_device(double noise_ug, bool two_positions = true, std::size_t samples = 1200) {
+/// Readings over a −40..+70 °C sweep at a_i = +1 and −1, all valid.
+DeviceData synthetic_device(std::size_t samples = 1200) {
   DeviceData d;
   d.serial = "SN-1";
-  std::mt19937 rng(7);
-  std::normal_distribution<double> n01(0.0, 1.0);
   for (std::size_t k = 0; k < samples; ++k) {
     const double t = -40.0 + 110.0 * static_cast<double>(k) / static_cast<double>(samples - 1);
-    for (double a : two_positions ? std::vector<double>{1.0, -1.0} : std::vector<double>{1.0}) {
-      const double dt = t - kTref_c;
-      const double k0 = kB0_g + kB1_g_per_c * dt + kB2_g_per_c2 * dt * dt;
-      const double k1 = kK1_ma_per_g * (1.0 + kS1_per_c * dt + kS2_per_c2 * dt * dt);
-      const double out = k1 * (k0 + a + noise_ug * 1e-6 * n01(rng));
-      d.readings.push_back({t, a, out, true});
-    }
+    for (double a : {1.0, -1.0}) d.readings.push_back({t, a, 1.3 * a, true});
   }
   d.expected_readings = d.readings.size();
   return d;
 }
 
-VerdictOptions options_with_acceptance() {
-  VerdictOptions o;
-  o.min_dut_temp_c = -42.0;
-  o.max_dut_temp_c = 72.0;
-  o.t_ref_c = kTref_c;
-  o.bias_order = 2;
-  o.sf_order = 2;
-  o.acceptance = AcceptanceLimits{};  // defaults: 5 mg, 50 µg/°C, 300 ppm/°C, 20 µg, 20 µg
-  return o;
+/// A fit within DOMAIN.md's illustrative magnitudes: 1.2 mg, 20 µg/°C, 150 ppm/°C,
+/// firmware residual 6 µg rms with 5 µg of noise.
+AcceptanceInputs good_fit() {
+  AcceptanceInputs in;
+  in.bias_g = 1.2e-3;
+  in.bias_tc_g_per_c = 20e-6;
+  in.sf_tc_per_c = 150e-6;
+  in.firmware_residual_ug = 6.0;
+  in.noise_ug = 5.0;
+  in.firmware_what = "blob format 2: K0, K1, h";
+  return in;
 }
 
-TEST(EstimateLinearModel, RecoversKnownCoefficientsFromNoiseFreeData) {
-  const auto e = estimate_linear_model(synthetic_device(0.0).readings, kTref_c, 2, 2);
-  ASSERT_TRUE(e.has_value());
-  // Noise-free and the model contains the truth: only rounding remains.
-  constexpr double kRelTol = 1e-6;
-  EXPECT_NEAR(e->k1_ref_ma_per_g, kK1_ma_per_g, kK1_ma_per_g * kRelTol);
-  EXPECT_NEAR(e->bias_g, kB0_g, kB0_g * kRelTol);
-  EXPECT_NEAR(e->bias_tc_g_per_c, kB1_g_per_c, kB1_g_per_c * kRelTol);
-  EXPECT_NEAR(e->sf_tc_per_c, kS1_per_c, kS1_per_c * kRelTol);
-  EXPECT_LT(e->residual_ug, 1e-3);
+const VerdictCheck& check(const std::vector<VerdictCheck>& checks, const std::string& name) {
+  for (const auto& c : checks)
+    if (c.name == name) return c;
+  throw std::runtime_error("no check " + name);
 }
 
-TEST(EstimateLinearModel, MeasuresTheInjectedNoiseFromSuccessiveDifferences) {
-  const auto e = estimate_linear_model(synthetic_device(kNoise_ug).readings, kTref_c, 2, 2);
-  ASSERT_TRUE(e.has_value());
-  // 2400 readings: the rms estimate's relative standard error is ~1/sqrt(2N) ≈ 1.5 %;
-  // 10 % leaves room for the seed while catching a factor sqrt(2) error.
-  constexpr double kNoiseRelTol = 0.10;
-  EXPECT_NEAR(e->noise_ug, kNoise_ug, kNoise_ug * kNoiseRelTol);
-  EXPECT_NEAR(e->residual_ug, kNoise_ug, kNoise_ug * kNoiseRelTol);
-  // b1 standard error ≈ σ/(sqrt(N)·sd(ΔT)) ≈ 5 µg/(49·32 °C) ≈ 0.003 µg/°C; allow 30×.
-  constexpr double kBiasTcTol_g_per_c = 0.1e-6;
-  EXPECT_NEAR(e->bias_tc_g_per_c, kB1_g_per_c, kBiasTcTol_g_per_c);
+TEST(AcceptanceChecks, PassAGoodFitOnTheFiveChecksWithTheirValuesInTheirUnits) {
+  const auto checks = acceptance_checks(good_fit(), AcceptanceLimits{});  // 5 mg, 50, 300, 20 µg, 20 µg
+  ASSERT_EQ(checks.size(), 5u);
+  EXPECT_EQ(overall_of(checks), OverallVerdict::pass);
+  EXPECT_DOUBLE_EQ(check(checks, "abs_bias").value, 1.2);  // mg
+  EXPECT_DOUBLE_EQ(check(checks, "bias_tc").value, 20.0);  // µg/°C
+  EXPECT_DOUBLE_EQ(check(checks, "sf_tc").value, 150.0);   // ppm/°C
+  EXPECT_DOUBLE_EQ(check(checks, "residual").value, 6.0);
+  EXPECT_EQ(check(checks, "residual").unit, "ug");
+  EXPECT_NE(check(checks, "residual").detail.find("firmware residual (blob format 2: K0, K1, h)"), std::string::npos)
+      << check(checks, "residual").detail;
 }
 
-TEST(EstimateLinearModel, CannotSeparateBiasFromScaleFactorAtOneAngle) {
-  EXPECT_FALSE(estimate_linear_model(synthetic_device(kNoise_ug, false).readings, kTref_c, 2, 2).has_value());
+TEST(AcceptanceChecks, FailADeviceWhoseFirmwareResidualExceedsTheLimit) {
+  AcceptanceInputs in = good_fit();
+  in.firmware_residual_ug = 18.8;  // what a format-1 blob leaves of 19 µg of hysteresis
+  AcceptanceLimits limits;
+  limits.max_residual_ug = 15.0;
+  const auto checks = acceptance_checks(in, limits);
+  EXPECT_EQ(overall_of(checks), OverallVerdict::fail);
+  for (const auto& c : checks)
+    EXPECT_EQ(c.status, c.name == "residual" ? CheckStatus::fail : CheckStatus::pass) << c.name;
+  DeviceVerdict v{"SN-1", OverallVerdict::fail, checks};
+  EXPECT_NE(format_verdict_line(v).find("residual fail (firmware residual"), std::string::npos) << format_verdict_line(v);
 }
 
-TEST(EvaluateDevice, PassesAGoodDeviceOnEveryCheck) {
-  const DeviceVerdict v = evaluate_device(synthetic_device(kNoise_ug), options_with_acceptance());
+TEST(AcceptanceChecks, WithoutAFirmwareResidualTheResidualIsNotEvaluatedAndSaysWhy) {
+  AcceptanceInputs in = good_fit();
+  in.firmware_residual_ug.reset();
+  in.noise_ug.reset();
+  in.unavailable = "scale factor not determined: one orientation";
+  const auto checks = acceptance_checks(in, AcceptanceLimits{});
+  EXPECT_EQ(overall_of(checks), OverallVerdict::inconclusive);
+  EXPECT_EQ(check(checks, "residual").status, CheckStatus::not_evaluated);
+  EXPECT_NE(check(checks, "residual").detail.find("one orientation"), std::string::npos);
+}
+
+TEST(AcceptanceChecks, ATermTheFitDidNotEstimateIsJudgedAsTheZeroFirmwareUses) {
+  AcceptanceInputs in = good_fit();
+  in.bias_tc_g_per_c.reset();  // bias order 0
+  const auto checks = acceptance_checks(in, AcceptanceLimits{});
+  EXPECT_EQ(check(checks, "bias_tc").status, CheckStatus::pass);
+  EXPECT_EQ(check(checks, "bias_tc").value, 0.0);
+  EXPECT_NE(check(checks, "bias_tc").detail.find("b1 not estimated"), std::string::npos);
+}
+
+TEST(VerdictJson, ChecksAreStoredWithTheirNumbersAndReadBackUnchanged) {
+  const auto checks = acceptance_checks(good_fit(), AcceptanceLimits{});
+  const auto back = checks_from_json(nlohmann::json::parse(to_json(checks).dump()));
+  ASSERT_EQ(back.size(), checks.size());
+  for (std::size_t i = 0; i < checks.size(); ++i) {
+    EXPECT_EQ(back[i].name, checks[i].name);
+    EXPECT_EQ(back[i].status, checks[i].status);
+    EXPECT_EQ(back[i].value, checks[i].value);  // the JSON number round-trips bit for bit
+    EXPECT_EQ(back[i].limit, checks[i].limit);
+    EXPECT_EQ(back[i].detail, checks[i].detail);
+  }
+  const auto broken = checks_from_json(nlohmann::json::parse(R"([{"name": "residual", "status": "maybe"}])"));
+  ASSERT_EQ(broken.size(), 1u);
+  EXPECT_EQ(broken[0].status, CheckStatus::not_evaluated);
+  EXPECT_NE(broken[0].detail.find("unreadable"), std::string::npos);
+  const DeviceVerdict v{"SN-9", OverallVerdict::pass, checks};
+  EXPECT_EQ(to_json(v)["overall"], "pass");
+  EXPECT_EQ(to_json(v)["checks"].size(), 5u);
+}
+
+TEST(EvaluateDevice, PassesACompleteRunInsideTheBandOnItsTwoChecks) {
+  const DeviceVerdict v = evaluate_device(synthetic_device(), VerdictOptions{});
   EXPECT_EQ(v.overall, OverallVerdict::pass) << format_verdict_line(v);
-  EXPECT_EQ(v.checks.size(), 7u);
-}
-
-TEST(EvaluateDevice, FailsTheBiasTcCheckWhenTheLimitIsBelowTheDevice) {
-  VerdictOptions o = options_with_acceptance();
-  o.acceptance->max_bias_tc_ug_per_c = 15.0;  // device has 20 µg/°C
-  const DeviceVerdict v = evaluate_device(synthetic_device(kNoise_ug), o);
-  EXPECT_EQ(v.overall, OverallVerdict::fail);
-  for (const auto& c : v.checks)
-    EXPECT_EQ(c.status, c.name == "bias_tc" ? CheckStatus::fail : CheckStatus::pass) << c.name;
+  ASSERT_EQ(v.checks.size(), 2u);
+  EXPECT_EQ(v.checks[0].name, "completeness");
+  EXPECT_EQ(v.checks[1].name, "temp_band");
 }
 
 TEST(EvaluateDevice, FailsCompletenessWhenReadingsAreMissing) {
-  DeviceData d = synthetic_device(kNoise_ug);
+  DeviceData d = synthetic_device();
   for (std::size_t i = 0; i < d.readings.size(); i += 50) d.readings[i].valid = false;  // 2 % lost
-  const DeviceVerdict v = evaluate_device(d, options_with_acceptance());
+  const DeviceVerdict v = evaluate_device(d, VerdictOptions{});
   EXPECT_EQ(v.checks[0].name, "completeness");
   EXPECT_EQ(v.checks[0].status, CheckStatus::fail);
   EXPECT_NEAR(v.checks[0].value, 0.98, 1e-3);
@@ -104,25 +127,12 @@ TEST(EvaluateDevice, FailsCompletenessWhenReadingsAreMissing) {
 }
 
 TEST(EvaluateDevice, FailsTheTemperatureBandWhenADeviceLeftTheLimits) {
-  DeviceData d = synthetic_device(kNoise_ug);
+  DeviceData d = synthetic_device();
   d.readings[10].temp_c = 80.0;
-  const DeviceVerdict v = evaluate_device(d, options_with_acceptance());
+  const DeviceVerdict v = evaluate_device(d, VerdictOptions{});
   EXPECT_EQ(v.checks[1].name, "temp_band");
   EXPECT_EQ(v.checks[1].status, CheckStatus::fail);
   EXPECT_DOUBLE_EQ(v.checks[1].value, 1.0);
-}
-
-TEST(EvaluateDevice, IsInconclusiveWhenAcceptanceNeedsTwoAnglesAndHasOne) {
-  const DeviceVerdict v = evaluate_device(synthetic_device(kNoise_ug, false), options_with_acceptance());
-  EXPECT_EQ(v.overall, OverallVerdict::inconclusive);
-}
-
-TEST(EvaluateDevice, WithoutAcceptanceChecksOnlyCompletenessAndBand) {
-  VerdictOptions o = options_with_acceptance();
-  o.acceptance.reset();
-  const DeviceVerdict v = evaluate_device(synthetic_device(kNoise_ug, false), o);
-  EXPECT_EQ(v.checks.size(), 2u);
-  EXPECT_EQ(v.overall, OverallVerdict::pass);
 }
 
 TEST(EvaluateDevice, AnEmptyDeviceFailsCompleteness) {

@@ -11,7 +11,8 @@
 //     standard deviation over all runs and over the last N runs (training settles when
 //     that stays small), mean per-run σ, drift per run (fit::drift, ≥ 3 runs); for a
 //     scale factor (unit "…/g") the standard deviations also in ppm of the mean.
-//  4. Latest coefficients: the newest stored fit of the device (fits.result_json), every
+//  4. Current coefficients: the device's current fit (db::current_fit: pinned, else the newest
+//     full-range complete fit — the one `ats export` exports; fits.result_json), every
 //     coefficient with σ, status and reason, and the runs it used.
 //  5. Exported coefficient sets (coefficient_sets): id, fit, format, size, CRC-32,
 //     who/when, file written.

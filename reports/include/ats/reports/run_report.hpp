@@ -14,9 +14,16 @@
 //  4. Verdict: the station's end-of-run verdict per device as stored in the run's events
 //     ("verdict PASS  SN  check status …", see station verdict.hpp), the plan's limits
 //     read from the plan snapshot (runs.plan_toml [limits] and [acceptance]), and, when a
-//     fit exists, the fit's |b0|, |b1|, |s1| and residual rms against [acceptance].
-//  5. Fit summary per device (model temperature, T_ref, orders, b_k, K1_ref, s_k, τ, h,
-//     residual rms) and the events table (state changes, faults, operator actions, …).
+//     fit exists, the fit's acceptance as stored with it (|b0|, |b1|, |s1|, the firmware
+//     residual rms and noise: the numbers the verdict recorded), or for a fit stored without
+//     one its |b0|, |b1|, |s1| and residual rms against [acceptance].
+//     The fit shown is the device's current fit when it used this run (the one `ats export`
+//     exports), else the newest complete fit that did, else the newest; the devices table
+//     says which ("current", "not the current fit N", "incomplete").
+//  5. Fit summary per device: first the firmware residual (rms / max of what the exported
+//     blob makes a unit deliver, with the other blob format's beside it), then the
+//     full-model residual rms, model temperature, T_ref, orders, b_k, K1_ref, s_k, τ, h;
+//     and the events table (state changes, faults, operator actions, …).
 //  6. The plan snapshot as run (collapsible).
 //
 // Output unit: readings in V are converted to mA with the run's load resistor

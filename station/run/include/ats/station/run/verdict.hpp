@@ -1,38 +1,35 @@
-// verdict.hpp — the end-of-run verdict per device against the plan's limits.
+// verdict.hpp — the verdict per device against the plan's limits.
 //
-// Pure evaluation over the readings a run collected (no I/O). Checks, each
-// pass / fail / not_evaluated, in this order:
+// Pure evaluation (no I/O). Each check is pass / fail / not_evaluated, with the value it
+// measured, the limit and the unit, so that whatever stores a verdict stores its numbers.
 //
+// At the end of a run, over the readings the run collected (evaluate_device), in order:
 //  1. completeness   valid readings / expected readings >= min_completeness
 //                    (expected = samples taken × positions of the device; a
 //                    reading is invalid when the scanner gave none / overload).
 //  2. temp_band      every device-temperature reading inside the plan's hard
 //                    limits [min_dut_temp_c, max_dut_temp_c].
-//  3. acceptance     only when the plan has an [acceptance] section. A
-//                    preliminary linear least-squares fit of the model of
-//                    DOMAIN.md, without K2, misalignment, lag and hysteresis:
 //
-//        output_ma = Σ_{k=0..n+m} c_k ΔT^k  +  a_i · Σ_{j=0..m} d_j ΔT^j,   ΔT = T − T_ref
-//
-//      which is K1(T)·(K0(T) + a_i) expanded, so
-//        K1_ref = d_0,  s_j = d_j / d_0,  b_0 = c_0 / d_0,  b_1 = (c_1 − b_0 s_1 d_0) / d_0.
-//      Needs readings at >= 2 distinct a_i (else not_evaluated: bias and scale
-//      factor cannot be separated). Then:
-//        abs_bias    |b_0|             <= max_abs_bias_mg
-//        bias_tc     |b_1|             <= max_bias_tc_ug_per_c
-//        sf_tc       |s_1|             <= max_sf_tc_ppm_per_c
-//        residual    rms(r) / K1_ref   <= max_residual_ug        (r: fit residuals, mA)
-//        noise       sqrt(Σ(r_k − r_{k−1})² / (2(N−1))) / K1_ref <= max_noise_ug
-//                    over successive readings at the same angle (differences
-//                    remove the slow thermal part left in the residuals).
-//      The compensation fit (`ats fit`) supersedes these numbers; this is the
-//      station's go / no-go at the end of the run.
+// Then, when the plan has an [acceptance] section, on the device's stored fit of the run
+// (`ats fit`; the run's own fit at its end: station/jobs run_acceptance.hpp), in order:
+//        abs_bias    |b_0|                 <= max_abs_bias_mg
+//        bias_tc     |b_1|                 <= max_bias_tc_ug_per_c
+//        sf_tc       |s_1|                 <= max_sf_tc_ppm_per_c
+//        residual    firmware residual rms <= max_residual_ug
+//        noise       firmware residual noise <= max_noise_ug
+//    The firmware residual is that of exactly what the exported coefficient set makes a
+//    unit compensate, run through the C99 reference (reports/firmware_residual.hpp); its
+//    noise is sqrt(Σ(r_k − r_{k−1})² / 2M) over successive readings at the same angle
+//    (differences remove the slow part left in the residuals). A b_k or s_k the fit did
+//    not estimate is judged as 0 (that is what firmware compensates) and its detail says so.
 //
 // Overall: fail if any check fails; inconclusive if none fails but one was
 // not evaluated; pass otherwise.
 #pragma once
 
 #include "ats/station/plan/plan.hpp"
+
+#include <nlohmann/json.hpp>
 
 #include <optional>
 #include <string>
@@ -61,13 +58,9 @@ struct VerdictOptions {
   double min_completeness = 0.99;
   double min_dut_temp_c = -42.0;  ///< from the plan's limits
   double max_dut_temp_c = 72.0;
-  double t_ref_c = 25.0;          ///< from the plan's [fit]
-  int bias_order = 3;             ///< n
-  int sf_order = 2;               ///< m
-  std::optional<AcceptanceLimits> acceptance;
 };
 
-/// Options from a plan (limits, fit orders capped at 3 / 2 for the preliminary fit, acceptance).
+/// Options from a plan (its hard limits on the device temperature).
 VerdictOptions verdict_options_from_plan(const Plan& plan);
 
 enum class CheckStatus { pass, fail, not_evaluated };
@@ -77,7 +70,7 @@ std::string to_string(CheckStatus s);
 std::string to_string(OverallVerdict v);
 
 struct VerdictCheck {
-  std::string name;    ///< completeness, temp_band, abs_bias, bias_tc, sf_tc, residual, noise
+  std::string name;    ///< completeness, temp_band, abs_bias, bias_tc, sf_tc, residual, noise, training
   CheckStatus status = CheckStatus::not_evaluated;
   double value = 0.0;  ///< measured, in `unit`
   double limit = 0.0;  ///< limit, in `unit`
@@ -85,39 +78,47 @@ struct VerdictCheck {
   std::string detail;  ///< one line for the operator
 };
 
-/// Preliminary model coefficients (see file comment).
-struct LinearEstimate {
-  double k1_ref_ma_per_g = 0.0;
-  double bias_g = 0.0;            ///< b_0
-  double bias_tc_g_per_c = 0.0;   ///< b_1
-  double sf_tc_per_c = 0.0;       ///< s_1
-  double residual_ug = 0.0;
-  double noise_ug = 0.0;
-};
-
 struct DeviceVerdict {
   std::string serial;
   OverallVerdict overall = OverallVerdict::inconclusive;
   std::vector<VerdictCheck> checks;
-  std::optional<LinearEstimate> estimate;
 };
+
+/// What [acceptance] judges, taken from one stored fit (see the file comment).
+struct AcceptanceInputs {
+  std::optional<double> bias_g;                ///< b_0, g (nullopt: not estimated: judged as 0)
+  std::optional<double> bias_tc_g_per_c;       ///< b_1, g/°C (nullopt: not estimated or order 0)
+  std::optional<double> sf_tc_per_c;           ///< s_1, 1/°C (nullopt: not estimated or order 0)
+  std::optional<double> firmware_residual_ug;  ///< rms of the firmware residual, µg
+  std::optional<double> noise_ug;              ///< noise of the firmware residual, µg
+  std::string firmware_what;  ///< what firmware compensates, e.g. "blob format 2: K0, K1, h"
+  std::string unavailable;    ///< why there is no firmware residual (the export would be refused)
+};
+
+/// The five acceptance checks, in the order of the file comment; residual and noise are
+/// not_evaluated (detail: `unavailable`) without a firmware residual.
+std::vector<VerdictCheck> acceptance_checks(const AcceptanceInputs& inputs, const AcceptanceLimits& limits);
+
+/// Checks as stored (fit JSON "acceptance", verdict events' detail_json):
+/// [{"name", "status", "value", "limit", "unit", "detail"}], and back. A malformed entry
+/// reads as not_evaluated with the problem in its detail.
+nlohmann::json to_json(const std::vector<VerdictCheck>& checks);
+std::vector<VerdictCheck> checks_from_json(const nlohmann::json& checks);
+/// {"serial", "overall", "checks": to_json(checks)}: the detail_json of a verdict event.
+nlohmann::json to_json(const DeviceVerdict& v);
 
 /// Overall from checks: fail if any fails, inconclusive if none fails but one
 /// was not evaluated, pass otherwise. Used again after the engine appends the
 /// "training" check of a plan with [training] (training_session.hpp).
 OverallVerdict overall_of(const std::vector<VerdictCheck>& checks);
 
-/// Evaluate one device. Never throws for data (empty data → completeness fails).
+/// Evaluate one device at the end of its run (completeness, temp_band). Never throws for
+/// data (empty data → completeness fails).
 DeviceVerdict evaluate_device(const DeviceData& data, const VerdictOptions& options);
 
-/// Least-squares fit of the model in the file comment; nullopt when there are
-/// fewer than two distinct a_i, too few valid readings for the parameters, or
-/// the system is singular.
-std::optional<LinearEstimate> estimate_linear_model(const std::vector<DeviceReading>& readings,
-                                                    double t_ref_c, int bias_order, int sf_order);
-
 /// "PASS  SN123  completeness pass  temp_band pass  …" — one line per device;
-/// a failed check and the training check carry their detail in parentheses.
+/// a failed check, the training check and the residual check carry their detail in
+/// parentheses (the residual's names what firmware compensates and the figure judged).
 std::string format_verdict_line(const DeviceVerdict& v);
 
 }  // namespace ats::station
