@@ -29,6 +29,10 @@ constexpr std::string_view kSchemaV4 =
 #include "schema_v4.sql.inc"
     ;
 
+constexpr std::string_view kSchemaV5 =
+#include "schema_v5.sql.inc"
+    ;
+
 constexpr std::array kMigrations{
     Migration{1, "initial schema: stations, lots, devices, runs, samples, events, fits, views",
               kSchemaV1},
@@ -38,6 +42,8 @@ constexpr std::array kMigrations{
               kSchemaV3},
     Migration{4, "run sessions: one lease per run (pid, host, heartbeat), the time axis of each resume",
               kSchemaV4},
+    Migration{5, "fit lineage: request key, incomplete mark, calibrated range, pins",
+              kSchemaV5},
 };
 static_assert(kMigrations.size() == static_cast<std::size_t>(kSchemaVersion),
               "one migration per schema version");

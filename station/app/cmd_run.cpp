@@ -14,6 +14,11 @@
 // taken before a resume opens any link — refused, naming pid and host, while a
 // live process holds it; taken over (with an event) when that process is gone.
 //
+// When the plan has [acceptance], every device is fitted at the end and the fit
+// judged (station/jobs run_acceptance.hpp: the firmware residual of the blob
+// `ats export` would write); the verdict per device lists the station's checks,
+// then the acceptance checks.
+//
 // Operator actions (documented in docs/run-engine.md):
 //   SIGINT  (Ctrl-C)   abort: chamber to its safe state, run marked aborted
 //   SIGTERM / SIGHUP   stop leaving the run resumable (marked interrupted), the
@@ -37,6 +42,8 @@
 #include "ats/db/database.hpp"
 #include "ats/db/repository.hpp"
 #include "ats/db/sample_writer.hpp"
+#include "ats/station/instruments/scanner.hpp"
+#include "ats/station/jobs/run_acceptance.hpp"
 #include "ats/station/run/engine.hpp"
 #include "ats/station/plan/plan.hpp"
 #include "ats/station/run/progress.hpp"
@@ -240,6 +247,13 @@ int run_command(const RunArgs& a) {
     guid = ref.value().guid;
     if (auto code = take_lease(run_id)) return *code;
   }
+  // A virtual rig draws its devices' run-to-run state from the run's GUID (docs/instruments.md).
+  if (links.clock_name.rfind("rig", 0) == 0) {
+    if (auto* scpi = dynamic_cast<station::ScpiScanner*>(links.scanner.get()))
+      if (auto st = scpi->announce_rig_run(guid); !st && !a.json)
+        std::cerr << "ats run: the rig's scanner did not take the run GUID (" << st.error().message
+                  << "): its devices keep their previous run-to-run state\n";
+  }
   auto device_ids = station::register_run_devices(dbh, run_id, plan);
   if (!device_ids) return fail(app::kExitRuntime, device_ids.error().message);
   auto writer = db::SampleWriter::open(db_path);
@@ -342,16 +356,32 @@ int run_command(const RunArgs& a) {
   if (auto st = lease->end(dbh, station::to_string(sum.final_state)); !st)
     std::cerr << "ats run: store: " << st.error().message << "\n";
 
+  // [acceptance] is judged on each device's fit of the run, recorded as an event per device.
+  std::vector<station::DeviceVerdict> verdicts = sum.verdicts;
+  if (closed && sum.final_state == RunState::completed && plan.acceptance) {
+    if (!a.json) std::cout << "fitting " << verdicts.size() << " device(s) for [acceptance] …" << std::endl;
+    const auto acc = station::accept_run(dbh, run_id, sum.run_time_s);
+    if (acc.failure != station::FitJobFailure::none)
+      return fail(acc.failure == station::FitJobFailure::runtime ? app::kExitRuntime : app::kExitBadInput,
+                  "acceptance: " + acc.message);
+    for (const auto& d : acc.devices) {
+      for (auto& v : verdicts) {
+        if (v.serial != d.verdict.serial) continue;
+        v.checks.insert(v.checks.end(), d.verdict.checks.begin(), d.verdict.checks.end());
+        v.overall = station::overall_of(v.checks);
+      }
+    }
+  }
+
   bool any_fail = false;
-  for (const auto& v : sum.verdicts) {
+  for (const auto& v : verdicts) {
     any_fail = any_fail || v.overall == station::OverallVerdict::fail;
     if (a.json) {
-      nlohmann::json checks = nlohmann::json::array();
-      for (const auto& c : v.checks)
-        checks.push_back({{"name", c.name}, {"status", station::to_string(c.status)}, {"value", c.value},
-                          {"limit", c.limit}, {"unit", c.unit}, {"detail", c.detail}});
-      std::cout << ats::app::json_text(nlohmann::json{{"type", "verdict"}, {"serial", v.serial}, {"verdict", station::to_string(v.overall)},
-                                  {"checks", checks}}, -1) << "\n";
+      std::cout << ats::app::json_text(nlohmann::json{{"type", "verdict"}, {"serial", v.serial},
+                                                      {"verdict", station::to_string(v.overall)},
+                                                      {"checks", station::to_json(v.checks)}},
+                                       -1)
+                << "\n";
     } else {
       std::cout << station::format_verdict_line(v) << "\n";
     }
