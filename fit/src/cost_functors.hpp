@@ -48,11 +48,9 @@ class LagCache {
     temp_.resize(p_.size());
     dtemp_.resize(p_.size());
     for (const auto& [b, e] : p_.runs) {
-      std::vector<double> t(p_.time_s.begin() + b, p_.time_s.begin() + e);
-      std::vector<double> c(p_.case_c.begin() + b, p_.case_c.begin() + e);
-      const auto l = lag_temperature(t, c, tau);
-      std::copy(l.temp_c.begin(), l.temp_c.end(), temp_.begin() + b);
-      std::copy(l.dtemp_dtau_c_per_s.begin(), l.dtemp_dtau_c_per_s.end(), dtemp_.begin() + b);
+      const std::size_t n = e - b;
+      lag_temperature(std::span<const double>(p_.time_s.data() + b, n), std::span<const double>(p_.case_c.data() + b, n),
+                      tau, std::span<double>(temp_.data() + b, n), std::span<double>(dtemp_.data() + b, n));
     }
     tau_ = tau;
   }
@@ -100,6 +98,8 @@ class SampleResidual {
 
 /// All samples at once, for least squares with T known:
 ///   r = R·c(θ) − z,  ||r||² + ssr_const = Σ_i (y_i − model_i)²   (prepared.hpp: compress)
+/// With a lag column the coefficient vector ends with (τ − τ0): the full model to first
+/// order in τ about τ0 (exact value and Jacobian at τ0).
 class CompressedResidual {
  public:
   explicit CompressedResidual(std::shared_ptr<const Compressed> c) : c_(std::move(c)) {}
@@ -109,6 +109,7 @@ class CompressedResidual {
     const int f = static_cast<int>(c_->r.cols());
     std::vector<T> coef(static_cast<std::size_t>(f));
     expand_coefficients<T>(c_->fs, [&](int id) { return q[id][0]; }, coef.data());
+    if (c_->lag_column) coef[static_cast<std::size_t>(f - 1)] = q[kTau][0] - T(c_->tau0_s);
     for (int row = 0; row < c_->r.rows(); ++row) {
       T acc = T(-c_->z[row]);
       for (int j = 0; j < f; ++j) acc += c_->r(row, j) * coef[static_cast<std::size_t>(j)];

@@ -11,31 +11,9 @@ constexpr double kUgPerG = 1e6;
 // The samples of every run except `skip`, with the scaling of the full data kept
 // (so θ of a fold is in the same units as θ of the full fit).
 Prepared without_run(const Prepared& p, std::size_t skip) {
-  Prepared t;
-  t.device_sensor = p.device_sensor;
-  t.t_ref_c = p.t_ref_c;
-  t.t_scale_c = p.t_scale_c;
-  t.k1_scale = p.k1_scale;
-  for (std::size_t r = 0; r < p.runs.size(); ++r) {
-    if (r == skip) continue;
-    const auto [b, e] = p.runs[r];
-    const std::size_t at = t.size();
-    for (std::size_t i = b; i < e; ++i) {
-      t.src_index.push_back(p.src_index[i]);
-      t.time_s.push_back(p.time_s[i]);
-      t.y.push_back(p.y[i]);
-      t.ai.push_back(p.ai[i]);
-      t.ap.push_back(p.ap[i]);
-      t.ao.push_back(p.ao[i]);
-      t.case_c.push_back(p.case_c[i]);
-      t.temp_c.push_back(p.temp_c[i]);
-      t.branch.push_back(p.branch[i]);
-      t.rate_c_per_min.push_back(p.rate_c_per_min[i]);
-      t.run.push_back(p.run[i]);
-    }
-    t.runs.push_back({at, t.size()});
-  }
-  return t;
+  std::vector<bool> keep(p.size(), true);
+  for (std::size_t i = p.runs[skip].first; i < p.runs[skip].second; ++i) keep[i] = false;
+  return subset(p, keep);
 }
 }  // namespace
 

@@ -81,36 +81,6 @@ ParamVector internal_theta(const NominalCoefficients& nom, int n, int m, double 
   return th;
 }
 
-// Model derivatives at sample i: ∂y/∂θ_id for every id, and ∂y/∂T (per °C).
-void derivatives(const Prepared& p, std::size_t i, const ParamVector& th, double dtemp_dtau,
-                 std::array<double, kNumParams>& d, double& dy_dtemp) {
-  const double u = (p.temp_c[i] - p.t_ref_c) / p.t_scale_c;
-  double pw[kMaxOrder + 1];
-  pw[0] = 1.0;
-  for (int k = 1; k <= kMaxOrder; ++k) pw[k] = pw[k - 1] * u;
-  double b = 0.0, db = 0.0, s = 1.0, ds = 0.0;
-  for (int k = 0; k <= kMaxOrder; ++k) {
-    b += th[b_id(k)] * pw[k];
-    if (k > 0) db += k * th[b_id(k)] * pw[k - 1];
-  }
-  for (int k = 1; k <= kMaxOrder; ++k) {
-    s += th[s_id(k)] * pw[k];
-    ds += k * th[s_id(k)] * pw[k - 1];
-  }
-  const double k1 = th[kK1];
-  const double a = b + p.ai[i] + th[kK2] * p.ai[i] * p.ai[i] + th[kDeltaO] * p.ap[i] - th[kDeltaP] * p.ao[i];
-  for (int k = 0; k <= kMaxOrder; ++k) d[b_id(k)] = k1 * s * pw[k];
-  for (int k = 1; k <= kMaxOrder; ++k) d[s_id(k)] = k1 * pw[k] * a;
-  d[kK1] = s * a + th[kH] * p.branch[i] + th[kC] * p.rate_c_per_min[i];
-  d[kK2] = k1 * s * p.ai[i] * p.ai[i];
-  d[kDeltaO] = k1 * s * p.ap[i];
-  d[kDeltaP] = -k1 * s * p.ao[i];
-  d[kH] = k1 * p.branch[i];
-  d[kC] = k1 * p.rate_c_per_min[i];
-  dy_dtemp = k1 * (ds * a + s * db) / p.t_scale_c;
-  d[kTau] = dy_dtemp * dtemp_dtau;
-}
-
 }  // namespace
 
 Result<PlanCovariance> predict_plan_covariance(const std::vector<FitSample>& samples,
@@ -145,14 +115,6 @@ Result<PlanCovariance> predict_plan_covariance(const std::vector<FitSample>& sam
   double tau = 0.0;
   if (!p.device_sensor) tau = opt.lag == LagMode::auto_fit ? nom.tau_s : (opt.lag == LagMode::fixed ? opt.tau_s : 0.0);
   set_lag(p, tau);
-  std::vector<double> dtemp_dtau(p.size(), 0.0);
-  if (!p.device_sensor && tau > 0.0)
-    for (const auto& [b, e] : p.runs) {
-      std::vector<double> t(p.time_s.begin() + b, p.time_s.begin() + e);
-      std::vector<double> c(p.case_c.begin() + b, p.case_c.begin() + e);
-      const auto l = lag_temperature(t, c, tau);
-      std::copy(l.dtemp_dtau_c_per_s.begin(), l.dtemp_dtau_c_per_s.end(), dtemp_dtau.begin() + b);
-    }
   const int n = nmax, m = chk.sf ? mmax : 0;
   for (int k = n + 1; k <= kMaxOrder; ++k)
     if (st.status[b_id(k)] == TermStatus::estimated) st.set(b_id(k), TermStatus::not_modelled);
@@ -174,14 +136,11 @@ Result<PlanCovariance> predict_plan_covariance(const std::vector<FitSample>& sam
   const double sig_t = p.device_sensor ? noise.temp_noise_c : 0.0;
   double max_abs_rate = 0.0, max_abs_dtdtau = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    std::array<double, kNumParams> d{};
-    double dydt = 0.0;
-    derivatives(p, i, th, dtemp_dtau[i], d, dydt);
-    for (int j = 0; j < nall; ++j) jac(static_cast<Eigen::Index>(i), j) = d[ids[j]];
-    const double s_u = d[kB0] / th[kK1];  // ∂y/∂β0 = K1·S(u)
-    var[static_cast<Eigen::Index>(i)] = s_u * s_u * sig_g * sig_g + dydt * dydt * sig_t * sig_t;
+    const ModelGradient g = model_gradient(p, i, th);
+    for (int j = 0; j < nall; ++j) jac(static_cast<Eigen::Index>(i), j) = g.d[ids[j]];
+    var[static_cast<Eigen::Index>(i)] = g.s_of_u * g.s_of_u * sig_g * sig_g + g.dy_dtemp * g.dy_dtemp * sig_t * sig_t;
     max_abs_rate = std::max(max_abs_rate, std::abs(p.rate_c_per_min[i]));
-    max_abs_dtdtau = std::max(max_abs_dtdtau, std::abs(dtemp_dtau[i]));
+    max_abs_dtdtau = std::max(max_abs_dtdtau, std::abs(p.dtemp_dtau[i]));
   }
   const Eigen::MatrixXd info_all = jac.transpose() * jac;
   for (const auto& [id, why] : find_undetermined(info_all, ids, opt.rank_tolerance))

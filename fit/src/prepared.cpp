@@ -70,6 +70,40 @@ Eigen::MatrixXd monomial_to_legendre(int deg) {
   return m;
 }
 
+// The distinct values of v, ascending (the a_i of a run take a few values: collect them first).
+std::vector<double> sorted_distinct(const std::vector<double>& v) {
+  constexpr std::size_t kFewValues = 64;
+  std::vector<double> out;
+  for (double x : v) {
+    if (std::find(out.begin(), out.end(), x) != out.end()) continue;
+    if (out.size() == kFewValues) {  // many values: sort them all
+      out = v;
+      break;
+    }
+    out.push_back(x);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+// Rate window of every sample: first index with t ≥ t_i − w, last with t ≤ t_i + w, in its run.
+void set_windows(Prepared& p) {
+  p.win_lo.resize(p.size());
+  p.win_hi.resize(p.size());
+  const double w = p.rate_window_s;
+  for (const auto& [b, e] : p.runs) {
+    std::size_t lo = b, hi = b;
+    for (std::size_t i = b; i < e; ++i) {
+      while (p.time_s[lo] < p.time_s[i] - w) ++lo;
+      if (hi < i) hi = i;
+      while (hi + 1 < e && p.time_s[hi + 1] <= p.time_s[i] + w) ++hi;
+      p.win_lo[i] = lo;
+      p.win_hi[i] = hi;
+    }
+  }
+}
+
 void legendre(double u, int deg, double* out) {
   out[0] = 1.0;
   if (deg >= 1) out[1] = u;
@@ -100,18 +134,21 @@ Result<Prepared> prepare(const FitDataset& data, const FitOptions& opt, DataChec
   Prepared p;
   p.t_ref_c = opt.t_ref_c;
   p.device_sensor = all_device;
+  p.rate_window_s = opt.rate_window_s;
+  p.rate_deadband_c_per_min = opt.rate_deadband_c_per_min;
   p.src_index.resize(s.size());
   std::iota(p.src_index.begin(), p.src_index.end(), std::size_t{0});
-  std::stable_sort(p.src_index.begin(), p.src_index.end(), [&](std::size_t a, std::size_t b) {
+  const auto before = [&](std::size_t a, std::size_t b) {
     if (s[a].run_index != s[b].run_index) return s[a].run_index < s[b].run_index;
     return s[a].time_s < s[b].time_s;
-  });
+  };
+  if (!std::is_sorted(p.src_index.begin(), p.src_index.end(), before))
+    std::stable_sort(p.src_index.begin(), p.src_index.end(), before);
   const std::size_t n = s.size();
-  for (auto* v : {&p.time_s, &p.y, &p.ai, &p.ap, &p.ao, &p.case_c, &p.temp_c, &p.branch,
+  for (auto* v : {&p.time_s, &p.y, &p.ai, &p.ap, &p.ao, &p.case_c, &p.temp_c, &p.dtemp_dtau, &p.branch,
                   &p.rate_c_per_min})
     v->resize(n);
   p.run.resize(n);
-  std::vector<double> source_c(n);
   for (std::size_t i = 0; i < n; ++i) {
     const FitSample& x = s[p.src_index[i]];
     p.time_s[i] = x.time_s;
@@ -120,25 +157,14 @@ Result<Prepared> prepare(const FitDataset& data, const FitOptions& opt, DataChec
     p.ap[i] = x.pendulous_g;
     p.ao[i] = x.output_axis_g;
     p.case_c[i] = x.case_temp_c;
+    p.temp_c[i] = all_device ? *x.device_temp_c : x.case_temp_c;
     p.run[i] = x.run_index;
-    source_c[i] = all_device ? *x.device_temp_c : x.case_temp_c;
     if (i == 0 || p.run[i] != p.run[i - 1]) p.runs.push_back({i, i});
     p.runs.back().second = i + 1;
   }
-  p.temp_c = source_c;
-  // rate: central difference of the source temperature over ±rate_window_s, °C/min.
-  for (const auto& [b, e] : p.runs) {
-    std::size_t lo = b, hi = b;
-    for (std::size_t i = b; i < e; ++i) {
-      while (p.time_s[lo] < p.time_s[i] - opt.rate_window_s) ++lo;
-      if (hi < i) hi = i;
-      while (hi + 1 < e && p.time_s[hi + 1] <= p.time_s[i] + opt.rate_window_s) ++hi;
-      const double dt = p.time_s[hi] - p.time_s[lo];
-      p.rate_c_per_min[i] = dt > 0.0 ? (source_c[hi] - source_c[lo]) / dt * 60.0 : 0.0;
-      const double r = p.rate_c_per_min[i];
-      p.branch[i] = r > opt.rate_deadband_c_per_min ? 1.0 : (r < -opt.rate_deadband_c_per_min ? -1.0 : 0.0);
-    }
-  }
+  set_windows(p);
+  set_rate_and_branch(p);  // of the temperature as read (τ = 0): the data checks below
+  const std::vector<double>& source_c = p.temp_c;
   double tmax = 0.0, tmin = source_c[0], tmx = source_c[0];
   for (double t : source_c) {
     tmax = std::max(tmax, std::abs(t - opt.t_ref_c));
@@ -148,8 +174,7 @@ Result<Prepared> prepare(const FitDataset& data, const FitOptions& opt, DataChec
   p.t_scale_c = tmax > 1e-6 ? tmax : 1.0;
 
   DataChecks c;
-  std::vector<double> levels = p.ai;
-  std::sort(levels.begin(), levels.end());
+  const std::vector<double> levels = sorted_distinct(p.ai);
   int nlev = 0;
   double last = -1e300;
   for (double a : levels) {
@@ -208,18 +233,72 @@ Result<Prepared> prepare(const FitDataset& data, const FitOptions& opt, DataChec
 }
 
 void set_lag(Prepared& p, double tau_s) {
-  if (p.device_sensor) return;
+  if (p.device_sensor) return;  // the sensor is the element: never lagged, ∂T/∂τ = 0
+  p.tau_s = tau_s > 0.0 ? tau_s : 0.0;
   for (const auto& [b, e] : p.runs) {
-    std::vector<double> t(p.time_s.begin() + b, p.time_s.begin() + e);
-    std::vector<double> c(p.case_c.begin() + b, p.case_c.begin() + e);
-    const auto lagged = lag_temperature(t, c, tau_s);
-    std::copy(lagged.temp_c.begin(), lagged.temp_c.end(), p.temp_c.begin() + b);
+    const std::size_t len = e - b;
+    lag_temperature(std::span<const double>(p.time_s.data() + b, len), std::span<const double>(p.case_c.data() + b, len),
+                    p.tau_s, std::span<double>(p.temp_c.data() + b, len), std::span<double>(p.dtemp_dtau.data() + b, len));
+  }
+  set_rate_and_branch(p);
+}
+
+void set_rate_and_branch(Prepared& p) {
+  const double db = p.rate_deadband_c_per_min;
+  const auto side = [&](std::size_t from, std::size_t to) {  // rate from `from` to `to`, °C/min; NaN: no span
+    const double dt = p.time_s[to] - p.time_s[from];
+    return dt > 0.0 ? (p.temp_c[to] - p.temp_c[from]) / dt * 60.0 : NAN;
+  };
+  const auto sign_beyond = [&](double r) { return r > db ? 1.0 : (r < -db ? -1.0 : 0.0); };
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const std::size_t lo = p.win_lo[i], hi = p.win_hi[i];
+    const double central = side(lo, hi);
+    p.rate_c_per_min[i] = std::isnan(central) ? 0.0 : central;
+    const double back = side(lo, i), fwd = side(i, hi);
+    double b = 0.0;
+    if (std::isnan(back)) b = std::isnan(fwd) ? 0.0 : sign_beyond(fwd);
+    else if (std::isnan(fwd)) b = sign_beyond(back);
+    else if (sign_beyond(back) == sign_beyond(fwd)) b = sign_beyond(back);
+    p.branch[i] = b;
   }
 }
 
-Compressed compress(const Prepared& p, const FeatureSet& fs) {
+double drate_dtau(const Prepared& p, std::size_t i) {
+  const std::size_t lo = p.win_lo[i], hi = p.win_hi[i];
+  const double dt = p.time_s[hi] - p.time_s[lo];
+  return dt > 0.0 ? (p.dtemp_dtau[hi] - p.dtemp_dtau[lo]) / dt * 60.0 : 0.0;
+}
+
+Prepared subset(const Prepared& p, const std::vector<bool>& keep) {
+  Prepared t;
+  t.device_sensor = p.device_sensor;
+  t.tau_s = p.tau_s;
+  t.t_ref_c = p.t_ref_c;
+  t.t_scale_c = p.t_scale_c;
+  t.k1_scale = p.k1_scale;
+  t.rate_window_s = p.rate_window_s;
+  t.rate_deadband_c_per_min = p.rate_deadband_c_per_min;
+  for (const auto& [b, e] : p.runs) {
+    const std::size_t at = t.size();
+    for (std::size_t i = b; i < e; ++i) {
+      if (!keep[i]) continue;
+      t.src_index.push_back(p.src_index[i]);
+      for (auto [to, from] : {std::pair{&t.time_s, &p.time_s}, {&t.y, &p.y}, {&t.ai, &p.ai}, {&t.ap, &p.ap},
+                              {&t.ao, &p.ao}, {&t.case_c, &p.case_c}, {&t.temp_c, &p.temp_c},
+                              {&t.dtemp_dtau, &p.dtemp_dtau}, {&t.branch, &p.branch},
+                              {&t.rate_c_per_min, &p.rate_c_per_min}})
+        to->push_back((*from)[i]);
+      t.run.push_back(p.run[i]);
+    }
+    if (t.size() > at) t.runs.push_back({at, t.size()});
+  }
+  set_windows(t);
+  return t;
+}
+
+Compressed compress(const Prepared& p, const FeatureSet& fs, const std::vector<double>* tau_column) {
   const Offsets o = offsets(fs);
-  const int f = o.total;
+  const int f = o.total + (tau_column ? 1 : 0);
   const int deg = std::max(fs.j_max, fs.m_max);
   constexpr int kChunk = 1024;
   Eigen::MatrixXd g = Eigen::MatrixXd::Zero(f, f);
@@ -244,6 +323,7 @@ Compressed compress(const Prepared& p, const FeatureSet& fs) {
       }
       if (fs.branch) row[o.br] = p.branch[i];
       if (fs.rate) row[o.rate] = p.rate_c_per_min[i];
+      if (tau_column) row[o.total] = (*tau_column)[i];
       yc[r] = p.y[i];
     }
     const auto blk = phi.topRows(rows);
@@ -263,6 +343,8 @@ Compressed compress(const Prepared& p, const FeatureSet& fs) {
     if (lam[k] > kGramRankTol * lmax) keep.push_back(k);
   Compressed out;
   out.fs = fs;
+  out.lag_column = tau_column != nullptr;
+  out.tau0_s = p.tau_s;
   Eigen::MatrixXd rl(keep.size(), f);
   out.z.resize(static_cast<int>(keep.size()));
   const Eigen::VectorXd phys = d.cwiseInverse().asDiagonal() * phy;
@@ -335,6 +417,71 @@ double model_scaled(const Prepared& p, std::size_t i, const ParamVector& th, dou
   const double a = b + p.ai[i] + th[kK2] * p.ai[i] * p.ai[i] + th[kDeltaO] * p.ap[i] -
                    th[kDeltaP] * p.ao[i];
   return th[kK1] * (s * a + th[kH] * p.branch[i] + th[kC] * p.rate_c_per_min[i]);
+}
+
+namespace {
+// B(u), B′(u), S(u), S′(u) of the internal parametrisation (param_layout.hpp).
+struct PolyParts {
+  double b = 0.0, db = 0.0, s = 1.0, ds = 0.0;
+};
+PolyParts poly_parts(const ParamVector& th, double u) {
+  PolyParts q;
+  q.b = th[b_id(kMaxOrder)];
+  q.s = th[s_id(kMaxOrder)];
+  for (int k = kMaxOrder - 1; k >= 0; --k) {
+    q.db = q.db * u + q.b;
+    q.b = q.b * u + th[b_id(k)];
+  }
+  for (int k = kMaxOrder - 1; k >= 1; --k) {
+    q.ds = q.ds * u + q.s;
+    q.s = q.s * u + th[s_id(k)];
+  }
+  q.ds = q.ds * u + q.s;  // S = 1 + u·(σ1 + u·(σ2 + …)): S′ = d/du of u·s(u)
+  q.s = 1.0 + q.s * u;
+  return q;
+}
+
+double accel_terms(const Prepared& p, std::size_t i, const ParamVector& th, double b) {
+  return b + p.ai[i] + th[kK2] * p.ai[i] * p.ai[i] + th[kDeltaO] * p.ap[i] - th[kDeltaP] * p.ao[i];
+}
+}  // namespace
+
+// y = K1·(S(u)·A + h·branch + c·rate),  A = B(u) + a_i + K2·a_i² + δo·a_p − δp·a_o
+ModelGradient model_gradient(const Prepared& p, std::size_t i, const ParamVector& th) {
+  const double u = (p.temp_c[i] - p.t_ref_c) / p.t_scale_c;
+  const PolyParts q = poly_parts(th, u);
+  const double k1 = th[kK1];
+  const double a = accel_terms(p, i, th, q.b);
+  ModelGradient g;
+  ParamVector& d = g.d;
+  double pw = 1.0;
+  for (int k = 0; k <= kMaxOrder; ++k, pw *= u) {
+    d[b_id(k)] = k1 * q.s * pw;
+    if (k > 0) d[s_id(k)] = k1 * pw * a;
+  }
+  const double hyst = th[kH] * p.branch[i] + th[kC] * p.rate_c_per_min[i];
+  d[kK1] = q.s * a + hyst;
+  d[kK2] = k1 * q.s * p.ai[i] * p.ai[i];
+  d[kDeltaO] = k1 * q.s * p.ap[i];
+  d[kDeltaP] = -k1 * q.s * p.ao[i];
+  d[kH] = k1 * p.branch[i];
+  d[kC] = k1 * p.rate_c_per_min[i];
+  g.dy_dtemp = k1 * (q.ds * a + q.s * q.db) / p.t_scale_c;
+  d[kTau] = g.dy_dtemp * p.dtemp_dtau[i] + k1 * th[kC] * drate_dtau(p, i);
+  g.value = k1 * (q.s * a + hyst);
+  g.s_of_u = q.s;
+  return g;
+}
+
+std::vector<double> tau_column(const Prepared& p, const ParamVector& th) {
+  std::vector<double> j(p.size());
+  const double k1 = th[kK1];
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const PolyParts q = poly_parts(th, (p.temp_c[i] - p.t_ref_c) / p.t_scale_c);
+    const double dy_dtemp = k1 * (q.ds * accel_terms(p, i, th, q.b) + q.s * q.db) / p.t_scale_c;
+    j[i] = dy_dtemp * p.dtemp_dtau[i] + (th[kC] != 0.0 ? k1 * th[kC] * drate_dtau(p, i) : 0.0);
+  }
+  return j;
 }
 
 }  // namespace ats::fit::detail

@@ -17,11 +17,18 @@ namespace ats::fit::detail {
 
 struct Prepared {
   std::vector<std::size_t> src_index;  ///< index into FitDataset::samples
-  std::vector<double> time_s, y, ai, ap, ao, case_c, temp_c, branch, rate_c_per_min;
+  std::vector<double> time_s, y, ai, ap, ao;
+  std::vector<double> case_c;      ///< case / fixture temperature as read
+  std::vector<double> temp_c;      ///< model temperature T: device sensor as read, or case_c lagged by tau_s
+  std::vector<double> dtemp_dtau;  ///< ∂T/∂τ at tau_s, °C/s (0 for the device sensor)
+  std::vector<double> branch, rate_c_per_min;  ///< from T (set_rate_and_branch)
+  std::vector<std::size_t> win_lo, win_hi;     ///< rate window of sample i: [win_lo, win_hi] in its run
   std::vector<int> run;
   std::vector<std::pair<std::size_t, std::size_t>> runs;  ///< [begin, end) per run
-  bool device_sensor = false;  ///< temp_c comes from the device sensor
+  bool device_sensor = false;  ///< temp_c is the device sensor (never lagged)
+  double tau_s = 0.0;          ///< lag of temp_c behind case_c, s (0: none)
   double t_ref_c = 25.0, t_scale_c = 1.0, k1_scale = 1.0;
+  double rate_window_s = 120.0, rate_deadband_c_per_min = 0.05;
   std::size_t size() const { return y.size(); }
 };
 
@@ -37,8 +44,25 @@ struct DataChecks {
 /// estimate k1_scale (slope of output on a_i, or the nominal K1). Fails on bad input.
 [[nodiscard]] Result<Prepared> prepare(const FitDataset& data, const FitOptions& opt, DataChecks* checks);
 
-/// Set temp_c: device sensor as read, or the case temperature lagged by tau_s per run.
+/// Set temp_c and dtemp_dtau: device sensor as read, or the case temperature lagged by
+/// tau_s per run (lag.hpp); then rate and branch from that model temperature.
 void set_lag(Prepared& p, double tau_s);
+
+/// rate_c_per_min and branch from temp_c (FitOptions::rate_window_s, rate_deadband_c_per_min):
+///   rate_i     = (T_hi − T_lo)/(t_hi − t_lo)·60   over the window [t_i − w, t_i + w] of its run
+///   back_i     = (T_i − T_lo)/(t_i − t_lo)·60,   fwd_i = (T_hi − T_i)/(t_hi − t_i)·60
+///   branch_i   = +1 when back_i and fwd_i both exceed the deadband, −1 when both are below
+///                −deadband, else 0 (a side with no time span is left out).
+/// A sample is on a branch only when the temperature moves the same way before and after it,
+/// so the branch neither starts before a ramp nor outlasts it.
+void set_rate_and_branch(Prepared& p);
+
+/// ∂rate_i/∂τ (°C/min per s) from dtemp_dtau over the same window.
+double drate_dtau(const Prepared& p, std::size_t i);
+
+/// The samples with keep[i] (runs kept in order, rate windows recomputed, every per-sample
+/// field copied, rate/branch as they were). keep.size() == p.size().
+Prepared subset(const Prepared& p, const std::vector<bool>& keep);
 
 /// Which columns the linear expansion of the model has.
 struct FeatureSet {
@@ -53,14 +77,22 @@ struct FeatureSet {
 /// Least-squares compression: ||Φc − y||² = ||R·c − z||² + ssr_const for every c,
 /// with c the monomial coefficients of the expansion (R in monomial form, built from
 /// Legendre features for conditioning).
+///
+/// With a lag column (`tau_column` given to compress): one more feature j_i (the model's
+/// ∂y_i/∂τ at the τ of the compression, tau0_s), whose coefficient is (τ − tau0_s):
+///   y ≈ Φ(τ0)·c(θ) + (τ − τ0)·j        (the full model to first order in τ about τ0)
+/// exact in value at τ = τ0 and exact in its Jacobian there (variable projection, solve.hpp).
 struct Compressed {
   FeatureSet fs;
-  Eigen::MatrixXd r;  ///< rank × F
+  Eigen::MatrixXd r;  ///< rank × F (F + 1 with the lag column)
   Eigen::VectorXd z;  ///< rank
   double ssr_const = 0.0;
+  bool lag_column = false;
+  double tau0_s = 0.0;  ///< τ at which the features were evaluated (lag column only)
 };
 
-Compressed compress(const Prepared& p, const FeatureSet& fs);
+/// One pass over the samples (O(N·F²)). tau_column: nullptr, or N values j_i (lag column).
+Compressed compress(const Prepared& p, const FeatureSet& fs, const std::vector<double>* tau_column = nullptr);
 
 /// Expanded monomial coefficient vector c(θ) of the model for a feature set
 /// (templated so Ceres can differentiate it). params[id] is coefficient id.
@@ -88,6 +120,7 @@ void expand_coefficients(const FeatureSet& fs, const Get& param, T* c) {
   if (fs.rate) c[at++] = k1 * param(kC);
 }
 
+
 /// Linear least squares over the expansion restricted to the columns a model with
 /// orders (n, m) uses; gives the initial θ (products split to first order) and the SSR.
 struct LinearStart {
@@ -99,5 +132,18 @@ LinearStart linear_start(const Compressed& c, int n, int m, bool sf_free, const 
 /// Model value (scaled) and S(u) at sample i with parameters theta and temperature temp_c.
 double model_scaled(const Prepared& p, std::size_t i, const ParamVector& theta, double temp_c,
                     double* s_of_u);
+
+/// The model at sample i (temperature p.temp_c[i]) and its derivatives:
+///   d[id]    = ∂y/∂θ_id for every coefficient (scaled units); d[kTau] = ∂y/∂T·∂T/∂τ + K1·c·∂rate/∂τ
+///   dy_dtemp = ∂y/∂T = K1·(S′(u)·A + S(u)·B′(u))/T_scale, per °C
+///   s_of_u   = S(u)
+struct ModelGradient {
+  double value = 0.0, dy_dtemp = 0.0, s_of_u = 1.0;
+  ParamVector d{};
+};
+ModelGradient model_gradient(const Prepared& p, std::size_t i, const ParamVector& theta);
+
+/// model_gradient(p, i, theta).d[kTau] for every sample: the lag column of compress().
+std::vector<double> tau_column(const Prepared& p, const ParamVector& theta);
 
 }  // namespace ats::fit::detail

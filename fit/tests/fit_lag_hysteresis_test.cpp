@@ -52,6 +52,43 @@ TEST(LagTemperature, AgreesWithFineRk4IntegrationOfTheChamberProfile) {
   for (std::size_t i = 0; i < t.size(); ++i) ASSERT_NEAR(lag.temp_c[i], rk4[i], kRk4ToleranceC) << i;
 }
 
+TEST(LagTemperature, HoldsTheElementForReadingsTakenAtTheSameTime) {
+  // GIVEN a ramp read twice at every time (two positions of one sample), τ = 300 s
+  const std::vector<double> t = {0, 0, 60, 60, 120, 120}, c = {20, 20, 21, 21, 22, 22};
+  const std::vector<double> once_t = {0, 60, 120}, once_c = {20, 21, 22};
+  const auto twice = lag_temperature(t, c, 300.0), once = lag_temperature(once_t, once_c, 300.0);
+  // THEN both readings of a time see the element where the single series has it (no reset to
+  // the case temperature): equal to round-off.
+  constexpr double kRoundOffC = 1e-12;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    EXPECT_NEAR(twice.temp_c[i], once.temp_c[i / 2], kRoundOffC) << i;
+    EXPECT_NEAR(twice.dtemp_dtau_c_per_s[i], once.dtemp_dtau_c_per_s[i / 2], kRoundOffC) << i;
+  }
+  EXPECT_LT(twice.temp_c[5], 22.0 - 0.1);  // still lagging: 22 − r·τ·(1 − e^{−t/τ}) ≈ 21.7 °C
+}
+
+TEST(ThermalFit, RecoversTheLagTimeConstantWhenPositionsShareTheirSampleTime) {
+  // GIVEN ±1 g read at every sample time with one case reading (as the station stores them)
+  test::Truth tr;
+  tr.tau_s = 600.0;
+  test::Profile p;
+  p.device_sensor = false;
+  p.positions_share_time = true;
+  FitOptions o;
+  o.order_selection = OrderSelection::fixed;
+  o.bias_order = 1;
+  o.sf_order = 1;
+  const auto r = fit_thermal_model(test::simulate(tr, p, 26), o);
+  ASSERT_TRUE(r) << r.error().message;
+  const FitResult& f = r.value();
+  ASSERT_EQ(f.tau_s.status, TermStatus::estimated) << f.tau_s.reason;
+  EXPECT_LE(std::abs(*f.tau_s.value - tr.tau_s), kSigmas * *f.tau_s.sigma)
+      << *f.tau_s.value << " ± " << *f.tau_s.sigma;
+  // Residual at the noise level (15 %: RMS estimate of 1240 samples, and a misfit of the lag
+  // would leave tens of µg).
+  EXPECT_NEAR(f.residual_rms_ug, tr.noise_ug, 0.15 * tr.noise_ug);
+}
+
 TEST(ThermalFit, RecoversTheLagTimeConstantFromCaseTemperatureOnly) {
   // GIVEN a device without its own sensor, lagging the case by τ = 600 s
   test::Truth tr;
@@ -101,6 +138,47 @@ TEST(ThermalFit, RecoversHysteresisFromHeatingAndCoolingBranches) {
   EXPECT_LE(std::abs(*h.value - tr.h_g), kSigmas * *h.sigma) << *h.value << " ± " << *h.sigma;
   // Determined well enough to tell 10 µg from zero (σ below 2 µg with 620 samples of 5 µg).
   EXPECT_LT(*h.sigma, 2e-6);
+}
+
+// Issue #15's bar for the branch rule: ĥ within 2 % of h when the hysteresis follows the
+// ramps (fit_sim.hpp: the element's own heating/cooling). 0.5 µg noise makes σ_h ≈ 0.1 µg,
+// so 2 % of 20 µg is several σ and a branch switching ~100 s early (ĥ ≈ 0.96·h) fails.
+constexpr double kBranchRelative = 0.02;
+
+FitResult fit_hysteresis_sharp(const test::Profile& p, double tau_s, unsigned seed) {
+  test::Truth tr;
+  tr.h_g = 20e-6;
+  tr.noise_ug = 0.5;
+  tr.tau_s = tau_s;
+  FitOptions o;
+  o.order_selection = OrderSelection::fixed;
+  o.bias_order = 2;
+  o.sf_order = 1;
+  auto r = fit_thermal_model(test::simulate(tr, p, seed), o);
+  EXPECT_TRUE(r) << r.error().message;
+  return r ? r.value() : FitResult{};
+}
+
+TEST(ThermalFit, HysteresisBranchDoesNotSwitchBeforeTheRampStarts) {
+  // GIVEN a device sensor and hysteresis that switches exactly when the element starts moving
+  const FitResult f = fit_hysteresis_sharp(test::Profile{}, 0.0, 27);
+  ASSERT_EQ(f.hysteresis_g.status, TermStatus::estimated) << f.hysteresis_g.reason;
+  // THEN ĥ is within 2 % of h
+  EXPECT_NEAR(*f.hysteresis_g.value / 20e-6, 1.0, kBranchRelative) << *f.hysteresis_g.value << " ± " << *f.hysteresis_g.sigma;
+}
+
+TEST(ThermalFit, HysteresisBranchFollowsTheLaggedModelTemperature) {
+  // GIVEN case temperature only, τ = 600 s: the element keeps heating ~τ·ln(rate/deadband)
+  // after the case ramp ends, and the hysteresis follows the element
+  test::Profile p;
+  p.device_sensor = false;
+  const FitResult f = fit_hysteresis_sharp(p, 600.0, 28);
+  ASSERT_EQ(f.tau_s.status, TermStatus::estimated) << f.tau_s.reason;
+  ASSERT_EQ(f.hysteresis_g.status, TermStatus::estimated) << f.hysteresis_g.reason;
+  // THEN the branch of the model temperature gives ĥ within 2 % of h (the case's own rate
+  // would end the branch at the end of each ramp, ~30 min early)
+  EXPECT_NEAR(*f.hysteresis_g.value / 20e-6, 1.0, kBranchRelative) << *f.hysteresis_g.value << " ± " << *f.hysteresis_g.sigma;
+  EXPECT_LE(std::abs(*f.tau_s.value - 600.0), kSigmas * *f.tau_s.sigma) << *f.tau_s.value;
 }
 
 TEST(ThermalFit, RecoversTheRateFormOfHysteresisWhenSwitchedOn) {

@@ -4,8 +4,12 @@
 // to start_c, at rate_c_per_min. Element temperature: dT/dt = (T_case − T)/τ integrated by RK4 with
 // a 0.5 s step (independent of fit/src/lag.cpp). Output (DOMAIN.md model):
 //   output = K1(T)·(K0(T) + a_i + K2·a_i² + δo·a_p − δp·a_o) + K1_ref·(h·branch + c·rate) + K1_ref·noise
-// branch/rate use the same rule as the fit (central difference ±120 s of the temperature source,
-// deadband 0.05 °C/min), so h and c mean the same thing on both sides.
+// The hysteresis follows the element's own motion: branch = sign of its instantaneous dT/dt (just
+// before the sample; (T_case − T)/τ, or the case slope without lag) beyond the 0.05 °C/min
+// deadband — +1 exactly while the element heats. rate = central difference ±120 s of the element
+// temperature (the fit's definition of the c·rate term). Readings may carry white noise
+// (case_noise_c, device_noise_c); with positions_share_time every orientation is read at each
+// sample time with one case reading, as the station stores multi-position samples.
 #pragma once
 
 #include <cmath>
@@ -40,6 +44,9 @@ struct Profile {
   bool device_sensor = true;  ///< write device_temp_c (= element temperature)
   int run_index = 0;
   double time_offset_s = 0.0;
+  double case_noise_c = 0.0;    ///< white noise of each case reading, °C rms
+  double device_noise_c = 0.0;  ///< white noise of each device-sensor reading, °C rms
+  bool positions_share_time = false;  ///< all orientations_g at every sample time (one case reading)
 };
 
 inline double case_temp(const Profile& p, double t) {
@@ -66,20 +73,27 @@ inline double profile_length_s(const Profile& p) {
   return 3 * p.soak_s + (p.hot_c - p.start_c) / r + (p.hot_c - p.cold_c) / r + (p.start_c - p.cold_c) / r;
 }
 
-inline void branch_rate(const std::vector<double>& t, const std::vector<double>& temp,
-                        std::vector<double>& branch, std::vector<double>& rate) {
-  constexpr double kWindowS = 120.0, kDeadband = 0.05;  // FitOptions defaults
+/// Central difference ±120 s (FitOptions::rate_window_s) of temp over the sample times, °C/min.
+inline std::vector<double> central_rate(const std::vector<double>& t, const std::vector<double>& temp) {
+  constexpr double kWindowS = 120.0;
   const std::size_t n = t.size();
-  branch.assign(n, 0.0);
-  rate.assign(n, 0.0);
+  std::vector<double> rate(n, 0.0);
   for (std::size_t i = 0, lo = 0, hi = 0; i < n; ++i) {
     while (t[lo] < t[i] - kWindowS) ++lo;
     if (hi < i) hi = i;
     while (hi + 1 < n && t[hi + 1] <= t[i] + kWindowS) ++hi;
     const double dt = t[hi] - t[lo];
     rate[i] = dt > 0 ? (temp[hi] - temp[lo]) / dt * 60.0 : 0.0;
-    branch[i] = rate[i] > kDeadband ? 1.0 : (rate[i] < -kDeadband ? -1.0 : 0.0);
   }
+  return rate;
+}
+
+/// +1 / −1 / 0: the element heating / cooling / neither just before time t (deadband 0.05 °C/min).
+inline double true_branch(const Profile& p, double tau_s, double t, double elem_c) {
+  constexpr double kDeadbandCPerMin = 0.05, kBeforeS = 1e-3;
+  const double rate_c_per_min = tau_s > 0 ? (case_temp(p, t) - elem_c) / tau_s * 60.0
+                                          : (case_temp(p, t) - case_temp(p, t - kBeforeS)) / kBeforeS * 60.0;
+  return rate_c_per_min > kDeadbandCPerMin ? 1.0 : (rate_c_per_min < -kDeadbandCPerMin ? -1.0 : 0.0);
 }
 
 /// Element temperature at the sample times (RK4, 0.5 s step; T(0) = T_case(0)).
@@ -107,44 +121,47 @@ inline std::vector<double> element_temps(const Profile& p, double tau_s, const s
 
 /// Samples of one run; appends to `out`.
 inline void simulate_run(const Truth& tr, const Profile& p, std::mt19937_64& rng, FitDataset& out) {
-  std::normal_distribution<double> noise(0.0, tr.noise_ug * 1e-6);
+  std::normal_distribution<double> noise(0.0, tr.noise_ug * 1e-6), unit(0.0, 1.0);
   std::vector<double> t;
   for (double x = 0.0; x <= profile_length_s(p); x += p.interval_s) t.push_back(x);
   const std::vector<double> elem = element_temps(p, tr.tau_s, t);
-  std::vector<double> cs(t.size());
-  for (std::size_t i = 0; i < t.size(); ++i) cs[i] = case_temp(p, t[i]);
-  std::vector<double> branch, rate;
-  branch_rate(t, p.device_sensor ? elem : cs, branch, rate);
+  const std::vector<double> rate = central_rate(t, elem);
+  const std::size_t per_time = p.positions_share_time ? p.orientations_g.size() : 1;
   for (std::size_t i = 0; i < t.size(); ++i) {
-    FitSample s;
-    s.time_s = t[i] + p.time_offset_s;
-    s.run_index = p.run_index;
-    s.case_temp_c = cs[i];
-    if (p.device_sensor) s.device_temp_c = elem[i];
-    if (p.tumble) {
-      const double th = p.tumble_deg[i % p.tumble_deg.size()] * M_PI / 180.0;
-      s.input_g = std::cos(th);
-      s.pendulous_g = std::sin(th);
-      s.output_axis_g = 0.3 * std::sin(2 * th);  // some a_o variation so δp is observable
-    } else {
-      s.input_g = p.orientations_g[i % p.orientations_g.size()];
+    // Noise is drawn only when asked, so noise-free profiles keep their random stream.
+    const double case_read = case_temp(p, t[i]) + (p.case_noise_c > 0 ? p.case_noise_c * unit(rng) : 0.0);
+    const double branch = true_branch(p, tr.tau_s, t[i], elem[i]);
+    for (std::size_t k = 0; k < per_time; ++k) {
+      FitSample s;
+      s.time_s = t[i] + p.time_offset_s;
+      s.run_index = p.run_index;
+      s.case_temp_c = case_read;
+      if (p.device_sensor) s.device_temp_c = elem[i] + (p.device_noise_c > 0 ? p.device_noise_c * unit(rng) : 0.0);
+      if (p.tumble) {
+        const double th = p.tumble_deg[i % p.tumble_deg.size()] * M_PI / 180.0;
+        s.input_g = std::cos(th);
+        s.pendulous_g = std::sin(th);
+        s.output_axis_g = 0.3 * std::sin(2 * th);  // some a_o variation so δp is observable
+      } else {
+        s.input_g = p.orientations_g[(p.positions_share_time ? k : i) % p.orientations_g.size()];
+      }
+      const double d = elem[i] - tr.t_ref_c;
+      double k0 = 0.0, sf = 0.0, dk = 1.0;
+      for (double bk : tr.b) {
+        k0 += bk * dk;
+        dk *= d;
+      }
+      dk = d;
+      for (double sk : tr.s) {
+        sf += sk * dk;
+        dk *= d;
+      }
+      const double k1 = tr.k1_ref * (1.0 + sf);
+      s.output = k1 * (k0 + s.input_g + tr.k2 * s.input_g * s.input_g + tr.delta_o * s.pendulous_g -
+                       tr.delta_p * s.output_axis_g) +
+                 tr.k1_ref * (tr.h_g * branch + tr.c_g_per_c_per_min * rate[i] + noise(rng));
+      out.samples.push_back(s);
     }
-    const double d = elem[i] - tr.t_ref_c;
-    double k0 = 0.0, sf = 0.0, dk = 1.0;
-    for (double bk : tr.b) {
-      k0 += bk * dk;
-      dk *= d;
-    }
-    dk = d;
-    for (double sk : tr.s) {
-      sf += sk * dk;
-      dk *= d;
-    }
-    const double k1 = tr.k1_ref * (1.0 + sf);
-    s.output = k1 * (k0 + s.input_g + tr.k2 * s.input_g * s.input_g + tr.delta_o * s.pendulous_g -
-                     tr.delta_p * s.output_axis_g) +
-               tr.k1_ref * (tr.h_g * branch[i] + tr.c_g_per_c_per_min * rate[i] + noise(rng));
-    out.samples.push_back(s);
   }
 }
 
