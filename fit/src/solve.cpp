@@ -13,11 +13,12 @@ ceres::Solver::Options solver_options(bool per_sample) {
   o.linear_solver_type = per_sample ? ceres::DENSE_NORMAL_CHOLESKY : ceres::DENSE_QR;
   o.max_num_iterations = 200;
   if (per_sample) {
-    // 1 M residuals per evaluation: stop once the cost changes by < 1e-12 relative
-    // (parameters then move far below their σ).
-    o.function_tolerance = 1e-12;
+    // Robust fits (one residual per sample): run until the cost stops changing within its
+    // round-off; a solve judged by the cost stalls ~1e-5 σ from the minimum, where the cost
+    // change of the remaining step falls below that round-off.
+    o.function_tolerance = 1e-16;
     o.gradient_tolerance = 1e-16;
-    o.parameter_tolerance = 1e-10;
+    o.parameter_tolerance = 1e-12;
   } else {
     // Tight tolerances: the linear case must match a direct solve to ~1e-9 relative.
     o.function_tolerance = 1e-16;
@@ -44,7 +45,7 @@ void run(ceres::Problem& problem, ParamVector& theta, const SolveRequest& req, b
     if (!req.free[k]) problem.SetParameterBlockConstant(&theta[k]);
     else out.free_ids.push_back(k);
   }
-  if (req.lag_free && req.free[kTau]) {
+  if (req.free[kTau] && req.tau_hi_s > req.tau_lo_s) {
     problem.SetParameterLowerBound(&theta[kTau], 0, req.tau_lo_s);
     problem.SetParameterUpperBound(&theta[kTau], 0, req.tau_hi_s);
   }
@@ -55,7 +56,7 @@ void run(ceres::Problem& problem, ParamVector& theta, const SolveRequest& req, b
   out.message = summary.message;
   out.ok = summary.IsSolutionUsable();
   out.theta = theta;
-  if (!out.ok || !req.want_covariance) return;
+  if (!out.ok || !(req.want_covariance || req.want_information)) return;
 
   const int nf = static_cast<int>(out.free_ids.size());
   out.information = Eigen::MatrixXd::Zero(nf, nf);
@@ -73,7 +74,7 @@ void run(ceres::Problem& problem, ParamVector& theta, const SolveRequest& req, b
     Eigen::Map<const Eigen::MatrixXd> jm(jac_store.data(), nr, nf);  // column j = block j
     out.information.noalias() += jm.transpose() * jm;
   }
-  if (nf == 0) return;
+  if (nf == 0 || !req.want_covariance) return;
   {  // rank-deficient: the caller declares terms undetermined and solves again
     const Eigen::VectorXd d = out.information.diagonal();
     if ((d.array() <= 0.0).any()) return;
@@ -107,6 +108,7 @@ SolveOutcome solve_compressed(const std::shared_ptr<const Compressed>& c, const 
                               const SolveRequest& req) {
   SolveOutcome out;
   ParamVector theta = start;
+  if (c->lag_column && !req.free[kTau]) theta[kTau] = c->tau0_s;
   ceres::Problem problem;
   std::vector<double*> blocks;
   for (auto& v : theta) blocks.push_back(&v);
@@ -137,6 +139,7 @@ SolveOutcome solve_per_sample(const Prepared& p, const ParamVector& start, const
   std::vector<ceres::ResidualBlockId> ids;
   problem.GetResidualBlocks(&ids);
   out.weights.assign(p.size(), 1.0);
+  out.sensitivity.assign(p.size(), 1.0);
   for (std::size_t i = 0; i < ids.size(); ++i) {
     double cost = 0.0, r = 0.0;
     problem.EvaluateResidualBlock(ids[i], false, &cost, &r, nullptr);
@@ -146,6 +149,7 @@ SolveOutcome solve_per_sample(const Prepared& p, const ParamVector& start, const
       double rho[3];
       loss->Evaluate(s, rho);
       w = rho[1];
+      out.sensitivity[i] = rho[1] + 2.0 * rho[2] * s;
     }
     out.weights[i] = w;
     out.ssr += s;

@@ -20,12 +20,13 @@ using FreeMask = std::array<bool, kNumParams>;
 struct SolveRequest {
   FreeMask free{};
   bool want_covariance = false;  ///< information matrix and covariance at the solution
+  bool want_information = false; ///< information matrix only
   double rank_tolerance = 0.0;   ///< skip the covariance when the information matrix is this close to singular
+  double tau_lo_s = 0.0, tau_hi_s = 0.0;  ///< bounds of τ when it is free
   // Per-sample problem only:
   bool lag_free = false;  ///< τ is a parameter (LagCache)
   RobustLoss loss = RobustLoss::none;
   double loss_scale = 0.0;  ///< scaled output units (≈ g)
-  double tau_lo_s = 0.0, tau_hi_s = 0.0;
 };
 
 struct SolveOutcome {
@@ -41,9 +42,12 @@ struct SolveOutcome {
   bool covariance_ok = false;
   Eigen::MatrixXd covariance;   ///< (J'J)^−1 from ceres::Covariance over free_ids
   std::vector<double> weights;  ///< per sample ρ'(r²) (per-sample problem with a loss)
+  std::vector<double> sensitivity;  ///< per sample ρ' + 2ρ''·r²: how much r_i moves θ̂ (1 without a loss)
 };
 
-/// Least squares on the compressed residual (T known, no robust loss).
+/// Least squares on the compressed residual (T known, no robust loss). With a lag column
+/// τ may be free (the full model to first order in τ, prepared.hpp); when it is not, the
+/// start's τ is replaced by the compression's tau0_s.
 SolveOutcome solve_compressed(const std::shared_ptr<const Compressed>& c, const ParamVector& start,
                               const SolveRequest& req);
 

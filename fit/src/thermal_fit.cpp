@@ -10,6 +10,7 @@
 #include "prepared.hpp"
 #include "result_assembly.hpp"
 #include "solve.hpp"
+#include "tau_search.hpp"
 
 namespace ats::fit {
 
@@ -17,12 +18,10 @@ using namespace detail;
 
 namespace {
 
-// Log-spaced τ candidates of the scan that starts the τ fit.
-constexpr int kTauScanPoints = 24;
-// Golden-section steps after the scan: the bracket shrinks by 0.618^12 ≈ 3e-3 (in ln τ).
-constexpr int kGoldenSteps = 12;
 // Re-solves after declaring terms undetermined (each pass removes at least one term).
 constexpr int kMaxRankPasses = 4;
+// Re-solves of the robust fit while the branch at the fitted τ still changes.
+constexpr int kMaxBranchPasses = 3;
 
 struct Plan {
   std::array<TermStatus, kNumParams> status{};
@@ -54,6 +53,20 @@ FeatureSet used_extras(const Plan& plan) {
 }
 
 int count_free(const FreeMask& f) { return static_cast<int>(std::count(f.begin(), f.end(), true)); }
+
+// One residual per sample. The branch follows the model temperature, which moves with τ,
+// and is held during one solve: with τ free, solve again while the branch at the τ found
+// differs from the one the solve used.
+SolveOutcome solve_robust(Prepared& p, const ParamVector& start, const SolveRequest& req) {
+  SolveOutcome so = solve_per_sample(p, start, req);
+  for (int k = 0; k < kMaxBranchPasses && so.ok && req.free[kTau]; ++k) {
+    const std::vector<double> used = p.branch;
+    set_lag(p, so.theta[kTau]);
+    if (p.branch == used) break;
+    so = solve_per_sample(p, so.theta, req);
+  }
+  return so;
+}
 
 }  // namespace
 
@@ -114,45 +127,23 @@ Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& op
   full.m_max = chk.sf ? mmax : 0;
   const FeatureSet used = full;
 
-  // τ scan (linear relaxation of the model at each τ) gives the start of the τ fit.
+  // τ scan (linear relaxation of the model at each τ) gives the start of the τ fit; the
+  // compression at that τ carries the lag column for the variable projection (tau_search.hpp).
+  std::shared_ptr<const Compressed> comp;
+  ParamVector scan_theta{};
   if (plan.free(kTau)) {
-    auto profile_ssr = [&](double log_tau) {
-      set_lag(p, std::exp(log_tau));
-      return linear_start(compress(p, full), nmax, chk.sf ? mmax : 0, chk.sf, used).ssr;
-    };
-    const double lo = std::log(opt.tau_min_s), hi = std::log(opt.tau_max_s);
-    const double step = (hi - lo) / (kTauScanPoints - 1);
-    double best = INFINITY, best_log = lo;
-    for (int k = 0; k < kTauScanPoints; ++k) {
-      const double ssr = profile_ssr(lo + k * step);
-      if (ssr < best) {
-        best = ssr;
-        best_log = lo + k * step;
-      }
-    }
-    // Golden-section refinement between the neighbours of the best grid point, so the
-    // per-sample Ceres problem starts close to its minimum (few 1 M-residual iterations).
-    double a = std::max(lo, best_log - step), b = std::min(hi, best_log + step);
-    constexpr double kInvPhi = 0.6180339887498949;
-    double x1 = b - kInvPhi * (b - a), x2 = a + kInvPhi * (b - a);
-    double f1 = profile_ssr(x1), f2 = profile_ssr(x2);
-    for (int it = 0; it < kGoldenSteps; ++it) {
-      if (f1 < f2) {
-        b = x2, x2 = x1, f2 = f1;
-        x1 = b - kInvPhi * (b - a);
-        f1 = profile_ssr(x1);
-      } else {
-        a = x1, x1 = x2, f1 = f2;
-        x2 = a + kInvPhi * (b - a);
-        f2 = profile_ssr(x2);
-      }
-    }
-    tau = std::exp(f1 < f2 ? x1 : x2);
+    const TauStart start = scan_tau(p, full, nmax, chk.sf ? mmax : 0, chk.sf, used, opt.tau_min_s, opt.tau_max_s);
+    tau = start.tau_s;
+    scan_theta = start.theta;
+    set_lag(p, tau);
+    const std::vector<double> j = tau_column(p, scan_theta);
+    comp = std::make_shared<const Compressed>(compress(p, full, &j));
+  } else {
+    set_lag(p, tau);
+    comp = std::make_shared<const Compressed>(compress(p, full));
   }
-  set_lag(p, tau);
 
-  // Order selection: BIC = N·ln(SSR/N) + k·ln N over compressed least-squares fits.
-  auto comp = std::make_shared<const Compressed>(compress(p, full));
+  // Order selection: BIC = N·ln(SSR/N) + k·ln N over compressed least-squares fits (τ held).
   FitResult out;
   int n_best = nmax, m_best = chk.sf ? mmax : 0;
   ParamVector theta{};
@@ -209,22 +200,30 @@ Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& op
   if (!chk.sf) theta[kK1] = 1.0;
 
   // Final fit, then rank analysis; undetermined terms are held at zero and the fit repeated.
-  const bool per_sample = plan.free(kTau) || opt.robust_loss != RobustLoss::none;
+  // τ free without a robust loss: variable projection, then Ceres on the last compression
+  // (the full model's value and Jacobian at τ). A robust loss: one residual per sample.
+  const bool robust = opt.robust_loss != RobustLoss::none;
   SolveOutcome so;
   for (int pass = 0; pass < kMaxRankPasses; ++pass) {
     SolveRequest req;
     req.free = mask_for(plan, n_best, m_best);
     req.want_covariance = true;
     req.rank_tolerance = opt.rank_tolerance;
-    if (per_sample) {
-      req.free[kTau] = plan.free(kTau);
+    req.free[kTau] = plan.free(kTau);
+    req.tau_lo_s = opt.tau_min_s;
+    req.tau_hi_s = opt.tau_max_s;
+    if (robust) {
       req.lag_free = plan.free(kTau);
       req.loss = opt.robust_loss;
       req.loss_scale = opt.robust_scale_ug * 1e-6;
-      req.tau_lo_s = opt.tau_min_s;
-      req.tau_hi_s = opt.tau_max_s;
-      so = solve_per_sample(p, theta, req);
+      so = solve_robust(p, theta, req);
     } else {
+      if (plan.free(kTau)) {
+        const TauRefinement tr = refine_tau(p, full, req.free, theta, opt.tau_min_s, opt.tau_max_s, comp);
+        if (!tr.ok) return std::unexpected(FitError{dev + "lag fit: " + tr.message});
+        theta = tr.theta;
+        comp = tr.comp;
+      }
       so = solve_compressed(comp, theta, req);
     }
     if (!so.ok) return std::unexpected(FitError{dev + "Ceres failed: " + so.message});
@@ -244,6 +243,14 @@ Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& op
   if (plan.free(kTau)) {
     tau = theta[kTau];
     set_lag(p, tau);
+  }
+  if (!robust) {  // SSR summed over the samples (a compression's Σy² − |z|² loses digits)
+    so.ssr = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double r = p.y[i] - model_scaled(p, i, theta, p.temp_c[i], nullptr);
+      so.ssr += r * r;
+    }
+    so.weighted_ssr = so.ssr;
   }
   std::array<TermStatus, kNumParams> status = plan.status;
   for (int k = 0; k <= kMaxOrder; ++k)
