@@ -250,10 +250,15 @@ void set_rate_and_branch(Prepared& p) {
     return dt > 0.0 ? (p.temp_c[to] - p.temp_c[from]) / dt * 60.0 : NAN;
   };
   const auto sign_beyond = [&](double r) { return r > db ? 1.0 : (r < -db ? -1.0 : 0.0); };
+  const bool lagged = !p.device_sensor && p.tau_s > 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     const std::size_t lo = p.win_lo[i], hi = p.win_hi[i];
     const double central = side(lo, hi);
     p.rate_c_per_min[i] = std::isnan(central) ? 0.0 : central;
+    if (lagged) {  // the lag's own rate dT/dt = (T_case − T)/τ at the sample
+      p.branch[i] = sign_beyond((p.case_c[i] - p.temp_c[i]) / p.tau_s * 60.0);
+      continue;
+    }
     const double back = side(lo, i), fwd = side(i, hi);
     double b = 0.0;
     if (std::isnan(back)) b = std::isnan(fwd) ? 0.0 : sign_beyond(fwd);

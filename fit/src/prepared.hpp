@@ -54,7 +54,10 @@ void set_lag(Prepared& p, double tau_s);
 ///   branch_i   = +1 when back_i and fwd_i both exceed the deadband, −1 when both are below
 ///                −deadband, else 0 (a side with no time span is left out).
 /// A sample is on a branch only when the temperature moves the same way before and after it,
-/// so the branch neither starts before a ramp nor outlasts it.
+/// so the branch neither starts before a ramp nor outlasts it. With a lag (case temperature,
+/// tau_s > 0) the model gives the element's rate itself: branch_i = sign of
+/// (case_c_i − T_i)/τ·60 beyond the deadband (a window would switch ~rate_window_s late, as
+/// the element accelerates gently).
 void set_rate_and_branch(Prepared& p);
 
 /// ∂rate_i/∂τ (°C/min per s) from dtemp_dtau over the same window.

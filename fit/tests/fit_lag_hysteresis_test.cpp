@@ -179,6 +179,9 @@ TEST(ThermalFit, HysteresisBranchFollowsTheLaggedModelTemperature) {
   // would end the branch at the end of each ramp, ~30 min early)
   EXPECT_NEAR(*f.hysteresis_g.value / 20e-6, 1.0, kBranchRelative) << *f.hysteresis_g.value << " ± " << *f.hysteresis_g.sigma;
   EXPECT_LE(std::abs(*f.tau_s.value - 600.0), kSigmas * *f.tau_s.sigma) << *f.tau_s.value;
+  // AND the residual is the noise: a branch a few samples late at each ramp edge leaves ±20 µg
+  // there (σ̂ of 620 samples has a 2.8 % sampling sd: 10 % is 3.5 sd).
+  EXPECT_LT(f.residual_sigma_ug, 1.10 * 0.5) << f.residual_sigma_ug;
 }
 
 TEST(ThermalFit, RecoversTheRateFormOfHysteresisWhenSwitchedOn) {
