@@ -73,6 +73,9 @@ nlohmann::json to_json(const FitResult& r) {
                    {"rms_ug", r.residual_rms_ug},
                    {"max_abs_ug", r.residual_max_ug},
                    {"bins", bins}};
+  j["uncertainty"] = {{"method", r.uncertainty_method},
+                      {"temp_noise_c", r.temp_noise_c},
+                      {"output_noise_ug", r.output_noise_ug ? nlohmann::json(*r.output_noise_ug) : nlohmann::json(nullptr)}};
   nlohmann::json und = nlohmann::json::array();
   for (const Coefficient* c : r.undetermined()) und.push_back({{"name", c->name}, {"reason", c->reason}});
   j["undetermined"] = und;

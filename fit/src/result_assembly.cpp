@@ -27,6 +27,9 @@ void assemble_result(const AssemblyInput& in, FitResult& out) {
   const double dof = std::max(1.0, static_cast<double>(p.size()) - static_cast<double>(so.free_ids.size()));
   const double s2 = so.weighted_ssr / dof;  // residual variance, scaled units²
   out.residual_sigma_ug = std::sqrt(s2) * kUgPerG;
+  out.temp_noise_c = in.covariance.temp_noise_c;
+  out.uncertainty_method = in.covariance.temp_noise_c > 0.0 ? "errors_in_variables" : "residual_variance";
+  if (in.covariance.ok) out.output_noise_ug = in.covariance.output_sigma * kUgPerG;
   std::map<int, int> col;
   for (std::size_t j = 0; j < so.free_ids.size(); ++j) col[so.free_ids[j]] = static_cast<int>(j);
 
@@ -47,8 +50,8 @@ void assemble_result(const AssemblyInput& in, FitResult& out) {
     if (c.status == TermStatus::estimated) {
       c.value = th[id] * factor(id);
       const auto it = col.find(id);
-      if (it != col.end() && so.covariance_ok) {
-        c.sigma = std::sqrt(std::max(0.0, so.covariance(it->second, it->second) * s2)) * std::abs(factor(id));
+      if (it != col.end() && in.covariance.ok) {
+        c.sigma = std::sqrt(std::max(0.0, in.covariance.c(it->second, it->second))) * std::abs(factor(id));
       } else {
         c.reason = "covariance not available: " + so.message;
       }

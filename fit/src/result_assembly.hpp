@@ -8,6 +8,7 @@
 #include "ats/fit/fit_types.hpp"
 #include "prepared.hpp"
 #include "solve.hpp"
+#include "temp_noise.hpp"
 
 namespace ats::fit::detail {
 
@@ -17,6 +18,7 @@ struct AssemblyInput {
   const Prepared& p;  ///< temp_c at the final τ
   const DataChecks& checks;
   const SolveOutcome& solve;
+  const CoefficientCovariance& covariance;  ///< σ of the coefficients (temp_noise.hpp)
   const std::array<TermStatus, kNumParams>& status;
   const std::array<std::string, kNumParams>& why;
   double tau_s;

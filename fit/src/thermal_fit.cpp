@@ -82,6 +82,8 @@ Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& op
   if (cv && !(opt.cv_tolerance >= 0.0)) return std::unexpected(FitError{dev + "cv_tolerance must be >= 0"});
   if (opt.lag == LagMode::fixed && !(opt.tau_s >= 0.0))
     return std::unexpected(FitError{dev + "tau_s must be >= 0 when lag = fixed"});
+  if (!(opt.temp_noise_c >= 0.0) || !std::isfinite(opt.temp_noise_c))
+    return std::unexpected(FitError{dev + "temp_noise_c must be a number >= 0 degC"});
   if (opt.lag == LagMode::auto_fit && !(opt.tau_min_s > 0.0 && opt.tau_max_s > opt.tau_min_s))
     return std::unexpected(FitError{dev + "need 0 < tau_min_s < tau_max_s when lag = auto"});
 
@@ -257,7 +259,8 @@ Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& op
     if (k > n_best && status[b_id(k)] == TermStatus::estimated) status[b_id(k)] = TermStatus::not_modelled;
   for (int k = 1; k <= kMaxOrder; ++k)
     if (k > m_best && status[s_id(k)] == TermStatus::estimated) status[s_id(k)] = TermStatus::not_modelled;
-  AssemblyInput in{data, opt, p, chk, so, status, plan.why, tau};
+  const CoefficientCovariance cov = coefficient_covariance(p, so, opt.temp_noise_c);
+  AssemblyInput in{data, opt, p, chk, so, cov, status, plan.why, tau};
   assemble_result(in, out);
   return out;
 }

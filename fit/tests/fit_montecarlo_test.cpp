@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "ats/fit/thermal_fit.hpp"
+#include "fit_coverage.hpp"
 #include "fit_sim.hpp"
 
 namespace ats::fit {
@@ -39,6 +40,29 @@ TEST(ThermalFitMonteCarlo, NinetyFivePercentIntervalsCoverBetween92And98Percent)
   EXPECT_GE(coverage, 0.92);
   EXPECT_LE(coverage, 0.98);
   std::printf("coverage of 95 %% intervals: %.4f over %d\n", coverage, total);
+}
+
+
+TEST(ThermalFitMonteCarlo, IntervalsCoverUnderLaggedTemperatureNoise) {
+  // GIVEN issue #15's scenario (fit_coverage.hpp: τ = 600 s, 0.01 °C case-reading noise), 100 seeds;
+  // the 200-seed figure per coefficient is coverage_bench (scripts/bench)
+  constexpr int kSeeds = 100;
+  const auto cov = test::lag_noise_coverage(kSeeds, 3000);
+  // THEN pooled over the 7 coefficients (700 intervals) the coverage is 95 % within ±3 %: the
+  // binomial sd is 0.8 % for independent intervals; the coefficients of one dataset are
+  // correlated, which can widen it up to √7 × in the worst case — ±3 % is about 3 sd of that
+  // middle ground. Residual-variance σ (no temperature noise) give K1_ref ≈ 0.90 and std(z) ≈ 1.2.
+  int covered = 0, total = 0;
+  for (const auto& c : cov) {
+    covered += c.covered;
+    total += c.total;
+    std::printf("%-7s coverage %.3f  std(z) %.3f\n", c.name.c_str(), c.coverage(), c.z_std());
+  }
+  const double pooled = static_cast<double>(covered) / total;
+  EXPECT_NEAR(pooled, 0.95, 0.03);
+  // AND no coefficient's z is inflated: std(z) of 100 draws has a sampling sd of ≈ 7 %; 1.2 (the
+  // residual-variance σ of K1_ref) is 3 sd above 1, so the bound is 1.2.
+  for (const auto& c : cov) EXPECT_LT(c.z_std(), 1.2) << c.name;
 }
 
 }  // namespace

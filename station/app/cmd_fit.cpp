@@ -1,7 +1,7 @@
 // cmd_fit.cpp — `ats fit`: fit the temperature model of devices from stored runs and store the fits.
 //
 //   ats fit --run ID | --device SN [--model M] [--bias-order N [--sf-order N]]
-//           [--order-select bic|cv] [--t-ref C] [--nominal-k1 MA_PER_G] [--json] [--db FILE]
+//           [--order-select bic|cv] [--t-ref C] [--temp-noise-c C] [--nominal-k1 MA_PER_G] [--json] [--db FILE]
 //
 // Prints one table per device (or, with --json, an array of per-device objects:
 // docs/fit-json.md). Exit codes: 0 every device fitted and stored; 1 bad input
@@ -33,6 +33,7 @@ struct FitArgs {
   std::string order_select = "bic";
   double t_ref_c = NAN;
   double nominal_k1 = NAN;
+  double temp_noise_c = NAN;
   bool json = false;
 };
 
@@ -129,6 +130,7 @@ int run_fit(const FitArgs& a) {
   req.order_select = a.order_select == "cv" ? ats::station::OrderSelect::cv : ats::station::OrderSelect::bic;
   if (std::isfinite(a.t_ref_c)) req.t_ref_c = a.t_ref_c;
   if (std::isfinite(a.nominal_k1)) req.nominal_k1_per_g = a.nominal_k1;
+  if (std::isfinite(a.temp_noise_c)) req.temp_noise_c = a.temp_noise_c;
 
   const auto path = a.db_path.empty() ? ats::db::default_database_path() : std::filesystem::path(a.db_path);
   if (!std::filesystem::exists(path)) {
@@ -176,6 +178,9 @@ ATS_REGISTER_COMMAND("fit", 50, [](CLI::App& app) {
   sub->add_option("--order-select", a->order_select, "automatic orders: bic (default) or cv (leave-one-run-out, ≥ 3 runs)")
       ->check(CLI::IsMember({"bic", "cv"}));
   sub->add_option("--t-ref", a->t_ref_c, "reference temperature T_ref, °C (default: plan [fit] t_ref_c, else 25)");
+  sub->add_option("--temp-noise-c", a->temp_noise_c,
+                  "noise of each temperature reading, °C rms, propagated into the σ (default: plan [fit] temp_noise_c, else 0.01)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--nominal-k1", a->nominal_k1,
                   "K1 for devices read at one orientation, mA/g (default: the device's last fitted K1_ref, else 1.3)");
   sub->add_flag("--json", a->json, "print the fits as JSON (docs/fit-json.md)");

@@ -85,6 +85,7 @@ fit::FitOptions options_for(const FitJobRequest& req, FitModel model, const Plan
     o.max_sf_order = pd.fit->max_sf_order;
   }
   if (req.t_ref_c) o.t_ref_c = *req.t_ref_c;
+  o.temp_noise_c = req.temp_noise_c ? *req.temp_noise_c : (pd.fit ? pd.fit->temp_noise_c : kDefaultTempNoiseC);
   o.lag = model == FitModel::bias_sf_lag || model == FitModel::bias_sf_lag_hyst ? fit::LagMode::auto_fit
                                                                                  : fit::LagMode::off;
   o.hysteresis = model == FitModel::bias_sf_lag_hyst;

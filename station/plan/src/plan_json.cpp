@@ -113,7 +113,8 @@ json plan_to_json(const Plan& p) {
               {"max_bias_order", p.fit.max_bias_order},
               {"max_sf_order", p.fit.max_sf_order},
               {"use_lag", p.fit.use_lag},
-              {"use_hysteresis", p.fit.use_hysteresis}};
+              {"use_hysteresis", p.fit.use_hysteresis},
+              {"temp_noise_c", p.fit.temp_noise_c}};
   if (p.training) {
     j["training"] = {{"max_cycles", p.training->max_cycles},
                      {"last_n", p.training->last_n},

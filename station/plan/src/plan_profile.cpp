@@ -176,6 +176,7 @@ bool read_analysis_sections(TableReader& root, Plan& plan, PlanErrorSink& sink) 
     f.max_sf_order = r.integer_or("max_sf_order", 2, int_in_range("a polynomial order", 0, 5));
     f.use_lag = r.boolean_or("use_lag", false);
     f.use_hysteresis = r.boolean_or("use_hysteresis", false);
+    f.temp_noise_c = r.number_or("temp_noise_c", 0.01, non_negative("a temperature noise in °C rms"));
     r.finish();
   }
   if (const toml::table* t = root.sub_table("training", false)) {

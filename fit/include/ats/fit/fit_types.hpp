@@ -56,6 +56,10 @@ struct FitOptions {
   int min_branch_samples = 10;   ///< heating and cooling samples needed to determine h
   double min_transient_rate_c_per_min = 0.05;  ///< case rate needed somewhere to determine τ
   double temp_bin_width_c = 10.0;  ///< width of residual bins
+  /// White noise of each temperature reading the model uses (device sensor, or case /
+  /// fixture probe), °C rms, propagated into every σ (errors in variables, through the
+  /// lag; docs/fit-json.md "Uncertainties"). 0: the temperatures are taken as exact.
+  double temp_noise_c = 0.0;
 };
 
 enum class TermStatus {
@@ -120,6 +124,11 @@ struct FitResult {
   std::vector<OrderCandidate> order_candidates;
 
   double residual_sigma_ug = 0.0;  ///< sqrt(SSR/dof), input-referred
+  /// How the σ were computed: "residual_variance" (SSR/dof·(J'J)⁻¹) or
+  /// "errors_in_variables" (temp_noise_c propagated, docs/fit-json.md "Uncertainties").
+  std::string uncertainty_method = "residual_variance";
+  double temp_noise_c = 0.0;         ///< temperature-reading noise propagated, °C rms
+  std::optional<double> output_noise_ug;  ///< σ̂ of the output noise alone, input-referred, µg
   double residual_rms_ug = 0.0;    ///< compensation residual over all samples
   double residual_max_ug = 0.0;
   std::vector<ResidualBin> residual_bins;

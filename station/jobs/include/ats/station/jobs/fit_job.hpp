@@ -59,6 +59,7 @@ struct FitJobRequest {
   OrderSelect order_select = OrderSelect::bic;
   std::optional<double> t_ref_c;           ///< empty: plan [fit] t_ref_c, else 25 °C
   std::optional<double> nominal_k1_per_g;  ///< K1 for one-orientation devices, mA/g (see nominal_k1_source)
+  std::optional<double> temp_noise_c;      ///< temperature-reading noise, °C rms; empty: plan [fit] temp_noise_c, else kDefaultTempNoiseC
   std::string software_version;            ///< empty: this build's
 };
 
@@ -66,6 +67,9 @@ struct FitJobRequest {
 ///   "option" (--nominal-k1), "previous_fit" (the device's latest stored fit with K1_ref
 ///   estimated), "default" (kDefaultNominalK1MaPerG).
 inline constexpr double kDefaultNominalK1MaPerG = 1.3;  ///< DOMAIN.md illustrative 1.2–1.5 mA/g
+/// Temperature-reading noise a fit assumes without --temp-noise-c and without a plan snapshot
+/// (imported runs), °C rms: the station's sensors as plan [check] and [fit] assume them.
+inline constexpr double kDefaultTempNoiseC = 0.01;
 /// A soak needs this many sample times for its Allan deviation (cluster sizes 1…16).
 inline constexpr int kMinSoakPoints = 32;
 

@@ -89,6 +89,9 @@ struct FitConfig {
   int max_sf_order = 2;        ///< highest power m in K1(T) = K1_ref (1 + Σ s_k (T − T_ref)^k)
   bool use_lag = false;        ///< fit a first-order thermal lag τ
   bool use_hysteresis = false; ///< fit a heating/cooling hysteresis term
+  /// White noise of each temperature reading the fit uses (device sensor or fixture probe),
+  /// °C rms, propagated into the σ (docs/fit-json.md "Uncertainties"); ≥ 0.
+  double temp_noise_c = 0.01;
 };
 
 /// Thermal-training settings (section [training]).
