@@ -2,7 +2,7 @@
 // (fit/tests/fit_coverage.hpp), coverage of the 95 % intervals per coefficient, with the σ the fit
 // reports (temperature noise propagated, docs/fit-json.md "Uncertainties") and, as the baseline in
 // the same run, the residual-variance σ that ignores the temperature noise. Target: 93–97 % each.
-// Usage: coverage_bench [SEEDS [INTERVAL_S [CASE_NOISE_C]]]   (default 200 seeds, 60 s, 0.01 °C;
+// Usage: coverage_bench [SEEDS [INTERVAL_S [CASE_NOISE_C]]] (flags starting with '-' are ignored)   (default 200 seeds, 60 s, 0.01 °C;
 // the fit is told the same noise)
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +11,7 @@
 #include "../tests/fit_coverage.hpp"
 
 int main(int argc, char** argv) {
+  if (argc > 1 && argv[1][0] == '-') argc = 1;  // scripts/bench passes Google Benchmark flags to every bench
   const int seeds = argc > 1 ? std::atoi(argv[1]) : 200;
   if (seeds < 1) {
     std::fprintf(stderr, "coverage_bench: SEEDS must be a positive integer, got '%s'\n", argv[1]);

@@ -1,17 +1,23 @@
 // fit_bench — 1 M samples, order-4 bias + order-4 scale factor, case temperature lagged by τ.
 //
 // Cases, all on the same simulated data (±1 g alternating, τ = 600 s, 5 µg noise):
-//   ceres_lag_free    fit_thermal_model with τ fitted (per-sample Ceres problem, 1 M residuals)
+//   ceres_lag_free    fit_thermal_model with τ fitted (variable projection, fit/src/tau_search.hpp)
 //   ceres_tau_fixed   fit_thermal_model with τ fixed (compressed least squares, Ceres + covariance)
 //   eigen_dense_ls    baseline: lag + design matrix [u^0..4, a_i·u^0..4] + Eigen HouseholderQR
 //   numpy_polyfit     /usr/bin/python3 fit/bench/polyfit_baseline.py on the same data (temp file)
-// Prints wall times, the ratio ceres_tau_fixed / eigen_dense_ls (target ≤ 2) and the others.
+//   scipy_lag_fit     /usr/bin/python3 fit/bench/scipy_lag_fit.py: the same model with τ fitted by
+//                     scipy.optimize (the pipeline a numpy user would write)
+//   cv_50_runs        one device over 50 runs of 30 k samples, τ fitted, orders by leave-one-run-out
+//                     cross-validation (issue #20 "Scale")
+// Prints wall times, the ratios to eigen_dense_ls (targets: τ fixed ≤ 2, τ fitted ≤ 3) and the
+// speed-up of ceres_lag_free over scipy_lag_fit (target ≥ 10).
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Dense>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <string>
 #include <unistd.h>
@@ -39,37 +45,47 @@ double case_temp(double t) {  // same profile as the tests (fit_sim.hpp defaults
   return 20;
 }
 
+// One run of n samples over the profile, appended to out (run_index run).
+void append_run(FitDataset& out, std::size_t n, int run, std::mt19937_64& rng) {
+  std::normal_distribution<double> noise(0.0, 5e-6);
+  const double b[] = {1e-3, 20e-6, 0.08e-6, 1e-9, 1e-11};
+  const double s[] = {150e-6, 0.4e-6, 2e-9, 1e-11};
+  std::vector<double> t(n), c(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    t[i] = kRunLengthS * static_cast<double>(i) / static_cast<double>(n);
+    c[i] = case_temp(t[i]);
+  }
+  const auto lag = ats::fit::lag_temperature(t, c, kTauS);
+  for (std::size_t i = 0; i < n; ++i) {
+    ats::fit::FitSample x;
+    x.run_index = run;
+    x.time_s = t[i];
+    x.case_temp_c = c[i];
+    x.input_g = i % 2 ? -1.0 : 1.0;
+    const double d = lag.temp_c[i] - kTRefC;
+    double k0 = 0, sf = 0, p = 1;
+    for (double bk : b) k0 += bk * p, p *= d;
+    p = d;
+    for (double sk : s) sf += sk * p, p *= d;
+    x.output = 1.3 * (1 + sf) * (k0 + x.input_g) + 1.3 * noise(rng);
+    out.samples.push_back(x);
+  }
+}
+
 const FitDataset& data() {
   static const FitDataset d = [] {
     FitDataset out;
     out.device_serial = "BENCH-1";
     std::mt19937_64 rng(2026);
-    std::normal_distribution<double> noise(0.0, 5e-6);
-    const double b[] = {1e-3, 20e-6, 0.08e-6, 1e-9, 1e-11};
-    const double s[] = {150e-6, 0.4e-6, 2e-9, 1e-11};
-    std::vector<double> t(kSamples), c(kSamples);
-    for (std::size_t i = 0; i < kSamples; ++i) {
-      t[i] = kRunLengthS * static_cast<double>(i) / kSamples;
-      c[i] = case_temp(t[i]);
-    }
-    const auto lag = ats::fit::lag_temperature(t, c, kTauS);
-    out.samples.resize(kSamples);
-    for (std::size_t i = 0; i < kSamples; ++i) {
-      auto& x = out.samples[i];
-      x.time_s = t[i];
-      x.case_temp_c = c[i];
-      x.input_g = i % 2 ? -1.0 : 1.0;
-      const double d = lag.temp_c[i] - kTRefC;
-      double k0 = 0, sf = 0, p = 1;
-      for (double bk : b) k0 += bk * p, p *= d;
-      p = d;
-      for (double sk : s) sf += sk * p, p *= d;
-      x.output = 1.3 * (1 + sf) * (k0 + x.input_g) + 1.3 * noise(rng);
-    }
+    out.samples.reserve(kSamples);
+    append_run(out, kSamples, 0, rng);
     return out;
   }();
   return d;
 }
+
+constexpr int kCvRuns = 50;
+constexpr std::size_t kCvRunSamples = 30'000;
 
 FitOptions options(bool tau_free) {
   FitOptions o;
@@ -83,7 +99,8 @@ FitOptions options(bool tau_free) {
   return o;
 }
 
-double g_ceres_lag_s = 0, g_ceres_fixed_s = 0, g_eigen_s = 0, g_numpy_s = 0;
+double g_ceres_lag_s = 0, g_ceres_fixed_s = 0, g_eigen_s = 0, g_numpy_s = 0, g_scipy_s = 0, g_cv_s = 0;
+std::string g_scipy_line, g_cv_line;
 double g_tau_fit = 0, g_tau_sigma = 0, g_b0_fixed = 0, g_b0_eigen = 0;
 std::string g_numpy_line;
 
@@ -144,9 +161,11 @@ void BM_EigenDenseLs(benchmark::State& st) {
   }
 }
 
-void BM_NumpyPolyfit(benchmark::State& st) {
+// The bench data as float64 records (time_s, output, input_g, case_temp_c) in a temp file.
+std::string write_records() {
+  const char* dir = std::getenv("TMPDIR");
+  const std::string path = std::string(dir && *dir ? dir : "/tmp") + "/ats_fit_bench_" + std::to_string(::getpid()) + ".f64";
   const auto& d = data();
-  const std::string path = "/tmp/ats_fit_bench_" + std::to_string(::getpid()) + ".f64";
   {
     std::FILE* f = std::fopen(path.c_str(), "wb");
     for (const auto& x : d.samples) {
@@ -155,19 +174,66 @@ void BM_NumpyPolyfit(benchmark::State& st) {
     }
     std::fclose(f);
   }
+  return path;
+}
+
+// Runs cmd, returns its stdout; wall seconds into `slot` (minimum); false when it failed.
+bool run_python(const std::string& cmd, double& slot, std::string& line) {
+  const double t0 = now_s();
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  char buf[512] = {};
+  line.clear();
+  while (p && std::fgets(buf, sizeof buf, p)) line += buf;
+  const int rc = p ? ::pclose(p) : -1;
+  keep_min(slot, now_s() - t0);
+  return rc == 0;
+}
+
+void BM_NumpyPolyfit(benchmark::State& st) {
+  const std::string path = write_records();
   const std::string cmd = "/usr/bin/python3 " ATS_SOURCE_DIR "/fit/bench/polyfit_baseline.py " + path + " " +
                           std::to_string(kTauS) + " " + std::to_string(kTRefC) + " 4";
+  for (auto _ : st)
+    if (!run_python(cmd, g_numpy_s, g_numpy_line)) st.SkipWithError("polyfit_baseline.py failed (python3-numpy installed?)");
+  std::remove(path.c_str());
+}
+
+void BM_ScipyLagFit(benchmark::State& st) {
+  const std::string path = write_records();
+  const FitOptions o = options(true);
+  const std::string cmd = "/usr/bin/python3 " ATS_SOURCE_DIR "/fit/bench/scipy_lag_fit.py " + path + " " +
+                          std::to_string(kTRefC) + " 4 4 " + std::to_string(o.tau_min_s) + " " + std::to_string(o.tau_max_s);
+  for (auto _ : st)
+    if (!run_python(cmd, g_scipy_s, g_scipy_line)) st.SkipWithError("scipy_lag_fit.py failed (python3-scipy installed?)");
+  std::remove(path.c_str());
+}
+
+void BM_CvFiftyRuns(benchmark::State& st) {
+  static const FitDataset d = [] {
+    FitDataset out;
+    out.device_serial = "BENCH-CV";
+    std::mt19937_64 rng(2027);
+    out.samples.reserve(kCvRuns * kCvRunSamples);
+    for (int r = 0; r < kCvRuns; ++r) append_run(out, kCvRunSamples, r, rng);
+    return out;
+  }();
+  FitOptions o;
+  o.t_ref_c = kTRefC;
+  o.order_selection = ats::fit::OrderSelection::cross_validation;
+  o.hysteresis = false;
   for (auto _ : st) {
     const double t0 = now_s();
-    std::FILE* p = ::popen(cmd.c_str(), "r");
-    char buf[512] = {};
-    g_numpy_line.clear();
-    while (p && std::fgets(buf, sizeof buf, p)) g_numpy_line += buf;
-    const int rc = p ? ::pclose(p) : -1;
-    keep_min(g_numpy_s, now_s() - t0);
-    if (rc != 0) st.SkipWithError("polyfit_baseline.py failed (python3-numpy installed?)");
+    auto r = ats::fit::fit_thermal_model(d, o);
+    keep_min(g_cv_s, now_s() - t0);
+    if (!r) {
+      st.SkipWithError(r.error().message.c_str());
+      continue;
+    }
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "orders n = %d, m = %d (of %zu candidates), tau = %.3f s", r.value().bias_order,
+                  r.value().sf_order, r.value().order_candidates.size(), r.value().tau_s.value.value_or(NAN));
+    g_cv_line = buf;
   }
-  std::remove(path.c_str());
 }
 
 }  // namespace
@@ -176,6 +242,8 @@ BENCHMARK(BM_EigenDenseLs)->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CeresTauFixed)->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CeresLagFree)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NumpyPolyfit)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ScipyLagFit)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CvFiftyRuns)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
@@ -188,8 +256,14 @@ int main(int argc, char** argv) {
   std::printf("  ceres_tau_fixed (full fit + covariance)       : %8.3f s   b0 = %.6e g\n", g_ceres_fixed_s, g_b0_fixed);
   std::printf("  ratio ceres_tau_fixed / eigen_dense_ls        : %8.2f   (target <= 2)\n",
               g_eigen_s > 0 ? g_ceres_fixed_s / g_eigen_s : NAN);
-  std::printf("  ceres_lag_free (tau fitted, 1 M residuals)    : %8.3f s   tau = %.4f +- %.4f s; ratio to baseline %.1f\n",
-              g_ceres_lag_s, g_tau_fit, g_tau_sigma, g_eigen_s > 0 ? g_ceres_lag_s / g_eigen_s : NAN);
+  std::printf("  ceres_lag_free (tau fitted, variable projection): %6.3f s   tau = %.4f +- %.4f s\n", g_ceres_lag_s,
+              g_tau_fit, g_tau_sigma);
+  std::printf("  ratio ceres_lag_free / eigen_dense_ls         : %8.2f   (target <= 3)\n",
+              g_eigen_s > 0 ? g_ceres_lag_s / g_eigen_s : NAN);
+  std::printf("  scipy_lag_fit pipeline (tau fitted, wall)     : %8.3f s   speed-up of ceres_lag_free %.1f x (target >= 10)\n    %s",
+              g_scipy_s, g_ceres_lag_s > 0 ? g_scipy_s / g_ceres_lag_s : NAN, g_scipy_line.c_str());
+  std::printf("  cv_50_runs (%d runs x %zu samples, tau fitted, CV orders): %.3f s, %.1f x eigen_dense_ls of 1 M; %s\n",
+              kCvRuns, kCvRunSamples, g_cv_s, g_eigen_s > 0 ? g_cv_s / g_eigen_s : NAN, g_cv_line.c_str());
   std::printf("  numpy_polyfit pipeline (python3, wall)        : %8.3f s   ratio to baseline %.1f\n    %s",
               g_numpy_s, g_eigen_s > 0 ? g_numpy_s / g_eigen_s : NAN, g_numpy_line.c_str());
   return 0;
