@@ -179,8 +179,8 @@ ATS_REGISTER_COMMAND("fit", 50, [](CLI::App& app) {
       ->check(CLI::IsMember({"bic", "cv"}));
   sub->add_option("--t-ref", a->t_ref_c, "reference temperature T_ref, °C (default: plan [fit] t_ref_c, else 25)");
   sub->add_option("--temp-noise-c", a->temp_noise_c,
-                  "noise of each temperature reading, °C rms, propagated into the σ (default: plan [fit] temp_noise_c, else 0.01)")
-      ->check(CLI::NonNegativeNumber);
+                  "noise of each temperature reading, °C rms, 0…10, propagated into the σ (default: plan [fit] temp_noise_c, else 0.01)")
+      ->check(CLI::Range(0.0, 10.0));
   sub->add_option("--nominal-k1", a->nominal_k1,
                   "K1 for devices read at one orientation, mA/g (default: the device's last fitted K1_ref, else 1.3)");
   sub->add_flag("--json", a->json, "print the fits as JSON (docs/fit-json.md)");
