@@ -59,7 +59,8 @@ nlohmann::json options_json(const fit::FitOptions& o) {
           {"rank_tolerance", o.rank_tolerance},
           {"min_branch_samples", o.min_branch_samples},
           {"min_transient_rate_c_per_min", o.min_transient_rate_c_per_min},
-          {"temp_bin_width_c", o.temp_bin_width_c}};
+          {"temp_bin_width_c", o.temp_bin_width_c},
+          {"temp_noise_c", o.temp_noise_c}};
 }
 
 // run_parameters names a fit owns, replaced as a set (fit_job.hpp lists them).
