@@ -133,15 +133,22 @@ class PeerScanner final : public station::Scanner {
   }
   thermal::Result<station::Scan> scan() override {
     station::Scan s;
-    for (int ch : config_.volts_channels) s.readings.push_back({ch, station::ChannelKind::volts_dc, 1.3 + 1e-5 * ch});
-    const double fixture_c = peer_.fixture_temp_c();
-    for (int ch : config_.temp_channels) s.readings.push_back({ch, station::ChannelKind::temp_c, fixture_c});
+    for (int ch : config_.volts_channels) s.readings.push_back(reading(ch));
+    for (int ch : config_.temp_channels) s.readings.push_back(reading(ch));
     std::sort(s.readings.begin(), s.readings.end(), [](auto& a, auto& b) { return a.channel < b.channel; });
     return s;
   }
+  thermal::Result<station::ScanReading> read_channel(int channel) override { return reading(channel); }
+  thermal::Status reconnect() override { return {}; }  // the peer's scanner is in process: nothing to reopen
   std::string endpoint() const override { return "peer-scanner"; }
 
  private:
+  /// Channel `ch` as configured: a temperature channel reads the peer's fixture, a voltage channel 1.3 V + 10 µV·ch.
+  station::ScanReading reading(int ch) const {
+    const auto& t = config_.temp_channels;
+    if (std::find(t.begin(), t.end(), ch) != t.end()) return {ch, station::ChannelKind::temp_c, peer_.fixture_temp_c()};
+    return {ch, station::ChannelKind::volts_dc, 1.3 + 1e-5 * ch};
+  }
   ForeignPeer& peer_;
   station::ScanConfig config_;
 };

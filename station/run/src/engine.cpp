@@ -353,6 +353,8 @@ struct RunEngine::Impl {
   }
 
   void abort_run(const std::string& reason) {
+    // Said when decided: the exit hold that follows can take minutes at the plan's rate.
+    event(db::EventKind::warning, "aborting: " + reason + "; the chamber goes to its exit hold first");
     leave_chamber(ExitCause::abort);
     go(S::aborted, reason);
   }

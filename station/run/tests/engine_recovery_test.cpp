@@ -51,8 +51,13 @@ TEST(RunEngineRecovery, ASuspensionThatDoesNotClearWithinThePlannedTimeAbortsThe
   EXPECT_EQ(sum.final_state, RunState::aborted) << b.recorder.dump();
   EXPECT_NE(sum.reason.find("not recovered within 40 s"), std::string::npos) << sum.reason;
   EXPECT_NE(sum.reason.find("chamber link lost"), std::string::npos) << sum.reason;
-  // Aborted within a sample of the limit after the suspension began (60 s + outage_to_safe_s).
-  EXPECT_LE(sum.run_time_s, 60.0 + 6.0 + 40.0 + 2 * kInterval_s);
+  // The abort is decided within a sample of the limit after the suspension began (60 s +
+  // outage_to_safe_s); the exit hold that follows (chamber_policy.cpp) ends the run later.
+  const std::size_t aborting = b.recorder.find("aborting: not recovered within 40 s");
+  ASSERT_LT(aborting, b.recorder.events.size()) << b.recorder.dump();
+  EXPECT_LE(b.recorder.event_times_s[aborting], 60.0 + 6.0 + 40.0 + 2 * kInterval_s) << b.recorder.dump();
+  EXPECT_GE(b.recorder.event_times_s[aborting], 60.0 + 40.0) << b.recorder.dump();
+  EXPECT_GE(sum.run_time_s, b.recorder.event_times_s[aborting]);
 }
 
 TEST(RunEngineRecovery, ASuspensionThatClearsReturnsToTheStateTheRunWasInAndNamesNoOther) {
