@@ -127,9 +127,8 @@ TEST(RunRecovery, ARigKilledAndRestartedMidRunIsReconnectedAndTheRunCompletesOnI
   EXPECT_TRUE(back->ready.value("restored", false)) << back->ready.dump();
 
   const int code = st.wait(kRunLimit);
-  const std::string out = test::read_file(dir / "out.txt");
-  ASSERT_EQ(code, 0) << out;
   const test::StoredRun s = test::read_stored_run(db);
+  ASSERT_EQ(code, 0) << s.event_dump();
   EXPECT_EQ(s.run.status, db::RunStatus::completed);
   EXPECT_EQ(s.integrity, "ok");
   for (const char* what : {"scanner link lost", "positioner link lost"})

@@ -1,5 +1,5 @@
 // schema_v4.sql.inc — migration 4: who runs a run (see docs/schema.md "Run
-// sessions and leases (v4)"). Self-contained: one table, one index, one view.
+// sessions and leases (v4)"). Self-contained: one table, one index.
 R"SQL(
 -- One row per process (session) that ran a run: 1 = the process that started
 -- it, 2 = its first resume, ... The row with ended_at NULL is the run's LEASE:
@@ -28,11 +28,4 @@ CREATE TABLE run_sessions (
 
 -- At most one holder per run.
 CREATE UNIQUE INDEX ux_run_sessions_lease ON run_sessions(run_id) WHERE ended_at IS NULL;
-
--- Runs held by a process right now (or by one that died without ending its lease).
-CREATE VIEW v_run_leases AS
-SELECT r.guid, s.run_id, s.session, s.pid, s.host, s.started_at, s.heartbeat_at,
-       s.heartbeat_time_s, s.chamber_endpoint, s.clock, r.status
-FROM run_sessions s JOIN runs r ON r.id = s.run_id
-WHERE s.ended_at IS NULL;
 )SQL"

@@ -95,6 +95,25 @@ void ProfileRunner::note_link_error(double t_s, const Error& e) {
   }
 }
 
+bool ProfileRunner::reanchor_after_link_loss(double t_s, Sample& s) {
+  if (!link_lost_since_good_) return false;
+  // The controller came back from an outage holding another setpoint than the last write
+  // (restarted, power-cycled): check it as at connect (two plausible, consistent readings,
+  // then a test write of what it holds that must read back), and only then write on from it.
+  const double was_c = *guard_.last_written_c();
+  if (auto st = check_chamber_at_connect(chamber_); !st) {
+    if (kind_of(st) == OutcomeKind::fatal) s.fatal = st.error().message;
+    else note_link_error(t_s, st.error());
+    return false;
+  }
+  guard_.hold(t_s, s.reading.setpoint_c);
+  link_lost_since_good_ = false;
+  emit(t_s, "setpoint_reanchored",
+       "the controller came back from the link loss holding " + format_temp_c(s.reading.setpoint_c) + ", not the " +
+           format_temp_c(was_c) + " written before; checked as at connect, writes go on from its setpoint at the rate limit");
+  return true;
+}
+
 ProfileRunner::Sample ProfileRunner::sample(double t_s) {
   Sample s;
   auto r = with_retries([&] { return chamber_.read(); });
@@ -105,6 +124,7 @@ ProfileRunner::Sample ProfileRunner::sample(double t_s) {
     s.fatal = r.error().message;
   } else {
     note_link_error(t_s, r.error());
+    link_lost_since_good_ = true;
   }
   std::optional<double> dev;
   bool source_reached = true;
@@ -128,7 +148,8 @@ ProfileRunner::Sample ProfileRunner::sample(double t_s) {
                       format_temp_c(last_good_air_->second) + " in " + fmt("%.1f s", t_s - last_good_air_->first) +
                       ": not a physical change";
     else if (guard_.last_written_c() &&
-             !guard_.may_hold(s.reading.setpoint_c, 1.5 * chamber_.setpoint_resolution_c(s.reading.setpoint_c) + 1e-6))
+             !guard_.may_hold(s.reading.setpoint_c, 1.5 * chamber_.setpoint_resolution_c(s.reading.setpoint_c) + 1e-6) &&
+             !reanchor_after_link_loss(t_s, s))
       s.air_bad_why = "setpoint reading " + format_temp_c(s.reading.setpoint_c) + " is not the " +
                       format_temp_c(*guard_.last_written_c()) +
                       " the controller held after ATS's last write (changed at the panel or by another master, "
@@ -138,7 +159,10 @@ ProfileRunner::Sample ProfileRunner::sample(double t_s) {
       if (!cause.empty()) s.air_bad_why += "; likely cause: " + cause;
     }
     s.air_bad = !s.air_bad_why.empty();
-    if (!s.air_bad) last_good_air_ = {t_s, s.reading.air_temp_c};
+    if (!s.air_bad) {
+      last_good_air_ = {t_s, s.reading.air_temp_c};
+      link_lost_since_good_ = false;
+    }
   }
 
   if (s.device_c && (*s.device_c < limits_.min_dut_temp_c || *s.device_c > limits_.max_dut_temp_c))

@@ -108,13 +108,6 @@ db::Result<std::map<double, double>> binned_output(db::Database& db, db::RowId r
 
 }  // namespace
 
-db::Result<std::optional<db::FitRecord>> current_fit(db::Database& db, db::RowId device_id) {
-  auto fits = db::fits_for_device(db, device_id);
-  if (!fits) return std::unexpected(fits.error());
-  if (fits.value().empty()) return std::optional<db::FitRecord>{};
-  return std::optional<db::FitRecord>{fits.value().back()};
-}
-
 json fit_summary_json(const db::FitRecord& fit) {
   const json r = json::parse(fit.result_json, nullptr, /*allow_exceptions=*/false);
   json out = {{"fit_id", fit.id}, {"model", fit.model}, {"created_at", fit.created_at_utc}};
@@ -156,7 +149,7 @@ db::Result<json> device_json(db::Database& db, const std::string& serial) {
     b["verdict"] = v.value();
     run_list.push_back(b);
   }
-  auto fit = current_fit(db, d.id);
+  auto fit = db::current_fit(db, d.id);  // the rule export and the reports use (pins included)
   if (!fit) return std::unexpected(fit.error());
   auto bias = trend_of(db, serial, "bias_tref_g");
   if (!bias) return std::unexpected(bias.error());
@@ -171,7 +164,7 @@ db::Result<json> device_json(db::Database& db, const std::string& serial) {
                        {"exported_at", c.exported_at_utc}, {"output_path", c.output_path}});
   return json{{"device", {{"device_id", d.id}, {"serial", d.serial}, {"model", d.model}, {"lot", d.lot}}},
               {"runs", run_list},
-              {"current_fit", fit.value() ? fit_summary_json(*fit.value()) : json(nullptr)},
+              {"current_fit", fit.value() ? fit_summary_json(fit.value()->fit) : json(nullptr)},
               {"trend", {{"bias_tref_g", bias.value()}, {"sf_tref", sf.value()}}},
               {"exports", exports}};
 }

@@ -79,12 +79,13 @@ TEST(History, AFilterThatIsNotOneIsRefusedNamingIt) {
 TEST(History, TheDevicePageHasItsRunsVerdictsFitAndTrend) {
   Store s;
   auto db = s.open();
-  // GIVEN a fit of QA-0001 over runs 1 and 2 and its per-run parameters
+  // GIVEN a complete fit of QA-0001 over runs 1 and 2 (with its calibrated range, so the
+  // current-fit rule can choose it) and its per-run parameters
   const db::RowId dev = s.r1.device_ids[0];
   const std::string fit_json = R"({"fit_model":"bias_sf","t_ref_c":25,"temperature_source":"device_sensor",
     "bias":[{"name":"b0","unit":"g","status":"estimated","value":0.001,"sigma":1e-6}],
     "scale_factor":{"k1_ref":{"name":"K1_ref","unit":"mA/g","status":"estimated","value":1.25,"sigma":1e-5},"s":[]},
-    "residual":{"rms_ug":3.5},"runs":[{"run_id":1},{"run_id":2}]})";
+    "temp_range_c":[-40,70],"residual":{"rms_ug":3.5},"runs":[{"run_id":1},{"run_id":2}]})";
   auto fit = db::insert_fit(db, {"poly_bias_sf", fit_json, "", "", dev}, std::vector<db::RowId>{s.r1.id, s.r2.id});
   ASSERT_TRUE(fit) << fit.error().message;
   std::vector<db::RunParameter> ps{{s.r1.id, dev, "bias_tref_g", 1.0e-3, 2e-6, "g", fit.value()},

@@ -201,6 +201,9 @@ class ProfileRunner {
   };
   void control_period(double t_s);
   Sample sample(double t_s);
+  /// After a link loss, a setpoint other than the last write: check_chamber_at_connect(), then
+  /// the guard anchored at what the controller holds (true); false (and s.fatal on a fatal check) otherwise.
+  bool reanchor_after_link_loss(double t_s, Sample& s);
   void watch(double t_s, Sample& s);
   void exit_period(double t_s, const Sample& s);
   void try_stop(double t_s);
@@ -245,6 +248,9 @@ class ProfileRunner {
   std::string last_link_error_;
   std::optional<double> bad_since_s_;
   std::optional<std::pair<double, double>> last_good_air_;  ///< (t_s, air_c) of the last good reading
+  /// The link was lost since the last good reading: a controller that comes back (restarted,
+  /// power-cycled) may hold another setpoint than ATS last wrote; re-checked as at connect.
+  bool link_lost_since_good_ = false;
   std::optional<double> clear_since_s_;
   double safe_since_s_ = 0.0;
   bool safe_resumable_ = false;

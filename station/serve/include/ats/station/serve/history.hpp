@@ -11,7 +11,7 @@
 // from the verdict events: pass / fail / inconclusive).
 //
 // Device page: the device, its runs (with its verdict in each), its current fit (the
-// newest stored fit of the device), its trend of bias and scale factor at T_ref
+// one export and the reports use: db::current_fit, pins included), its trend of bias and scale factor at T_ref
 // (run_parameters bias_tref_g, sf_tref, as stored by `ats fit`) and its exported
 // coefficient sets.
 //
@@ -48,9 +48,6 @@ struct RunFilter {
 /// not_found for an unknown serial or a run the device was not in.
 [[nodiscard]] db::Result<nlohmann::json> compare_json(db::Database& db, const std::string& serial, db::RowId run_a,
                                                       db::RowId run_b);
-
-/// The device's current fit: the newest stored fit of the device; nullopt without one.
-[[nodiscard]] db::Result<std::optional<db::FitRecord>> current_fit(db::Database& db, db::RowId device_id);
 
 /// The fit as the device page shows it: id, model, created_at, t_ref_c, temp_range_c,
 /// temperature_source, residual_rms_ug, the runs it used and its coefficients
