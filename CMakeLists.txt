@@ -26,6 +26,12 @@ option(ATS_FUZZ "Build the libFuzzer targets (clang; implies the sanitizers)" OF
 if(ATS_SANITIZE OR ATS_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen assumes nothing of malloc's alignment under ASan (__SANITIZE_ADDRESS__) and then
+  # frees through its own aligned-malloc header, while Debian's libceres (no ASan) allocates
+  # with plain malloc: Eigen objects made in libceres and destroyed in our code (Ceres'
+  # GradientChecker results) read 8 bytes before the block. glibc's and ASan's malloc both
+  # return 16-byte-aligned blocks on x86-64, which is what Eigen needs: say so.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 if(ATS_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
