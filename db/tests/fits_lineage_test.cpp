@@ -1,4 +1,4 @@
-// fits_lineage_test.cpp — schema v4: a fit's request key, its incomplete mark and calibrated
+// fits_lineage_test.cpp — schema v5: a fit's request key, its incomplete mark and calibrated
 // range, and each device's current fit (pinned, else the newest full-range complete fit).
 #include "ats/db/fits.hpp"
 #include "ats/db/repository.hpp"

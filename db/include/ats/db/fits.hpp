@@ -27,7 +27,7 @@ namespace ats::db {
 /// Runs a fit was made from, ascending id.
 [[nodiscard]] Result<std::vector<RowId>> fit_run_ids(Database& db, RowId fit_id);
 
-/// The newest fit of `device_id` with exactly this request_key (see schema v4), or nullopt:
+/// The newest fit of `device_id` with exactly this request_key (see schema v5), or nullopt:
 /// the same runs fitted with the same options again.
 [[nodiscard]] Result<std::optional<FitRecord>> find_fit_by_request(Database& db, RowId device_id,
                                                                    std::string_view request_key);

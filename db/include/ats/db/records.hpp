@@ -172,7 +172,7 @@ struct FitRecord {
   std::string software_version;
   std::string created_at_utc;
   std::optional<RowId> device_id;  ///< NULL only for fits stored by schema v1
-  std::string request_key{};       ///< "" when NULL (fits stored before schema v4)
+  std::string request_key{};       ///< "" when NULL (fits stored before schema v5)
   bool incomplete = false;         ///< see NewFit
   std::optional<double> temp_min_c{}, temp_max_c{};  ///< calibrated range (result_json temp_range_c), °C
 };
