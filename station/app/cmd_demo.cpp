@@ -29,9 +29,11 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +45,7 @@ struct DemoArgs {
   std::string plan_path = std::string(ATS_SOURCE_DIR) + "/fixtures/plans/demo.toml";
   std::string db_path;
   bool run_only = false;
+  std::optional<std::uint64_t> rig_seed;
 };
 
 /// Run this executable with `args`; returns its exit code (or 128+signal).
@@ -120,6 +123,7 @@ int run_demo(const DemoArgs& args) {
   rig_options.stepped = true;
   rig_options.plan = plan;
   rig_options.port = 0;  // a free port: the run is told the endpoint below
+  rig_options.run_seed = args.rig_seed;
   auto rig = ats::station::VirtualRig::start(rig_options);
   if (!rig.has_value()) {
     std::cerr << "ats demo: virtual rig: " << rig.error().message << "\n";
@@ -175,5 +179,8 @@ ATS_REGISTER_COMMAND("demo", 90, [](CLI::App& app) {
   sub->add_option("--plan", args->plan_path, "plan to run (default fixtures/plans/demo.toml)");
   sub->add_option("--db", args->db_path, "database file (default $ATS_DB, else out/ats.db)");
   sub->add_flag("--run-only", args->run_only, "stop after the run (no fit, reports or export)");
+  sub->add_option("--rig-seed", args->rig_seed,
+                  "the rig draws the run's run-to-run state from this seed instead of the run's GUID (0 = the "
+                  "devices' own seeds): the same demo every time");
   ats::app::set_run(sub, [args] { return run_demo(*args); });
 });

@@ -20,8 +20,10 @@
 #include "ats/station/rig/rig.hpp"
 
 #include <csignal>
+#include <cstdint>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 namespace {
 
@@ -32,6 +34,7 @@ struct RigArgs {
   std::string plan_path;
   int port = -1;
   std::string state_file;
+  std::optional<std::uint64_t> run_seed;
 };
 
 int run_rig(const RigArgs& a) {
@@ -42,6 +45,7 @@ int run_rig(const RigArgs& a) {
   if (a.time_scale > 0.0) o.time_scale = a.time_scale;
   if (a.port >= 0) o.port = a.port;
   o.state_file = a.state_file;
+  o.run_seed = a.run_seed;
   if (!a.plan_path.empty()) {
     auto loaded = load_plan(a.plan_path);
     if (!loaded.ok()) {
@@ -85,5 +89,8 @@ ATS_REGISTER_COMMAND("rig", 40, [](CLI::App& app) {
       ->check(CLI::Range(0, 65535));
   sub->add_option("--state", args->state_file,
                   "state file: saved while serving, restored at start when it exists (a rig killed and started again)");
+  sub->add_option("--run-seed", args->run_seed,
+                  "draw every run's run-to-run state from this seed instead of the run's GUID (0 = the devices' own "
+                  "seeds): reproducible runs");
   ats::app::set_run(sub, [args] { return run_rig(*args); });
 });

@@ -3,7 +3,11 @@
 SCPI. The rig's units settle with the cycles their own case temperature went through
 (station/include/ats/station/sim/sim_thermal_cycles.hpp), so the station's training rule sees
 the per-cycle bias scatter shrink and stops the run early, every unit ready, with the
-decisions and their numbers stored as 'training' events."""
+decisions and their numbers stored as 'training' events.
+
+The rig draws each run's scatter from the run's GUID unless told a seed; `--rig-seed 0` gives the
+devices' own seeds alone, the draws training-short.toml's limits were chosen for (its header), so
+the cycle the rule stops at is the same on every run of this test."""
 import json
 import os
 import sqlite3
@@ -25,7 +29,7 @@ class TrainingOnTheRig(unittest.TestCase):
     def setUpClass(cls):
         cls.tmp = tempfile.TemporaryDirectory()
         cls.db = os.path.join(cls.tmp.name, "ats.db")
-        cls.demo = subprocess.run([ATS, "demo", "--plan", PLAN, "--run-only", "--db", cls.db],
+        cls.demo = subprocess.run([ATS, "demo", "--plan", PLAN, "--run-only", "--rig-seed", "0", "--db", cls.db],
                                   capture_output=True, text=True, timeout=400)
         con = sqlite3.connect(cls.db)
         cls.events = [json.loads(d) for (d,) in con.execute(

@@ -79,10 +79,14 @@ struct VirtualRig::Parts : public ScanSource {
         [&](thermal::SimulatedController& m) { return m.device_temp_c(i); });
   }
 
-  // Run seed = FNV-1a 64 of the GUID text: the same run, the same draws.
+  std::optional<std::uint64_t> fixed_run_seed;  // RigOptions::run_seed
+
+  // Run seed = FNV-1a 64 of the GUID text: the same run, the same draws
+  // (or the rig's fixed run seed, whatever the run).
   void announce_run(std::string_view guid) override {
     std::uint64_t h = 0xcbf29ce484222325ULL;
     for (unsigned char c : guid) h = (h ^ c) * 0x100000001b3ULL;
+    if (fixed_run_seed) h = *fixed_run_seed;
     std::lock_guard lock(mutex);
     for (auto& a : accels) a.set_run_seed(h);
   }
@@ -154,6 +158,7 @@ thermal::Result<std::unique_ptr<VirtualRig>> VirtualRig::start(const RigOptions&
   auto rig = std::unique_ptr<VirtualRig>(new VirtualRig());
   rig->parts_ = std::make_unique<Parts>();
   Parts& p = *rig->parts_;
+  p.fixed_run_seed = o.run_seed;
 
   const auto chamber_file = (o.params_dir / "chamber.toml").string();
   auto params = thermal::load_chamber_params(chamber_file);

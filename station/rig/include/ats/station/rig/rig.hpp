@@ -39,6 +39,7 @@
 
 #include <condition_variable>
 #include <filesystem>
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -58,6 +59,11 @@ struct RigOptions {
   /// State file (rig_state.hpp): saved every kStateSave_s while serving,
   /// restored at start when it exists (a rig killed and started again). "" = none.
   std::filesystem::path state_file;
+  /// Fixed run seed: the devices draw their run-to-run state from it instead of
+  /// the GUID the station announces (SYSTem:RIG:RUN), so every run of the rig
+  /// draws the same (reproducible tests and demonstrations). 0 = the devices'
+  /// own seeds alone. None (default): from the announced GUID.
+  std::optional<std::uint64_t> run_seed;
 };
 
 struct RigEndpoints {
