@@ -15,6 +15,21 @@ function(ats_test_build_speed target)
   endforeach()
 endfunction()
 
+# Libraries compile their sources in batches of 8 too
+# (unity build): each batch parses the standard, Eigen/Ceres, JSON and TOML headers
+# once instead of once per file, which halves their compile time (CI budget,
+# docs/fuzzing.md "In CI"). So file-local names (anonymous namespaces, statics)
+# must be unique within a library: name them after what they are, or put them in
+# a namespace named after the file. -DATS_UNITY_BUILD=OFF compiles file by file
+# (e.g. to check that every file includes what it uses). The `ats` executable
+# stays file by file: every cmd_*.cpp is its own command with its own local names.
+option(ATS_UNITY_BUILD "Compile library sources in batches of 8 (unity build)" ON)
+function(ats_source_batches target)
+  if(ATS_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  endif()
+endfunction()
+
 # ats_library(NAME folder DEPS ...): one static library per folder.
 #   sources: <folder>/src/*.cpp (and *.c), public headers: <folder>/include/ats/<folder>/
 #   tests:   <folder>/tests/*_test.cpp -> one GoogleTest executable ats_<folder>_tests
@@ -28,6 +43,7 @@ function(ats_library folder)
     target_include_directories(${lib} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
     target_link_libraries(${lib} PUBLIC ${ARG_DEPS} ats_version)
     target_compile_definitions(${lib} PRIVATE ATS_SOURCE_DIR="${ATS_SOURCE_DIR}")
+    ats_source_batches(${lib})
   else()  # headers only so far
     add_library(${lib} INTERFACE)
     target_include_directories(${lib} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,12 +1,12 @@
 // order_cv.cpp — leave-one-run-out cross-validation of the orders (see order_cv.hpp).
 #include "order_cv.hpp"
+#include "ats/fit/units.hpp"
 
 #include <cmath>
 
 namespace ats::fit::detail {
 
 namespace {
-constexpr double kUgPerG = 1e6;
 
 // The samples of every run except `skip`, with the scaling of the full data kept
 // (so θ of a fold is in the same units as θ of the full fit).

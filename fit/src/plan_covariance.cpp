@@ -3,6 +3,7 @@
 // Reuses the fit's own sample preparation (prepare: rate, branch, data checks) and rank
 // analysis (find_undetermined), so both name the same undetermined terms.
 #include "ats/fit/plan_covariance.hpp"
+#include "ats/fit/units.hpp"
 
 #include <algorithm>
 #include <array>
@@ -18,8 +19,6 @@ using namespace detail;
 
 namespace {
 
-constexpr double kUgPerG = 1e6;
-constexpr double kPpm = 1e6;
 
 struct Status {
   std::array<TermStatus, kNumParams> status{};
@@ -222,11 +221,11 @@ Result<PlanCovariance> predict_plan_covariance(const std::vector<FitSample>& sam
     term(b_id(k), power_unit("g", k), nom_at(nom.bias_g, k), "ug",
          [k](double s, double dd) { return s * std::pow(std::abs(dd), k) * kUgPerG; });
   term(kK1, copt.output_unit + "/g", nom.k1_ref_per_g, "ppm",
-       [&](double s, double) { return s / nom.k1_ref_per_g * kPpm; });
+       [&](double s, double) { return s / nom.k1_ref_per_g * kPpmPerRatio; });
   if (chk.sf)
     for (int k = 1; k <= m; ++k)
       term(s_id(k), power_unit("", k), nom_at(nom.sf_per_c, k - 1), "ppm",
-           [k](double s, double dd) { return s * std::pow(std::abs(dd), k) * kPpm; });
+           [k](double s, double dd) { return s * std::pow(std::abs(dd), k) * kPpmPerRatio; });
   const auto flat = [](double s, double) { return s * kUgPerG; };
   term(kK2, "g/g^2", nom.k2_g_per_g2, "ug", flat);
   term(kDeltaO, "rad", nom.delta_o_rad, "ug", flat);

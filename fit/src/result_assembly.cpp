@@ -1,4 +1,5 @@
 #include "result_assembly.hpp"
+#include "ats/fit/units.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +8,6 @@
 namespace ats::fit::detail {
 
 namespace {
-constexpr double kUgPerG = 1e6;
 }
 
 void assemble_result(const AssemblyInput& in, FitResult& out) {

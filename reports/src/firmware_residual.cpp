@@ -5,6 +5,7 @@
 #include "ats/reports/coeff_blob.hpp"
 #include "ats/reports/coeff_from_fit.hpp"
 #include "ats_coeff.h"
+#include "ats/fit/units.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,8 +14,8 @@
 
 namespace ats::reports {
 namespace {
+using fit::kUgPerG;
 
-constexpr double kUgPerG = 1e6;
 // Two a_i closer than this are the same position, g (as the station's verdict groups them).
 constexpr double kSameAxisG = 1e-6;
 

@@ -2,6 +2,7 @@
 #include "ats/reports/html_trend.hpp"
 
 #include "ats/reports/html_page.hpp"
+#include "numbers.hpp"
 
 #include <cmath>
 #include <limits>
@@ -11,8 +12,6 @@
 
 namespace ats::reports {
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 const nlohmann::json& need(const nlohmann::json& j, const char* key) {
   if (!j.is_object() || !j.contains(key)) {

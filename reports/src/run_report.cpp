@@ -7,6 +7,7 @@
 #include "ats/fit/thermal_fit.hpp"
 #include "ats/reports/run_report_verdict.hpp"
 #include "run_report_parts.hpp"
+#include "numbers.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -17,7 +18,6 @@ namespace ats::reports {
 namespace {
 
 using detail::RunDeviceView;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kSecondsPerHour = 3600.0;
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 

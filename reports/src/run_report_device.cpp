@@ -1,5 +1,6 @@
 // run_report_device.cpp — the per-device charts of the run report.
 #include "run_report_parts.hpp"
+#include "numbers.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +12,6 @@
 namespace ats::reports::detail {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kSecondsPerHour = 3600.0;
 
 /// Angles rounded to 1e-3 deg so that readings at the same commanded angle group together.

@@ -3,6 +3,7 @@
 
 #include "ats/fit/lag.hpp"
 #include "ats/fit/thermal_fit.hpp"
+#include "numbers.hpp"
 
 #include <cmath>
 #include <limits>
@@ -10,8 +11,6 @@
 
 namespace ats::reports {
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 db::Error bad(const std::string& field, const std::string& expected) {
   return db::Error{db::ErrorCode::invalid_argument, "fit result_json: " + field + ": expected " + expected};

@@ -18,3 +18,8 @@ add_custom_command(
   COMMENT "Embedding the ats serve pages"
   VERBATIM)
 target_sources(ats_station_serve PRIVATE ${ATS_SERVE_WEB_CPP})
+
+# cpp-httplib includes <resolv.h>, whose `_res` macro breaks the Eigen headers parsed after
+# it in a unity batch (ats_source_batches): the files that include it compile on their own.
+set_source_files_properties(src/api_routes.cpp src/page_routes.cpp src/server.cpp
+                            PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

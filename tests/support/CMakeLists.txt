@@ -11,3 +11,4 @@ target_link_libraries(ats_test_support PUBLIC nlohmann_json::nlohmann_json ats_s
                       PRIVATE PkgConfig::PQ)
 target_compile_definitions(ats_test_support PRIVATE
   ATS_SOURCE_DIR="${ATS_SOURCE_DIR}" ATS_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+ats_source_batches(ats_test_support)

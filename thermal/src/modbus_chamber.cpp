@@ -14,7 +14,6 @@
 namespace ats::thermal {
 
 namespace {
-constexpr int kMaxReadCount = 125;  // Modbus limit for FC 03/04
 
 std::string mode_text(const RunControl& run, std::int64_t raw) {
   if (raw == run.run_value) return std::to_string(raw) + " (run value)";
@@ -57,7 +56,7 @@ std::vector<ReadBlock> plan_reads(const RegisterMap& map) {
     if (!blocks.empty()) {
       ReadBlock& b = blocks.back();
       if (b.type == r->type && b.address + b.count == r->address &&
-          b.count + r->word_count() <= kMaxReadCount) {
+          b.count + r->word_count() <= kModbusMaxReadCount) {
         b.count += r->word_count();
         b.vars.push_back(r);
         b.names += "," + r->name;
@@ -97,7 +96,7 @@ void decode_block(const RegisterMap& map, const ReadBlock& block, const std::uin
 
 Result<ChamberReading> ModbusChamber::read() {
   ChamberReading out;
-  std::uint16_t words[kMaxReadCount];
+  std::uint16_t words[kModbusMaxReadCount];
   for (const ReadBlock& b : blocks_) {
     if (auto st = link_.read_registers(b.type, b.address, b.count, words, b.names); !st)
       return std::unexpected(st.error());

@@ -11,7 +11,6 @@ namespace ats::thermal {
 
 namespace {
 constexpr int kAddressSpace = 65536;
-constexpr int kMaxReadCount = 125;
 constexpr int kMaxWriteCount = 123;
 constexpr int kMaxSilentS = 3600;
 
@@ -109,7 +108,7 @@ void ChamberModbusServer::Impl::refresh() {
 }
 
 int ChamberModbusServer::Impl::check_read(RegisterType type, int address, int count) const {
-  if (count < 1 || count > kMaxReadCount) return MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE;
+  if (count < 1 || count > kModbusMaxReadCount) return MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE;
   if (address + count > kAddressSpace) return MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS;
   const auto& owner = type == RegisterType::holding ? holding_owner : input_owner;
   for (int a = address; a < address + count; ++a) {

@@ -17,7 +17,7 @@ using thermal::fatal;
 using thermal::retryable;
 
 namespace {
-std::string fmt(double v) {
+std::string short_number(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
@@ -69,13 +69,13 @@ Status validate(const ScanConfig& c) {
     }
   }
   if (!scanner_nplc_allowed(c.nplc)) {
-    return bad("nplc " + fmt(c.nplc) + " (expected " + choices_text(kScannerNplcChoices) + ")");
+    return bad("nplc " + short_number(c.nplc) + " (expected " + choices_text(kScannerNplcChoices) + ")");
   }
   if (!scanner_range_allowed(c.volts_range_v)) {
-    return bad("volts_range_v " + fmt(c.volts_range_v) + " (expected " + choices_text(kScannerVoltsRangesV) + ")");
+    return bad("volts_range_v " + short_number(c.volts_range_v) + " (expected " + choices_text(kScannerVoltsRangesV) + ")");
   }
   if (!(c.over_range_fraction >= 1.0 && c.over_range_fraction <= 1.2)) {
-    return bad("over_range_fraction " + fmt(c.over_range_fraction) + " (expected 1.0 to 1.2)");
+    return bad("over_range_fraction " + short_number(c.over_range_fraction) + " (expected 1.0 to 1.2)");
   }
   if (!(c.temp_min_c < c.temp_max_c)) return bad("temp_min_c must be below temp_max_c");
   return {};
@@ -160,11 +160,11 @@ Status ScpiScanner::configure(const ScanConfig& config) {
   if (auto s = validate(config); !s) return s;
   config_.reset();
   layout_.clear();
-  const std::string nplc = fmt(config.nplc);
+  const std::string nplc = short_number(config.nplc);
   std::vector<std::string> commands = {"*CLS"};
   if (!config.volts_channels.empty()) {
     const auto list = scpi::format_channel_list(config.volts_channels);
-    commands.push_back("CONF:VOLT:DC " + fmt(config.volts_range_v) + ",DEF," + list);
+    commands.push_back("CONF:VOLT:DC " + short_number(config.volts_range_v) + ",DEF," + list);
     commands.push_back("SENS:VOLT:DC:NPLC " + nplc + "," + list);
   }
   if (!config.temp_channels.empty()) {
@@ -197,9 +197,9 @@ std::string ScpiScanner::range_fault(const ScanReading& r, const std::string& ra
   if (std::abs(v) >= scpi::kOverloadValue * 0.999) {
     why = "overload";
   } else if (r.kind == ChannelKind::volts_dc && std::abs(v) > volts_limit) {
-    why = "expected |V| <= " + fmt(volts_limit) + " on the " + fmt(config_->volts_range_v) + " V range";
+    why = "expected |V| <= " + short_number(volts_limit) + " on the " + short_number(config_->volts_range_v) + " V range";
   } else if (r.kind == ChannelKind::temp_c && (v < config_->temp_min_c || v > config_->temp_max_c)) {
-    why = "expected " + fmt(config_->temp_min_c) + " to " + fmt(config_->temp_max_c) + " degC";
+    why = "expected " + short_number(config_->temp_min_c) + " to " + short_number(config_->temp_max_c) + " degC";
   }
   if (why.empty()) return "";
   return "channel " + std::to_string(r.channel) + " reading " + scpi::format_reading(v) + " is out of range (" + why +

@@ -6,6 +6,7 @@
 #include "ats/fit/stability.hpp"
 #include "ats/fit/thermal_fit.hpp"
 #include "ats/station/jobs/fit_job.hpp"
+#include "ats/fit/units.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -15,12 +16,12 @@
 namespace ats::station::detail {
 
 namespace {
-constexpr double kUgPerG = 1e6;
+using fit::kUgPerG;
 constexpr double kSecondsPerDay = 86400.0;
 // Sample times closer than this are one time (the readings of all positions of one sample).
 constexpr double kSameTimeS = 1e-6;
 
-bool estimated(const fit::Coefficient& c) { return c.status == fit::TermStatus::estimated && c.value.has_value(); }
+bool is_estimated(const fit::Coefficient& c) { return c.status == fit::TermStatus::estimated && c.value.has_value(); }
 }  // namespace
 
 SoakInstability soak_bias_instability(const fit::FitResult& fit, const std::vector<fit::FitSample>& run_samples,
@@ -110,7 +111,7 @@ std::vector<db::RunParameter> run_parameters_from(const fit::FitResult& f, db::R
                                                   const SoakInstability& soak) {
   std::vector<db::RunParameter> out;
   auto add = [&](const std::string& name, const fit::Coefficient& c) {
-    if (!estimated(c)) return;  // undetermined / not modelled terms are never stored as numbers
+    if (!is_estimated(c)) return;  // undetermined / not modelled terms are never stored as numbers
     out.push_back({run_id, device_id, name, *c.value, c.sigma, c.unit, std::nullopt});
   };
   if (!f.bias.empty()) add("bias_tref_g", f.bias[0]);

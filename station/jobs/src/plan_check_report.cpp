@@ -2,6 +2,7 @@
 // covariance prediction per group and the verdict against the plan's limit (plan_check.hpp).
 #include "ats/station/jobs/plan_check.hpp"
 #include "ats/station/sim/sim_accelerometer_config.hpp"
+#include "ats/fit/units.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -11,7 +12,7 @@
 namespace ats::station {
 
 namespace {
-constexpr double kUgPerG = 1e6;
+using fit::kUgPerG;
 
 using thermal::fatal;
 

@@ -10,8 +10,6 @@ namespace ats::station::detail {
 
 namespace {
 
-bool clean_since(const PlanErrorSink& sink, std::size_t before) { return sink.count() == before; }
-
 std::string fmt(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", v);
@@ -56,13 +54,13 @@ bool read_scanner(TableReader& root, Plan& plan, PlanErrorSink& sink) {
   if (auto ch = r.integer_list("channels", channel_rule())) s.channels = *ch;
   plan.fixture_channel = r.integer("fixture_channel", channel_rule());
   r.finish();
-  return clean_since(sink, before);
+  return sink.clean_since(before);
 }
 
 bool read_positioner(TableReader& root, Plan& plan, PlanErrorSink& sink) {
   const std::size_t before = sink.count();
   const toml::table* t = root.sub_table("positioner", false);
-  if (!t) return clean_since(sink, before);
+  if (!t) return sink.clean_since(before);
   TableReader r(*t, "positioner", sink);
   PositionerConfig p;
   p.device = r.required_string("device", "a serial device path").value_or("");
@@ -82,7 +80,7 @@ bool read_positioner(TableReader& root, Plan& plan, PlanErrorSink& sink) {
   }
   r.finish();
   plan.positioner = p;
-  return clean_since(sink, before);
+  return sink.clean_since(before);
 }
 
 bool read_devices(TableReader& root, Plan& plan, PlanErrorSink& sink) {
@@ -137,7 +135,7 @@ bool read_devices(TableReader& root, Plan& plan, PlanErrorSink& sink) {
     r.finish();
     plan.devices.push_back(std::move(d));
   }
-  return clean_since(sink, before);
+  return sink.clean_since(before);
 }
 
 }  // namespace ats::station::detail

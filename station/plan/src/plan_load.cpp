@@ -17,9 +17,6 @@ namespace detail {
 
 namespace {
 
-/// True when the sink gained no error since `before`.
-bool clean_since(const PlanErrorSink& sink, std::size_t before) { return sink.count() == before; }
-
 /// A bare name ("watlow-f4t": no '/', no ".toml") is looked up in the
 /// register-map directory; anything else is a path relative to the plan.
 std::filesystem::path resolve_register_map(const std::string& name, const std::filesystem::path& plan_path,
@@ -49,7 +46,7 @@ bool read_station(TableReader& root, Plan& plan, PlanErrorSink& sink) {
   plan.station_id = r.required_string("id", "a station id string").value_or("");
   plan.operator_name = r.required_string("operator", "the operator's name as a string").value_or("");
   r.finish();
-  return clean_since(sink, before);
+  return sink.clean_since(before);
 }
 
 bool read_chamber(TableReader& root, Plan& plan, const PlanLoadOptions& options, PlanErrorSink& sink,
@@ -112,7 +109,7 @@ bool read_chamber(TableReader& root, Plan& plan, const PlanLoadOptions& options,
   c.backoff_ms = r.integer_or("backoff_ms", 50, int_in_range("a wait in ms", 0, 60000));
   c.outage_to_safe_s = r.number_or("outage_to_safe_s", 30.0, in_range("a duration in s", 1.0, 3600.0));
   r.finish();
-  return clean_since(sink, before);
+  return sink.clean_since(before);
 }
 
 }  // namespace detail

@@ -9,8 +9,6 @@ namespace ats::station::detail {
 
 namespace {
 
-bool clean_since(const PlanErrorSink& sink, std::size_t before) { return sink.count() == before; }
-
 /// Thermal training estimates bias and scale factor per cycle: every device
 /// must be read at two or more input-axis angles with different a_i = cos θ.
 void check_training_positions(const Plan& plan, PlanErrorSink& sink) {
@@ -107,7 +105,7 @@ bool read_profile(TableReader& root, Plan& plan, PlanErrorSink& sink) {
     p.segments.push_back(seg);
   }
   r.finish();
-  return clean_since(sink, before);
+  return sink.clean_since(before);
 }
 
 bool read_sampling(TableReader& root, Plan& plan, PlanErrorSink& sink) {
@@ -117,7 +115,7 @@ bool read_sampling(TableReader& root, Plan& plan, PlanErrorSink& sink) {
   TableReader r(*t, "sampling", sink);
   plan.interval_s = r.required_number("interval_s", in_range("a sampling interval in s", 0.1, 3600.0)).value_or(0.0);
   r.finish();
-  return clean_since(sink, before);
+  return sink.clean_since(before);
 }
 
 bool read_limits(TableReader& root, Plan& plan, PlanErrorSink& sink) {
@@ -137,7 +135,7 @@ bool read_limits(TableReader& root, Plan& plan, PlanErrorSink& sink) {
   diff.max = 200.0;
   l.max_air_dut_diff_c = r.required_number("max_air_dut_diff_c", diff).value_or(l.max_air_dut_diff_c);
   r.finish();
-  return clean_since(sink, before);
+  return sink.clean_since(before);
 }
 
 bool read_control(TableReader& root, Plan& plan, PlanErrorSink& sink) {
@@ -148,7 +146,7 @@ bool read_control(TableReader& root, Plan& plan, PlanErrorSink& sink) {
   if (auto m = r.choice("mode", {"cascade", "air_following"}))
     plan.control_mode = *m == 0 ? thermal::ControlMode::cascade : thermal::ControlMode::air_following;
   r.finish();
-  return clean_since(sink, before);
+  return sink.clean_since(before);
 }
 
 bool read_safe_state(TableReader& root, Plan& plan, PlanErrorSink& sink) {
@@ -166,7 +164,7 @@ bool read_safe_state(TableReader& root, Plan& plan, PlanErrorSink& sink) {
     s.on_stop = *h == 0 ? thermal::StopHold::device_temp
                         : (*h == 1 ? thermal::StopHold::safe_temp : thermal::StopHold::stop_chamber);
   r.finish();
-  return clean_since(sink, before);
+  return sink.clean_since(before);
 }
 
 bool read_analysis_sections(TableReader& root, Plan& plan, PlanErrorSink& sink) {
@@ -197,7 +195,7 @@ bool read_analysis_sections(TableReader& root, Plan& plan, PlanErrorSink& sink) 
       sink.add_at("training.last_n", "expected a number of cycles <= max_cycles (" + std::to_string(c.max_cycles) +
                                          "), got " + std::to_string(c.last_n));
     r.finish();
-    if (clean_since(sink, training_before)) check_training_positions(plan, sink);  // one mistake, one message
+    if (sink.clean_since(training_before)) check_training_positions(plan, sink);  // one mistake, one message
     plan.training = c;
   }
   if (const toml::table* t = root.sub_table("acceptance", false)) {
@@ -220,7 +218,7 @@ bool read_analysis_sections(TableReader& root, Plan& plan, PlanErrorSink& sink) 
     r.finish();
     plan.check = c;
   }
-  return clean_since(sink, before);
+  return sink.clean_since(before);
 }
 
 }  // namespace ats::station::detail

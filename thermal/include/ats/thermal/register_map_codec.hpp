@@ -14,6 +14,9 @@
 
 namespace ats::thermal {
 
+/// Most registers one Modbus read (FC 03 / FC 04) may ask for (Modbus spec).
+inline constexpr int kModbusMaxReadCount = 125;
+
 /// Canonical (°C, °C/min, or plain number for Units::none) → register units.
 double from_canonical(Units units, double canonical_value);
 /// Register units → canonical (°C, °C/min, or plain number).

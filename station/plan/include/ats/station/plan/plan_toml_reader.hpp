@@ -41,6 +41,8 @@ class PlanErrorSink {
   const std::string& file() const { return file_; }
   bool empty() const { return errors_.empty(); }
   std::size_t count() const { return errors_.size(); }
+  /// True when no error was added since count() returned `before`.
+  bool clean_since(std::size_t before) const { return errors_.size() == before; }
   /// Errors sorted by line then column, duplicates removed.
   std::vector<PlanError> take();
 
