@@ -27,6 +27,9 @@
 // Before it ends, the engine brings the chamber to the hold it is left in at
 // the rate limit (station/run/chamber_policy.hpp); a second SIGINT / SIGTERM
 // cuts that short (the controller's own ramp finishes it where the map has one).
+// The handlers are installed first thing: a signal that comes while the station
+// connects is kept and delivered when the run starts (a second stop signal then
+// quits at once).
 // Output: a live status line (rewritten with '\r' on a tty, one line per
 // second otherwise), or with --json one JSON object per line: "run" first
 // (GUID, session, pid, host), "state" at every state change, "progress",
@@ -59,6 +62,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <iterator>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -101,25 +105,64 @@ void sync_if_asked(const RunArgs& a, const std::filesystem::path& db_path) {
 }
 
 std::atomic<station::RunEngine*> g_engine{nullptr};
+// Signals that arrived before the engine existed (connecting, preconditioning the
+// store): one bit per signal, delivered to the engine as soon as it exists, so an
+// abort sent right after the start (ats serve does) is never lost and never kills
+// the process with the default action. A second SIGINT/SIGTERM/SIGHUP before
+// then quits at once (a hung connect must stay interruptible).
+std::atomic<unsigned> g_pending_signals{0};
+std::atomic<bool> g_engine_done{false};  // after the run: signals are ignored, as before it printed its summary
+constexpr int kHandledSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGUSR1, SIGUSR2};
 
-extern "C" void on_signal(int sig) {
-  station::RunEngine* e = g_engine.load();
-  if (!e) return;
+unsigned signal_bit(int sig) {
+  for (unsigned i = 0; i < std::size(kHandledSignals); ++i)
+    if (kHandledSignals[i] == sig) return 1u << i;
+  return 0;
+}
+
+void deliver(station::RunEngine& e, int sig) {
   switch (sig) {
-    case SIGINT: e->request_abort(); break;
+    case SIGINT: e.request_abort(); break;
     case SIGTERM:
-    case SIGHUP: e->request_interrupt(); break;
-    case SIGUSR1: e->request_pause(); break;
-    case SIGUSR2: e->request_resume(); break;
+    case SIGHUP: e.request_interrupt(); break;
+    case SIGUSR1: e.request_pause(); break;
+    case SIGUSR2: e.request_resume(); break;
     default: break;
   }
 }
 
+extern "C" void on_signal(int sig) {
+  if (station::RunEngine* e = g_engine.load()) return deliver(*e, sig);
+  if (g_engine_done.load()) return;
+  const unsigned bit = signal_bit(sig);
+  const bool again = (g_pending_signals.fetch_or(bit) & bit) != 0;
+  const bool stop = sig == SIGINT || sig == SIGTERM || sig == SIGHUP;
+  if (stop && again) {
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    return;
+  }
+  if (stop) {
+    static constexpr char kLine[] =
+        "ats run: stop requested before the run started: it stops as soon as it starts (again to quit now)\n";
+    (void)!::write(STDERR_FILENO, kLine, sizeof kLine - 1);
+  }
+}
+
+/// From the start of the command: every handled signal is caught (see g_pending_signals).
 void install_signals() {
   struct sigaction sa{};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
-  for (int s : {SIGINT, SIGTERM, SIGHUP, SIGUSR1, SIGUSR2}) sigaction(s, &sa, nullptr);
+  for (int s : kHandledSignals) sigaction(s, &sa, nullptr);
+}
+
+/// The engine exists: it takes the signals, and gets those that came before.
+void attach_engine(station::RunEngine& engine) {
+  g_engine.store(&engine);
+  const unsigned pending = g_pending_signals.exchange(0);
+  for (int s : kHandledSignals)
+    if (pending & signal_bit(s)) deliver(engine, s);
 }
 
 int fail(int code, const std::string& line) {
@@ -133,6 +176,7 @@ double wall_s() {
 }
 
 int run_command(const RunArgs& a) {
+  install_signals();
   const auto db_path = a.db_path.empty() ? db::default_database_path() : std::filesystem::path(a.db_path);
   // ---- the plan: from the file (checked before the store is touched), or
   // the snapshot of the run being resumed ----
@@ -342,13 +386,13 @@ int run_command(const RunArgs& a) {
 
   station::EngineInstruments io{links.chamber.get(), links.scanner.get(), links.positioner.get()};
   station::RunEngine engine(plan, io, *links.clock, recorder, eo);
-  g_engine.store(&engine);
+  attach_engine(engine);
   // Another process took the run over (it believed this one gone): stop driving it.
   lease->on_lost([] {
     if (station::RunEngine* e = g_engine.load()) e->request_interrupt();
   });
-  install_signals();
   const station::RunSummary sum = engine.run();
+  g_engine_done.store(true);
   g_engine.store(nullptr);
   printer.finish();
   const auto closed = writer.value()->close();
