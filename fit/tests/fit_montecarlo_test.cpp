@@ -13,8 +13,8 @@ namespace {
 TEST(ThermalFitMonteCarlo, NinetyFivePercentIntervalsCoverBetween92And98Percent) {
   // GIVEN 200 small datasets (310 samples each, fixed seeds) from one linear truth
   constexpr int kDatasets = 200;
-  constexpr double kZ95 = 1.959964;  // two-sided 95 % normal quantile
-  test::Truth tr;                    // b0 1 mg, 20 µg/°C, K1 1.3 mA/g, 150 ppm/°C, 5 µg noise
+  using test::kZ95;
+  test::Truth tr;  // b0 1 mg, 20 µg/°C, K1 1.3 mA/g, 150 ppm/°C, 5 µg noise
   test::Profile p;
   p.interval_s = 60.0;
   FitOptions o;
@@ -45,13 +45,14 @@ TEST(ThermalFitMonteCarlo, NinetyFivePercentIntervalsCoverBetween92And98Percent)
 
 TEST(ThermalFitMonteCarlo, IntervalsCoverUnderLaggedTemperatureNoise) {
   // GIVEN issue #15's scenario (fit_coverage.hpp: τ = 600 s, 0.01 °C case-reading noise), 100 seeds;
-  // the 200-seed figure per coefficient is coverage_bench (scripts/bench)
+  // the per-coefficient figure on 5000 seeds is coverage_bench (scripts/bench)
   constexpr int kSeeds = 100;
   const auto cov = test::lag_noise_coverage(kSeeds, 3000);
   // THEN pooled over the 7 coefficients (700 intervals) the coverage is 95 % within ±3 %: the
   // binomial sd is 0.8 % for independent intervals; the coefficients of one dataset are
   // correlated, which can widen it up to √7 × in the worst case — ±3 % is about 3 sd of that
-  // middle ground. Residual-variance σ (no temperature noise) give K1_ref ≈ 0.90 and std(z) ≈ 1.2.
+  // middle ground. (At this noise the residual-variance σ miss by little — K1_ref std(z) 1.08 on
+  // 5000 seeds — so this test alone cannot tell them apart; the next one can.)
   int covered = 0, total = 0;
   for (const auto& c : cov) {
     covered += c.covered;
@@ -60,9 +61,28 @@ TEST(ThermalFitMonteCarlo, IntervalsCoverUnderLaggedTemperatureNoise) {
   }
   const double pooled = static_cast<double>(covered) / total;
   EXPECT_NEAR(pooled, 0.95, 0.03);
-  // AND no coefficient's z is inflated: std(z) of 100 draws has a sampling sd of ≈ 7 %; 1.2 (the
-  // residual-variance σ of K1_ref) is 3 sd above 1, so the bound is 1.2.
+  // AND no coefficient's z is inflated: std(z) of 100 draws has a sampling sd of ≈ 7 %, so 1.2 is
+  // about 3 sd above 1.
   for (const auto& c : cov) EXPECT_LT(c.z_std(), 1.2) << c.name;
+}
+
+TEST(ThermalFitMonteCarlo, TemperatureNoiseIsInTheSigmaOfEveryLaggedCoefficient) {
+  // GIVEN the same scenario with 0.05 °C of case-reading noise, where the residual-variance σ
+  // (temperature taken as exact) are far too small: on these 100 seeds std(z) 1.52–1.79 and
+  // coverage 75–82 % for K1_ref, s1, s2 and τ (this test fails with them)
+  constexpr int kSeeds = 100;
+  test::CoverageScenario sc;
+  sc.case_noise_c = sc.temp_noise_c = 0.05;
+  const auto cov = test::lag_noise_coverage(kSeeds, 3000, sc);
+  // THEN every coefficient's std(z) is 1 within what 100 draws allow: the sampling sd of std(z) is
+  // 1/√(2·100) ≈ 7 %; [0.75, 1.3] is 3.5 sd below and 4 sd above 1, and the residual-variance σ
+  // fail it by 3 sd or more.
+  constexpr double kZStdLow = 0.75, kZStdHigh = 1.3;
+  for (const auto& c : cov) {
+    std::printf("%-7s coverage %.3f  std(z) %.3f\n", c.name.c_str(), c.coverage(), c.z_std());
+    EXPECT_GT(c.z_std(), kZStdLow) << c.name;
+    EXPECT_LT(c.z_std(), kZStdHigh) << c.name;
+  }
 }
 
 }  // namespace
