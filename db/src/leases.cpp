@@ -108,14 +108,16 @@ std::string age_text(double seconds) {
 
 }  // namespace
 
-ProcessIdentity this_process() {
+ProcessIdentity process_identity(long pid) {
   ProcessIdentity p;
-  p.pid = static_cast<long>(::getpid());
+  p.pid = pid;
   char host[256] = {};
   if (::gethostname(host, sizeof host - 1) == 0) p.host = host;
   p.process_start = process_start_of(p.pid);
   return p;
 }
+
+ProcessIdentity this_process() { return process_identity(static_cast<long>(::getpid())); }
 
 double unix_now_s() {
   using namespace std::chrono;
@@ -176,12 +178,12 @@ Result<AcquiredLease> acquire_run_lease(Database& db, const NewSession& n, doubl
   const std::string guid = exists.value().column_text(0);
   exists.value().reset();
 
-  auto held = query_sessions(db, "WHERE s.run_id = ? AND s.ended_at IS NULL", [&](Statement& st) { st.bind(1, n.run_id); });
+  auto held = active_lease(db, n.run_id);
   if (!held) return fail(held.error());
   AcquiredLease out;
   const double now = unix_now_s();
-  if (!held.value().empty()) {
-    const RunSession& h = held.value().front();
+  if (held.value()) {
+    const RunSession& h = *held.value();
     if (!lease_is_stale(h, now, stale_after_s))
       return fail(Error{ErrorCode::held, "run " + guid + " is held by " + describe_holder(h, now)});
     auto end = Statement::prepare(db, "UPDATE run_sessions SET ended_at = ?, end_reason = ? WHERE run_id = ? AND session = ?");
@@ -282,6 +284,13 @@ Result<std::vector<RunSession>> run_sessions(Database& db, RowId run_id) {
 
 Result<std::vector<RunSession>> active_leases(Database& db) {
   return query_sessions(db, "WHERE s.ended_at IS NULL ORDER BY s.run_id", [](Statement&) {});
+}
+
+Result<std::optional<RunSession>> active_lease(Database& db, RowId run_id) {
+  auto held = query_sessions(db, "WHERE s.run_id = ? AND s.ended_at IS NULL", [&](Statement& st) { st.bind(1, run_id); });
+  if (!held) return std::unexpected(held.error());
+  if (held.value().empty()) return std::optional<RunSession>{};
+  return std::optional<RunSession>(std::move(held.value().front()));
 }
 
 }  // namespace ats::db

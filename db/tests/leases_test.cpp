@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -153,6 +154,34 @@ TEST(RunLease, MarkingInterruptedRunsLeavesARunALiveProcessHolds) {
   EXPECT_EQ(find_run(s.db, live).value().status, RunStatus::running);
   EXPECT_EQ(find_run(s.db, dead).value().status, RunStatus::interrupted);
   EXPECT_EQ(find_run(s.db, unleased).value().status, RunStatus::interrupted);
+}
+
+TEST(RunLease, TheActiveLeaseOfOneRunIsItsOpenSessionAndTellsALiveChildFromADeadOne) {
+  Store s;
+  const RowId leased = s.run();
+  const RowId ended = s.run();
+  const RowId never = s.run();
+  test::Child child = test::Child::spawn("/bin/sleep", {"30"});
+  const ProcessIdentity who = process_identity(child.pid());
+  EXPECT_EQ(who.pid, child.pid());
+  EXPECT_FALSE(who.process_start.empty()) << "a live process has a start identity";
+  EXPECT_NE(who.process_start, this_process().process_start);
+  ASSERT_TRUE(acquire_run_lease(s.db, session_of(leased, who)));
+  ASSERT_TRUE(acquire_run_lease(s.db, session_of(ended, this_process())));
+  ASSERT_TRUE(end_run_lease(s.db, ended, 1, "completed"));
+
+  auto held = active_lease(s.db, leased);
+  ASSERT_TRUE(held) << held.error().message;
+  ASSERT_TRUE(held.value());
+  EXPECT_EQ(held.value()->holder.pid, child.pid());
+  EXPECT_EQ(held.value()->guid, find_run(s.db, leased).value().guid);
+  EXPECT_FALSE(lease_is_stale(*held.value(), unix_now_s())) << "its holder is alive";
+  EXPECT_FALSE(active_lease(s.db, ended).value()) << "an ended session holds nothing";
+  EXPECT_FALSE(active_lease(s.db, never).value());
+
+  child.signal(SIGKILL);
+  (void)child.wait();
+  EXPECT_TRUE(lease_is_stale(*active_lease(s.db, leased).value(), unix_now_s())) << "its holder was killed";
 }
 
 TEST(RunLease, UtcTimestampsWrittenByTheStoreParseBackToTheSameInstant) {

@@ -43,6 +43,9 @@ struct ProcessIdentity {
 /// This process: getpid(), gethostname(), /proc/sys/kernel/random/boot_id and
 /// field 22 of /proc/self/stat.
 ProcessIdentity this_process();
+/// Process `pid` of this host as this_process() would describe it; process_start
+/// is "" when the process does not exist (or /proc cannot be read).
+ProcessIdentity process_identity(long pid);
 
 /// A session's place on the run's one time axis: what it learns once its
 /// links are open (its clock, where run time 0 is on it, where it starts and
@@ -112,6 +115,10 @@ bool lease_is_stale(const RunSession& s, double now_unix_s, double stale_after_s
 /// Every lease held now (ended_at NULL), by run id: what `ats serve` re-attaches
 /// to. Includes stale ones; lease_is_stale() tells them apart.
 [[nodiscard]] Result<std::vector<RunSession>> active_leases(Database& db);
+
+/// The lease of one run held now (its session with ended_at NULL), nullopt when
+/// none is; stale or not (lease_is_stale()). busy/io/internal as the store fails.
+[[nodiscard]] Result<std::optional<RunSession>> active_lease(Database& db, RowId run_id);
 
 /// "pid 1234 on host bench-3 (since 2026-…Z, heartbeat 1.2 s ago)".
 std::string describe_holder(const RunSession& s, double now_unix_s);
