@@ -119,7 +119,7 @@ void write_history(const fs::path& db_path, const fs::path& plan_path) {
 
 /// A progress line's identity: its run GUID and run time.
 std::string key_of(const json& progress) {
-  return progress.value("run_id", "") + "@" + std::to_string(progress.value("time_s", 0.0));
+  return station::serve::run_guid_of({station::serve::RunLineType::progress, progress}).value_or("") + "@" + std::to_string(progress.value("time_s", 0.0));
 }
 
 /// When each progress line was first seen in the runs' log files.

@@ -24,6 +24,15 @@ std::optional<RunLine> parse_run_line(std::string_view line) {
   return out;
 }
 
+std::optional<std::string> run_guid_of(const RunLine& line) {
+  for (const char* key : {"guid", "run_id"}) {
+    const auto it = line.object.find(key);
+    if (it != line.object.end() && it->is_string() && !it->get_ref<const std::string&>().empty())
+      return it->get<std::string>();
+  }
+  return std::nullopt;
+}
+
 std::vector<std::string> LineSplitter::feed(std::string_view bytes) {
   std::vector<std::string> out;
   while (!bytes.empty()) {

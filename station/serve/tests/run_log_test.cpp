@@ -22,6 +22,16 @@ TEST(RunLog, LinesAreCutWhereverTheWritesEnd) {
   EXPECT_EQ(b[0], "{\"b\":2}");
 }
 
+TEST(RunLog, TheRunGuidIsTheGuidFieldWhenThereIsOneElseATextRunId) {
+  const auto guid = [](const char* text) { return run_guid_of(*parse_run_line(text)); };
+  // The newer `ats run --json` lines: the database id as run_id, the GUID beside it.
+  EXPECT_EQ(guid(R"({"type":"progress","run_id":7,"guid":"0d34-new"})"), "0d34-new");
+  // The older ones: run_id is the GUID.
+  EXPECT_EQ(guid(R"({"type":"progress","run_id":"0d34-old"})"), "0d34-old");
+  EXPECT_FALSE(guid(R"({"type":"progress","run_id":7})")) << "an integer id alone names no GUID";
+  EXPECT_FALSE(guid(R"({"type":"message","text":"hello"})"));
+}
+
 TEST(RunLog, ALineLongerThanTheLimitIsDroppedWholeAndCounted) {
   LineSplitter s(16);
   auto out = s.feed(std::string(40, 'x') + "\nshort\n");

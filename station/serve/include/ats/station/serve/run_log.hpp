@@ -29,6 +29,11 @@ struct RunLine {
 /// The line as a RunLine; nullopt when it is not one JSON object (a human line).
 std::optional<RunLine> parse_run_line(std::string_view line);
 
+/// The run's GUID a line names: its "guid" when present (`ats run --json` lines give
+/// the database id as an integer "run_id" with the GUID beside it), else a "run_id"
+/// that is text (the older lines, where run_id was the GUID); nullopt otherwise.
+std::optional<std::string> run_guid_of(const RunLine& line);
+
 /// Cuts a byte stream into lines ('\n', a trailing '\r' removed). A line longer than
 /// `max_line_bytes` is dropped whole and counted (a broken writer cannot make the
 /// supervisor hold unbounded memory).
