@@ -3,11 +3,13 @@
 #include "ats/station/plan/plan_json.hpp"
 #include "ats/station/run/version.hpp"
 #include "ats/station/serve/history.hpp"
+#include "ats/station/serve/run_leases.hpp"
 #include "ats/station/serve/start_form.hpp"
 #include "server_state.hpp"
 
 #include <chrono>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 namespace ats::station::serve {
@@ -135,7 +137,14 @@ void add_api_routes(httplib::Server& http, ServerState& state) {
                           {"live", state.supervisor->live_runs()}});
   });
   http.Get("/api/live", [&state](const httplib::Request&, httplib::Response& res) {
-    reply_json(res, 200, {{"runs", state.supervisor->live_runs()}});
+    auto db = open_store(state, res);
+    if (!db) return;
+    const double now = db::unix_now_s();
+    auto leased = leased_runs(*db, now);
+    if (!leased) return reply_error(res, status_for(leased.error()), leased.error().message);
+    json interrupted = json::array();
+    for (const auto& s : leased.value().stale) interrupted.push_back(interrupted_json(*db, s, now));
+    reply_json(res, 200, {{"runs", state.supervisor->live_runs()}, {"interrupted", interrupted}});
   });
 
   // ---- plans ----------------------------------------------------------------------------
@@ -213,7 +222,15 @@ void add_api_routes(httplib::Server& http, ServerState& state) {
     if (!db) return;
     auto out = list_runs_json(*db, f);
     if (!out) return reply_error(res, status_for(out.error()), out.error().message);
-    for (auto& r : out.value()["runs"]) r["live"] = state.supervisor->is_live(r["run_id"].get<db::RowId>());
+    auto leased = leased_runs(*db, db::unix_now_s());
+    if (!leased) return reply_error(res, status_for(leased.error()), leased.error().message);
+    std::set<db::RowId> dead;
+    for (const auto& s : leased.value().stale) dead.insert(s.run_id);
+    for (auto& r : out.value()["runs"]) {
+      const db::RowId id = r["run_id"].get<db::RowId>();
+      r["live"] = state.supervisor->is_live(id);
+      if (!r["live"].get<bool>() && r["status"] == "running" && dead.contains(id)) show_interrupted(r);
+    }
     reply_json(res, 200, out.value());
   });
   http.Get(R"(/api/runs/(\d+))", [&state](const httplib::Request& req, httplib::Response& res) {

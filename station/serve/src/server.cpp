@@ -146,7 +146,7 @@ thermal::Result<std::unique_ptr<Server>> Server::open(ServerOptions options) {
   if (!token) return std::unexpected(token.error());
   st.token = token.value();
   st.options = options;
-  impl.notes = st.supervisor->reattach(st.supervisor->held_runs_from_launches());
+  impl.notes = st.supervisor->reattach();
 
   impl.http.new_task_queue = [] { return new httplib::ThreadPool(kHttpThreads); };
   impl.http.set_default_headers({{"X-Content-Type-Options", "nosniff"},

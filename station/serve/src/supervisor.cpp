@@ -2,12 +2,14 @@
 
 #include "ats/db/repository.hpp"
 #include "ats/station/serve/access_token.hpp"
+#include "ats/station/serve/run_leases.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/inotify.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 
@@ -59,51 +61,119 @@ Supervisor::~Supervisor() {
     if (fd >= 0) ::close(fd);
 }
 
-std::vector<HeldRun> Supervisor::held_runs_from_launches() const {
-  std::vector<std::string> problems;
-  std::vector<HeldRun> out;
-  for (const auto& r : load_launches(impl_->launches_dir, problems))
-    if (!r.ended && !r.guid.empty()) out.push_back({r.guid, r.pid, r.host});
-  return out;
+namespace {
+
+/// The longest start() waits, after the GUID, for the run's engine to start.
+constexpr std::chrono::seconds kEngineStartWait{10};
+
+/// What a run found by its lease holds, from the plan stored with it (none when the
+/// stored plan no longer loads: then it blocks nothing).
+StationResources resources_of_stored(const db::RunRecord& run) {
+  const PlanLoadResult plan = load_plan_text(run.plan_toml, run.plan_path);
+  return plan.ok() ? resources_of(*plan.plan) : StationResources{};
 }
 
-std::vector<std::string> Supervisor::reattach(const std::vector<HeldRun>& held) {
+}  // namespace
+
+bool Supervisor::Impl::holder_alive(const Watch& w) {
+  if (w.lease) return !db::lease_is_stale(*w.lease, db::unix_now_s());
+  return is_station_process(w.record.pid);
+}
+
+std::vector<std::string> Supervisor::Impl::adopt_leases(db::Database& store, bool with_interrupted) {
+  std::lock_guard adopting(adopt_mutex);
   std::vector<std::string> lines;
+  const double now = db::unix_now_s();
+  auto leased = leased_runs(store, now);
+  if (!leased) {  // the watcher tries again at its next scan
+    if (!with_interrupted) return {};
+    return {"run leases not read: " + leased.error().message};
+  }
+  if (with_interrupted)
+    for (const auto& s : leased.value().stale)
+      lines.push_back("run " + s.guid + " " + interrupted_note(s.guid) + " (its holder " + db::describe_holder(s, now) +
+                      " is gone)");
+  std::vector<db::RunSession> fresh;
+  {
+    std::lock_guard lock(mutex);
+    for (auto& s : leased.value().live) {
+      const bool watched = std::any_of(watches.begin(), watches.end(), [&](const auto& w) {
+        std::lock_guard wl(w->mutex);
+        return w->record.guid == s.guid || w->run_id.load() == s.run_id ||
+               (w->record.pid > 0 && w->record.pid == static_cast<pid_t>(s.holder.pid) && w->record.host == s.holder.host);
+      });
+      if (!watched) fresh.push_back(std::move(s));
+    }
+  }
+  if (fresh.empty()) return lines;
+  std::vector<std::string> problems;
+  std::vector<LaunchRecord> records = load_launches(launches_dir, problems);
+  const std::string host = this_host();
+  for (auto& s : fresh) {
+    if (s.holder.host != host) {
+      if (!told_elsewhere.insert(s.guid).second) continue;  // said once
+      lines.push_back("run " + s.guid + " is held by pid " + std::to_string(s.holder.pid) + " on " + s.holder.host +
+                      ": not watched here");
+      continue;
+    }
+    auto rec = std::find_if(records.begin(), records.end(), [&](const auto& r) { return r.guid == s.guid; });
+    auto w = std::make_shared<Watch>();
+    if (rec != records.end()) {
+      w->record = *rec;
+      w->record.ended = false;
+    } else {
+      w->record.id = "lease-" + s.guid;
+      w->record.guid = s.guid;
+      w->record.host = s.holder.host;
+      if (auto run = db::find_run(store, s.run_id)) {
+        w->record.resources = resources_of_stored(run.value());
+        w->record.plan_name = fs::path(run.value().plan_path).filename().string();
+      }
+    }
+    w->record.pid = static_cast<pid_t>(s.holder.pid);
+    if (!w->record.log_file.empty()) w->log.emplace(w->record.log_file);
+    lines.push_back("re-attached to run " + s.guid + " (pid " + std::to_string(s.holder.pid) +
+                    (rec != records.end() ? ", launch " + rec->id : ", started outside this ats serve") + ")");
+    w->lease = std::move(s);
+    std::lock_guard lock(mutex);
+    watches.push_back(std::move(w));
+  }
+  return lines;
+}
+
+std::vector<std::string> Supervisor::reattach() {
+  std::vector<std::string> lines;
+  auto store = db::Database::open(options_.db_path);
+  if (!store) return {"run leases not read: " + store.error().message};
+  lines = impl_->adopt_leases(store.value(), /*with_interrupted=*/true);
   std::vector<std::string> problems;
   std::vector<LaunchRecord> records = load_launches(impl_->launches_dir, problems);
   for (const auto& p : problems) lines.push_back("launch record skipped: " + p);
   const std::string host = this_host();
-  auto watch_of = [&](LaunchRecord rec) {
-    auto w = std::make_shared<Watch>();
-    w->record = std::move(rec);
-    if (!w->record.log_file.empty()) w->log.emplace(w->record.log_file);
-    std::lock_guard lock(impl_->mutex);
-    impl_->watches.push_back(w);
-  };
-  for (const auto& h : held) {
-    if (h.host != host) {
-      lines.push_back("run " + h.guid + " is held by pid " + std::to_string(h.pid) + " on " + h.host + ": not watched here");
-      continue;
-    }
-    if (!is_station_process(h.pid)) continue;  // stale: its process is gone
-    auto rec = std::find_if(records.begin(), records.end(), [&](const auto& r) { return r.guid == h.guid; });
-    LaunchRecord r = rec != records.end() ? *rec : LaunchRecord{};
-    if (rec == records.end()) r.guid = h.guid, r.id = "lease-" + h.guid, r.host = h.host;
-    r.pid = h.pid;
-    if (rec != records.end()) rec->ended = true;  // handled: not again below
-    lines.push_back("re-attached to run " + h.guid + " (pid " + std::to_string(h.pid) + ")");
-    watch_of(std::move(r));
-  }
   for (auto& r : records) {
     if (r.ended) continue;
+    {
+      std::lock_guard lock(impl_->mutex);
+      if (std::any_of(impl_->watches.begin(), impl_->watches.end(), [&](const auto& w) {
+            std::lock_guard wl(w->mutex);
+            return w->record.id == r.id;
+          }))
+        continue;  // adopted by its lease above
+    }
     if (r.host == host && is_station_process(r.pid)) {
+      // Started, but no lease yet (the run is still opening its links): watch the launch.
       lines.push_back("re-attached to launch " + r.id + " (pid " + std::to_string(r.pid) + ", no run yet)");
-      watch_of(r);
+      auto w = std::make_shared<Watch>();
+      w->record = r;
+      if (!w->record.log_file.empty()) w->log.emplace(w->record.log_file);
+      std::lock_guard lock(impl_->mutex);
+      impl_->watches.push_back(std::move(w));
       continue;
     }
     r.ended = true;  // its process is gone
     (void)save_launch(impl_->launches_dir, r);
   }
+  impl_->scan_leases.store(true);
   impl_->wake();
   return lines;
 }
@@ -149,6 +219,10 @@ thermal::Result<StartedRun> Supervisor::start(const Plan& plan, const std::strin
     return fatal("the station process (pid " + std::to_string(w->record.pid) + ") did not report a run within " +
                  std::to_string(options_.start_timeout.count() / 1000) + " s; it is still watched as launch " +
                  w->record.id);
+  // `ats run` reports its GUID before it installs its signal handlers: a pause or abort
+  // sent in between would kill it (the default action of SIGINT). Its first state line
+  // comes after them; the run is started either way, so this wait only delays.
+  (void)w->changed.wait_for(lock, kEngineStartWait, [&] { return w->engine_started || w->ended; });
   StartedRun out{w->view->run_id(), w->view->guid(), w->record.id, w->record.pid};
   lock.unlock();
   json serials = json::array();
@@ -203,7 +277,7 @@ thermal::Status Supervisor::act(db::RowId run_id, RunAction action, const std::s
     if (w->ended) return fatal("run " + std::to_string(run_id) + " has ended");
     pid = w->record.pid;
     if (w->view) time_s = std::max(0.0, w->view->time_s());
-    if (!w->own_child && !is_station_process(pid)) return fatal("run " + std::to_string(run_id) + ": its process is gone");
+    if (!w->own_child && !Impl::holder_alive(*w)) return fatal("run " + std::to_string(run_id) + ": its process is gone");
   }
   if (auto st = record_operator_event(options_.db_path, run_id, time_s, std::string(action_name(action)) + " request", by,
                                       remote);
@@ -288,6 +362,9 @@ db::Result<json> snapshot_of_stored_run(db::Database& db, db::RowId run_id) {
   if (status != db::RunStatus::running) (void)view.value().mark_ended(status, "");
   json snap = view.value().snapshot();
   snap["live"] = false;
+  auto dead = held_by_a_dead_process(db, run_id, db::unix_now_s());
+  if (!dead) return std::unexpected(dead.error());
+  if (dead.value()) show_interrupted(snap);
   return snap;
 }
 

@@ -8,6 +8,7 @@
 #pragma once
 
 #include "ats/db/database.hpp"
+#include "ats/db/leases.hpp"
 #include "ats/station/serve/broadcast.hpp"
 #include "ats/station/serve/run_log.hpp"
 #include "ats/station/serve/run_tail.hpp"
@@ -19,6 +20,8 @@
 #include <condition_variable>
 #include <mutex>
 #include <optional>
+#include <set>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -29,9 +32,11 @@ struct Supervisor::Watch {
   std::condition_variable changed;  ///< the GUID became known, or the run ended
   LaunchRecord record;              ///< log_file empty: a run known from the database only
   bool own_child = false;           ///< started by this process: reaped with waitpid
+  std::optional<db::RunSession> lease;  ///< found by its lease: alive while the lease's holder is (set before listing)
   std::atomic<db::RowId> run_id{0};
   std::optional<LogTail> log;
   std::vector<RunLine> early_lines;  ///< lines read before the run's GUID was known
+  bool engine_started = false;       ///< a state or progress line came: the run's signal handlers are in place
   std::optional<RunTail> tail;
   std::optional<RunView> view;
   Broadcast broadcast;
@@ -49,6 +54,10 @@ struct Supervisor::Impl {
   int wake_fd[2] = {-1, -1};  ///< pipe: a byte wakes the watcher (new watch, stop)
   std::atomic<bool> stop{false};
   std::thread thread;
+  std::mutex adopt_mutex;  ///< one adopt_leases() at a time (start-up and the watcher)
+  std::set<std::string> told_elsewhere;  ///< runs held on another host, named once (adopt_mutex)
+  std::chrono::steady_clock::time_point next_lease_scan{};
+  std::atomic<bool> scan_leases{false};  ///< set by reattach(): the start-up lines name what it found
 
   explicit Impl(db::Database database) : db(std::move(database)) {}
   void wake() const;
@@ -59,6 +68,14 @@ struct Supervisor::Impl {
   static std::optional<nlohmann::json> snapshot_locked(const Watch& w);
   /// busy_with() with `mutex` held.
   std::string busy_locked(const StationResources& r) const;
+  /// Watches for the live leases of this host that no watch follows yet (by GUID or
+  /// pid), with the launch record's log when one names the run; read through `store`
+  /// (the calling thread's connection). One line per run adopted or not watched, and
+  /// the interrupted ones when `with_interrupted`.
+  std::vector<std::string> adopt_leases(db::Database& store, bool with_interrupted);
+  /// The process behind `w` still drives it: its lease's holder (pid and start
+  /// identity), else an `ats run` with its pid.
+  static bool holder_alive(const Watch& w);
   void loop(const SupervisorOptions& options);
   /// One pass over one watch: new lines, the database when due, the process.
   void step(Watch& w, const SupervisorOptions& options, std::chrono::steady_clock::time_point now);

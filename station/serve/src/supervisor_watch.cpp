@@ -3,6 +3,7 @@
 #include "supervisor_state.hpp"
 
 #include "ats/db/repository.hpp"
+#include "ats/station/serve/run_leases.hpp"
 
 #include <poll.h>
 #include <signal.h>
@@ -12,6 +13,7 @@
 
 #include <array>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 
 namespace ats::station::serve {
@@ -84,7 +86,12 @@ void Supervisor::Impl::finish(Watch& w, const std::string& why) {
   w.end_reason = why;
   if (w.view) {
     const auto run = db::find_run(db, w.view->run_id());
-    publish(w, w.view->mark_ended(run ? run.value().status : db::RunStatus::interrupted, why));
+    const db::RunStatus status = run ? run.value().status : db::RunStatus::interrupted;
+    // Gone without storing its end (killed, crashed): the run can be resumed.
+    if (status == db::RunStatus::running)
+      publish(w, w.view->mark_ended(db::RunStatus::interrupted, why + "; " + interrupted_note(w.view->guid())));
+    else
+      publish(w, w.view->mark_ended(status, why));
   }
   w.broadcast.close_all();
   w.record.ended = true;
@@ -99,10 +106,12 @@ void Supervisor::Impl::step(Watch& w, const SupervisorOptions& options, std::chr
     for (const auto& text : w.log->read_new_lines()) {
       auto line = parse_run_line(text);
       if (!line) continue;
-      if (!w.view) {
-        const auto id = line->object.find("run_id");
-        if (id != line->object.end() && id->is_string()) on_guid(w, id->get<std::string>());
+      if (!w.engine_started && (line->type == RunLineType::progress || line->object.value("type", "") == "state")) {
+        w.engine_started = true;
+        w.changed.notify_all();
       }
+      if (!w.view)
+        if (const auto guid = run_guid_of(*line)) on_guid(w, *guid);
       if (w.view) publish(w, w.view->apply_line(*line));
       else w.early_lines.push_back(std::move(*line));
     }
@@ -125,7 +134,7 @@ void Supervisor::Impl::step(Watch& w, const SupervisorOptions& options, std::chr
     } else if (r < 0 && errno == ECHILD) {
       finish(w, "the station process is gone");
     }
-  } else if (!is_station_process(w.record.pid)) {
+  } else if (!holder_alive(w)) {
     finish(w, "the station process (pid " + std::to_string(w.record.pid) + ") is gone");
   }
 }
@@ -143,6 +152,11 @@ void Supervisor::Impl::loop(const SupervisorOptions& options) {
       list = watches;
     }
     const auto now = std::chrono::steady_clock::now();
+    if (scan_leases.load() && now >= next_lease_scan) {  // runs started elsewhere (a terminal, another UI that died)
+      for (const auto& line : adopt_leases(db, /*with_interrupted=*/false)) std::printf("ats serve: %s\n", line.c_str());
+      std::fflush(stdout);
+      next_lease_scan = now + kLeaseScan;
+    }
     for (auto& w : list) step(*w, options, now);
     std::lock_guard lock(mutex);
     std::erase_if(watches, [](const auto& w) {

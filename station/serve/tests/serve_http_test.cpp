@@ -202,5 +202,39 @@ TEST(ServeHttp, ARunGoesOnWhenTheUiDiesAndIsFoundAgain) {
   EXPECT_TRUE(contains(events, "resume request by Night Shift"));
 }
 
+TEST(ServeHttp, ARunStartedByHandInATerminalAppearsAndCanBeSteered) {
+  Station s(4.0);  // slow enough to act on it before it ends
+  s.start_serve();
+  // An operator starts a run in a terminal, on the same database, not through the UI.
+  test::Child by_hand = test::Child::spawn_ats({"run", s.rig.plan.string(), "--db", s.db.string(), "--json"});
+  s.runs.push_back(by_hand.pid());
+  json card;
+  for (int i = 0; i < 150 && card.is_null(); ++i, std::this_thread::sleep_for(100ms)) {
+    const json live = s.get("/api/live");
+    for (const auto& r : live["runs"])
+      if (r["pid"] == by_hand.pid()) card = r;
+  }
+  ASSERT_FALSE(card.is_null()) << "the terminal's run never showed as live: " << s.serve.child->stdout_text()
+                               << s.get("/api/live").dump();
+  const db::RowId id = card["run_id"];
+  EXPECT_EQ(card["plan"], "ui.toml");
+  EXPECT_NE(s.serve.child->stdout_text().find("started outside this ats serve"), std::string::npos);
+
+  // Its chamber is busy for the UI too.
+  auto second = s.post("/api/runs", s.start_body("SN-0009"));
+  ASSERT_TRUE(second);
+  EXPECT_EQ(second->status, 409) << second->body;
+  EXPECT_NE(second->body.find("in use by run " + std::to_string(id)), std::string::npos) << second->body;
+
+  // Steered from the page: abort reaches the terminal's process.
+  auto abort = s.post("/api/runs/" + std::to_string(id) + "/abort", {{"by", "Day Shift"}});
+  ASSERT_TRUE(abort);
+  EXPECT_EQ(abort->status, 202) << abort->body;
+  EXPECT_NE(by_hand.wait(60s), test::kTimedOut);
+  ASSERT_TRUE(s.wait_until_not_live(id, 30s));
+  EXPECT_EQ(s.get("/api/runs/" + std::to_string(id))["run"]["status"], "aborted");
+  EXPECT_TRUE(contains(s.event_messages(id), "abort request by Day Shift"));
+}
+
 }  // namespace serve_http_test
 }  // namespace ats::station::serve

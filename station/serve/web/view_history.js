@@ -19,7 +19,7 @@ const HistoryView = (() => {
       runs.map((r) => el('tr', {dataset: {run: r.run_id}},
         el('td', {}, el('a', {href: '/runs/' + r.run_id}, r.run_id)), el('td', {}, when(r.started_at)),
         el('td', {}, r.station), el('td', {}, r.plan), el('td', {}, r.operator),
-        el('td', {}, stateBadge(r.live ? 'live' : r.status)),
+        el('td', {title: r.note || ''}, stateBadge(r.live ? 'live' : r.status)),
         el('td', {}, (r.serials || '').split(' ').filter(Boolean).flatMap((s, i) =>
           [i ? ' ' : '', el('a', {href: '/devices/' + encodeURIComponent(s)}, s)])),
         el('td', {}, (r.lots || '').split(',').join(', ')),

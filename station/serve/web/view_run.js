@@ -85,7 +85,7 @@ const RunView = (() => {
       buttons.pause.disabled = !canAct || !['running', 'preconditioning'].includes(state);
       buttons.resume.disabled = !canAct || state !== 'paused';
       buttons.abort.disabled = !canAct;
-      $('#action-note').textContent = ended ? 'the run has ended' : !live ? 'not supervised by this ats serve'
+      $('#action-note').textContent = ended ? (state === 'interrupted' ? 'its process is gone' : 'the run has ended') : !live ? 'not supervised by this ats serve'
                                       : token() === '' ? 'read-only: enter the token to act' : '';
     }
     function showState(s) {

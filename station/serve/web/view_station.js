@@ -16,11 +16,20 @@ const StationView = (() => {
               el('p', {class: 'muted'}, `run time ${duration(r.time_s)} · ETA ${duration(r.eta_s)} (run clock)`));
   }
 
+  // A run whose process died without ending it (its lease is stale): not running, resumable.
+  function interruptedCard(r) {
+    return el('div', {class: 'card interrupted', dataset: {run: r.run_id}},
+              el('h3', {}, el('a', {href: '/runs/' + r.run_id}, `run ${r.run_id}`), ' ', stateBadge('interrupted')),
+              el('p', {}, `${r.plan || ''} · ${r.station || ''} · ${r.operator || ''}`),
+              el('p', {class: 'note'}, r.note),
+              el('p', {class: 'muted'}, `its process is gone: ${r.holder}`));
+  }
+
   async function refreshLive(box) {
     try {
       const live = await api('GET', '/api/live');
-      box.replaceChildren(...(live.runs.length ? live.runs.map(liveCard)
-                                                 : [el('p', {class: 'muted'}, 'No run is going. Start one below.')]));
+      const cards = live.runs.map(liveCard).concat((live.interrupted || []).map(interruptedCard));
+      box.replaceChildren(...(cards.length ? cards : [el('p', {class: 'muted'}, 'No run is going. Start one below.')]));
     } catch (e) {
       box.replaceChildren(el('p', {class: 'error'}, 'live runs: ' + e.message));
     }

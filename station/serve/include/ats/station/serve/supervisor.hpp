@@ -20,11 +20,18 @@
 // docs/run-engine.md), after storing an `operator` event naming who asked and from
 // where. The run engine decides what the request means in its state.
 //
-// Re-attach after a restart of `ats serve`: reattach(held) watches every run in
-// `held` that is still an `ats run` process on this host, with its log when a launch
-// record names it (else from the database alone). `held` comes from
-// held_runs_from_launches() — the launch records not marked ended — and will come from
-// the database's run leases when they exist (docs/station-ui.md, "Re-attach").
+// Re-attach: every `ats run` holds its run's lease in the database (run_leases.hpp),
+// whoever started it. reattach() (at start-up) and the watcher thread (every
+// kLeaseScan, for runs started later, e.g. by hand in a terminal) watch every run whose
+// lease a live process on this host holds and that nobody watches yet: with its log
+// when a launch record names it (the JSON lines of a run this UI or an earlier one
+// started), else from the database alone (chamber log, readings, events, verdicts).
+// Such a run is live like one started here: it streams, and pause / resume / abort
+// signal its process. Its resources (chamber, scanner, positioner) come from the
+// plan stored with the run, so a second run on its chamber is refused. A lease whose
+// holder is gone is an interrupted run (a start-up line says how to resume it);
+// launch records whose process is gone are marked ended; a lease held on another
+// host is named and not watched (its process cannot be signalled from here).
 // Stopping the supervisor never stops a run.
 #pragma once
 
@@ -54,12 +61,8 @@ struct SupervisorOptions {
   std::chrono::milliseconds start_timeout{60000};  ///< wait for the run's GUID
 };
 
-/// A run some process holds: from the launch records now, from the run leases later.
-struct HeldRun {
-  std::string guid;
-  pid_t pid = 0;
-  std::string host;
-};
+/// How often the watcher looks for leases nobody watches yet.
+inline constexpr std::chrono::milliseconds kLeaseScan{1000};
 
 struct StartedRun {
   db::RowId run_id = 0;
@@ -80,11 +83,10 @@ class Supervisor {
   Supervisor(const Supervisor&) = delete;             // owns the watcher thread and the live runs
   Supervisor& operator=(const Supervisor&) = delete;
 
-  /// Launch records not marked ended, as held runs (the source re-attach uses today).
-  std::vector<HeldRun> held_runs_from_launches() const;
-  /// Watch the runs of `held` still alive here (see the file comment); launch records
-  /// whose process is gone are marked ended. One line per run for the start-up log.
-  std::vector<std::string> reattach(const std::vector<HeldRun>& held);
+  /// Watch the runs held by a live process (see the file comment); mark the launch
+  /// records whose process is gone ended. One line per run for the start-up log:
+  /// "re-attached to run GUID (pid N)", "run GUID interrupted — resume with …".
+  std::vector<std::string> reattach();
 
   /// "" when no live run holds a resource of `r`, else e.g.
   /// "chamber tcp://127.0.0.1:15020 unit 1 is in use by run 12".
@@ -121,7 +123,9 @@ class Supervisor {
 };
 
 /// The page of a run that is not live, from the database: RunView::open, every stored
-/// row, and the run's end when it has one. not_found for an unknown run.
+/// row, and the run's end when it has one; a run stored as running whose lease is
+/// stale is shown interrupted (run_leases.hpp: show_interrupted). not_found for an
+/// unknown run.
 [[nodiscard]] db::Result<nlohmann::json> snapshot_of_stored_run(db::Database& db, db::RowId run_id);
 
 /// Store an `operator` event on `run_id` ("<what> by <by> (ats serve, <remote>)") with
