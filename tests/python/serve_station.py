@@ -9,6 +9,8 @@ import signal
 import subprocess
 import tempfile
 import time
+import urllib.error
+import urllib.request
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.environ.get("ATS_SOURCE_DIR", os.path.join(HERE, "..", ".."))
@@ -62,11 +64,39 @@ class Station:
         with open(os.path.join(self.plans, plan_name), "w", encoding="utf-8") as f:
             f.write(text.replace(port_line, "port = %d" % self.chamber_port))
         self.serve_out = os.path.join(self.tmp, "serve.out")
+        self.start_serve()
+
+    def start_serve(self):
+        """Start `ats serve` on the station's database (again, after kill_serve); its
+        address and token once printed. Its output goes to self.serve_out (started
+        afresh each time)."""
+        self._logs[1].close()
+        self._logs[1] = open(self.serve_out, "w")
         self.serve = subprocess.Popen([ATS, "serve", "--db", self.db, "--listen", "127.0.0.1:0", "--plans", self.plans],
                                       stdout=self._logs[1], stderr=subprocess.STDOUT)
         m = _read_until(self.serve, self.serve_out, r"ats serve: (http://127\.0\.0\.1:\d+/)[\s\S]*token: ([0-9a-f]{32})",
                         "ats serve")
         self.url, self.token = m.group(1), m.group(2)
+
+    def kill_serve(self):
+        """SIGKILL `ats serve`: no chance to clean up, as in a crash."""
+        self.serve.kill()
+        self.serve.wait(timeout=20)
+
+    def serve_output(self):
+        with open(self.serve_out, encoding="utf-8", errors="replace") as f:
+            return f.read()
+
+    def api(self, method, path, body=None):
+        """(HTTP status, JSON reply) of a request to `ats serve`, with the token."""
+        req = urllib.request.Request(self.url.rstrip("/") + path, method=method,
+                                     data=None if body is None else json.dumps(body).encode("utf-8"),
+                                     headers={"X-ATS-Token": self.token, "Content-Type": "application/json"})
+        try:
+            with urllib.request.urlopen(req, timeout=60) as r:
+                return r.status, json.loads(r.read().decode("utf-8"))
+        except urllib.error.HTTPError as e:
+            return e.code, json.loads(e.read().decode("utf-8") or "{}")
 
     def ats(self, args):
         return subprocess.run([ATS] + args, capture_output=True, text=True, timeout=300)
