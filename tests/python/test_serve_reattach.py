@@ -1,17 +1,17 @@
 """A run outlives a crash of the UI and the next `ats serve` takes it up from the database.
 
-`ats serve` starts a run of fixtures/plans/ui-short.toml on the virtual rig (`ats rig`, ×10
-time: the run is about 10 s); once it is going, `ats serve` is SIGKILLed (no chance to clean
+`ats serve` starts a run of fixtures/plans/ui-short.toml on the virtual rig (`ats rig`, ×20
+time: the run is about 5 s); once it is going, `ats serve` is SIGKILLed (no chance to clean
 up) and started again on the same database. The new one must list the run as running (found
 by the run's lease in the database), its progress must move on, and when the run ends its
-completion and both devices' verdicts must show. About 15 s."""
+completion and both devices' verdicts must show. About 10 s."""
 import os
 import time
 import unittest
 
 from serve_station import Station
 
-TIME_SCALE = 10.0        # ui-short's ≈ 100 s of simulated time in ≈ 10 s
+TIME_SCALE = 20.0        # ui-short's ≈ 100 s of simulated time in ≈ 5 s; a restart of serve takes < 1 s
 WAIT_S = 60              # the longest any step may take on a loaded 2-core machine
 DEVICES = 2              # ui-short has two fixture slots
 
