@@ -47,6 +47,7 @@
 #include "ats/db/sample_writer.hpp"
 #include "ats/station/instruments/scanner.hpp"
 #include "ats/station/jobs/run_acceptance.hpp"
+#include "ats/station/run/deadline.hpp"
 #include "ats/station/run/engine.hpp"
 #include "ats/station/plan/plan.hpp"
 #include "ats/station/run/progress.hpp"
@@ -391,6 +392,12 @@ int run_command(const RunArgs& a) {
   lease->on_lost([] {
     if (station::RunEngine* e = g_engine.load()) e->request_interrupt();
   });
+  // On real time this thread samples: ask for SCHED_FIFO so a loaded machine
+  // does not make it late (docs/run-engine.md "Sampling"); say what was granted.
+  if (links.clock_name == "real") {
+    const station::RealtimeGrant rt = station::request_realtime_sampling();
+    if (!a.json) printer.message(rt.note);
+  }
   const station::RunSummary sum = engine.run();
   g_engine_done.store(true);
   g_engine.store(nullptr);

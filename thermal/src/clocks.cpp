@@ -1,7 +1,9 @@
 #include "ats/thermal/clocks.hpp"
 
+#include <time.h>
+
+#include <cerrno>
 #include <stdexcept>
-#include <thread>
 
 namespace ats::thermal {
 
@@ -12,9 +14,20 @@ double elapsed_s(std::chrono::steady_clock::time_point epoch) {
   return Seconds(std::chrono::steady_clock::now() - epoch).count();
 }
 
+// One absolute sleep on CLOCK_MONOTONIC (the clock std::chrono::steady_clock
+// reads on Linux): the kernel wakes the thread at the instant itself, so
+// neither the time between computing "how long" and sleeping nor a signal
+// interrupting the sleep moves the wake-up (std::this_thread::sleep_until in
+// libstdc++ 12 converts to a relative nanosleep).
 void sleep_until_wall(std::chrono::steady_clock::time_point epoch, double wall_s) {
   const auto target = epoch + std::chrono::duration_cast<std::chrono::steady_clock::duration>(Seconds(wall_s));
-  std::this_thread::sleep_until(target);
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(target.time_since_epoch()).count();
+  if (ns <= 0) return;
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(ns / 1'000'000'000);
+  ts.tv_nsec = static_cast<long>(ns % 1'000'000'000);
+  while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
 }
 }  // namespace
 

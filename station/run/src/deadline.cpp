@@ -1,10 +1,34 @@
 #include "ats/station/run/deadline.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+#include <sys/prctl.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 namespace ats::station {
+
+RealtimeGrant request_realtime_sampling(int priority) {
+  RealtimeGrant g;
+  const int p = std::clamp(priority, 1, 99);
+  g.timer_slack = ::prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL) == 0;
+  sched_param sp{};
+  sp.sched_priority = p;
+  const int rc = ::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &sp);
+  if (rc == 0) {
+    g.fifo = true;
+    g.priority = p;
+    g.note = "sampling thread: SCHED_FIFO priority " + std::to_string(p);
+  } else {
+    g.note = std::string("sampling thread: no real-time priority (SCHED_FIFO ") + std::to_string(p) +
+             ": " + std::strerror(rc) + "; needs root, CAP_SYS_NICE or ulimit -r >= " + std::to_string(p) + ")";
+  }
+  g.note += g.timer_slack ? ", timer slack 1 ns" : ", default timer slack";
+  return g;
+}
 
 DeadlineScheduler::DeadlineScheduler(thermal::Clock& clock, double t0_s, double interval_s,
                                      std::uint64_t first_index)

@@ -20,8 +20,28 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <string>
 
 namespace ats::station {
+
+/// What request_realtime_sampling() obtained for the calling thread.
+struct RealtimeGrant {
+  bool fifo = false;        ///< the thread runs SCHED_FIFO at `priority`
+  int priority = 0;         ///< SCHED_FIFO priority obtained (1…99), 0 when not
+  bool timer_slack = false; ///< timer slack set to 1 ns (wake-ups not coalesced by up to 50 µs)
+  std::string note;         ///< one line for the log: what was obtained, or why not
+};
+
+/// Asks the kernel to treat the CALLING thread as a real-time sampling
+/// thread: SCHED_FIFO at `priority` (so a wake-up at a deadline preempts
+/// every ordinary thread, e.g. a parallel build, instead of waiting for its
+/// time slice) and a timer slack of 1 ns (prctl PR_SET_TIMERSLACK).
+/// Permitted for root / CAP_SYS_NICE / a RLIMIT_RTPRIO >= priority; when not,
+/// the thread stays as it was and `note` says so (never an error: sampling
+/// works without it, only with more lateness on a loaded machine). The kernel's
+/// RT throttling (sched_rt_runtime_us, 95 % by default) keeps a runaway FIFO
+/// thread from starving the machine. `priority` is clamped to 1…99.
+RealtimeGrant request_realtime_sampling(int priority = 10);
 
 /// One deadline reached.
 struct Tick {
