@@ -1,5 +1,6 @@
 // fit_samples.cpp — samples in physical units for the fit (see ats/db/fit_samples.hpp).
 #include "ats/db/fit_samples.hpp"
+#include "ats/db/names.hpp"
 
 #include "sql_util.hpp"
 
@@ -185,7 +186,7 @@ Result<std::string> run_source(Database& db, RowId run_id) {
   st.value().bind(1, run_id);
   if (!st.value().step_row()) {
     if (!st.value().status()) return std::unexpected(in_file(db, "read run", st.value().status().error()));
-    return std::unexpected(Error{ErrorCode::not_found, db.path().string() + ": no run with id " + std::to_string(run_id)});
+    return std::unexpected(id_not_found(db, "run", "runs", run_id));
   }
   return st.value().column_text(0);
 }

@@ -1,5 +1,6 @@
 // fits.cpp — fits, fit_runs, coefficient_sets, run_parameters.
 #include "ats/version.h"
+#include "ats/db/names.hpp"
 #include "ats/db/fits.hpp"
 
 #include "sql_util.hpp"
@@ -77,7 +78,7 @@ Result<FitRecord> find_fit(Database& db, RowId fit_id) {
   st.value().bind(1, fit_id);
   if (!st.value().step_row()) {
     if (!st.value().status()) return std::unexpected(in_file(db, "read fit", st.value().status().error()));
-    return std::unexpected(Error{ErrorCode::not_found, db.path().string() + ": no fit with id " + std::to_string(fit_id)});
+    return std::unexpected(id_not_found(db, "fit", "fits", fit_id));
   }
   return fit_from_row(st.value());
 }

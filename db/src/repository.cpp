@@ -1,5 +1,6 @@
 // repository.cpp — stations, lots, devices, runs, run devices, events.
 #include "ats/db/repository.hpp"
+#include "ats/db/names.hpp"
 
 #include "sql_util.hpp"
 
@@ -120,7 +121,7 @@ Result<DeviceRecord> find_device(Database& db, std::string_view serial) {
   auto r = query_devices(db, "WHERE d.serial = ?", [&](Statement& s) { s.bind(1, serial); });
   if (!r) return std::unexpected(r.error());
   if (r.value().empty()) {
-    return std::unexpected(Error{ErrorCode::not_found, db.path().string() + ": no device with serial '" + std::string(serial) + "'"});
+    return std::unexpected(name_not_found(db, NameKind::device, serial));
   }
   return r.value().front();
 }
@@ -129,7 +130,7 @@ Result<DeviceRecord> find_device(Database& db, RowId device_id) {
   auto r = query_devices(db, "WHERE d.id = ?", [&](Statement& s) { s.bind(1, device_id); });
   if (!r) return std::unexpected(r.error());
   if (r.value().empty()) {
-    return std::unexpected(Error{ErrorCode::not_found, db.path().string() + ": no device with id " + std::to_string(device_id)});
+    return std::unexpected(id_not_found(db, "device id", "devices", device_id));
   }
   return r.value().front();
 }

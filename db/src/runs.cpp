@@ -1,9 +1,12 @@
 // runs.cpp — runs and the devices taking part in them.
 #include "ats/version.h"
+#include "ats/db/names.hpp"
 #include "ats/db/repository.hpp"
 #include "ats/db/leases.hpp"
 
 #include "sql_util.hpp"
+
+#include <functional>
 
 namespace ats::db {
 
@@ -45,9 +48,10 @@ Result<std::vector<RunRecord>> query_runs(Database& db, std::string_view tail, B
   return out;
 }
 
-Result<RunRecord> single_run(Database& db, Result<std::vector<RunRecord>> r, const std::string& what) {
+/// The one run of `r`; `not_found` is the error when there is none.
+Result<RunRecord> single_run(Result<std::vector<RunRecord>> r, const std::function<Error()>& not_found) {
   if (!r) return std::unexpected(r.error());
-  if (r.value().empty()) return std::unexpected(Error{ErrorCode::not_found, db.path().string() + ": no run with " + what});
+  if (r.value().empty()) return std::unexpected(not_found());
   return std::move(r.value().front());
 }
 
@@ -96,7 +100,7 @@ Status set_run_status(Database& db, RowId run_id, RunStatus status, std::string_
   st.value().bind(3, run_id);
   if (auto s = st.value().run(); !s) return std::unexpected(in_file(db, "set run status", s.error()));
   if (db.changes() == 0) {
-    return std::unexpected(Error{ErrorCode::not_found, db.path().string() + ": no run with id " + std::to_string(run_id)});
+    return std::unexpected(id_not_found(db, "run", "runs", run_id));
   }
   return {};
 }
@@ -125,13 +129,14 @@ Result<int> mark_interrupted_runs(Database& db, std::string_view station) {
 }
 
 Result<RunRecord> find_run(Database& db, RowId run_id) {
-  return single_run(db, query_runs(db, "WHERE r.id = ?", [&](Statement& s) { s.bind(1, run_id); }),
-                    "id " + std::to_string(run_id));
+  return single_run(query_runs(db, "WHERE r.id = ?", [&](Statement& s) { s.bind(1, run_id); }),
+                    [&] { return id_not_found(db, "run", "runs", run_id); });
 }
 
 Result<RunRecord> find_run_by_guid(Database& db, std::string_view guid) {
-  return single_run(db, query_runs(db, "WHERE r.guid = ?", [&](Statement& s) { s.bind(1, guid); }),
-                    "guid '" + std::string(guid) + "'");
+  return single_run(query_runs(db, "WHERE r.guid = ?", [&](Statement& s) { s.bind(1, guid); }), [&] {
+    return Error{ErrorCode::not_found, "run with GUID '" + std::string(guid) + "' not found in " + db.path().string()};
+  });
 }
 
 Result<std::vector<RunRecord>> list_runs_for_device(Database& db, RowId device_id) {

@@ -1,6 +1,7 @@
 // trend.cpp — parameter series by device / lot / station (see ats/db/trend.hpp).
 #include "ats/db/trend.hpp"
 
+#include "ats/db/names.hpp"
 #include "ats/db/statement.hpp"
 #include "sql_util.hpp"
 
@@ -89,8 +90,10 @@ Status check_key(Database& db, const TrendQuery& q) {
   st.value().bind(1, q.key);
   if (st.value().step_row()) return {};
   if (!st.value().status()) return std::unexpected(detail::in_file(db, "trend", st.value().status().error()));
-  return std::unexpected(Error{ErrorCode::not_found, db.path().string() + ": no " + scope_word(q.scope) + " '" +
-                                                         q.key + "'"});
+  const NameKind kind = q.scope == TrendScope::device ? NameKind::device
+                        : q.scope == TrendScope::lot  ? NameKind::lot
+                                                      : NameKind::station;
+  return std::unexpected(name_not_found(db, kind, q.key));
 }
 
 std::string join_names(const std::vector<std::string>& names) {
@@ -155,10 +158,11 @@ Result<std::vector<TrendPoint>> parameter_series(Database& db, const TrendQuery&
     bool known = false;
     for (const auto& n : names.value()) known = known || n == q.parameter;
     if (!known) {
-      return std::unexpected(Error{ErrorCode::not_found,
-                                   db.path().string() + ": no parameter '" + q.parameter + "' for " +
-                                       scope_word(q.scope) + (q.key.empty() ? "" : " '" + q.key + "'") +
-                                       "; available: " + join_names(names.value())});
+      std::string msg = "parameter '" + q.parameter + "' not found for " + scope_word(q.scope) +
+                        (q.key.empty() ? "" : " '" + q.key + "'") + " in " + db.path().string();
+      const auto near = closest_names(q.parameter, names.value(), 1);
+      if (!near.empty()) msg += "; did you mean '" + near.front() + "'?";
+      return std::unexpected(Error{ErrorCode::not_found, msg + " (available: " + join_names(names.value()) + ")"});
     }
   }
   return points;
@@ -170,7 +174,7 @@ Result<std::string> device_model(Database& db, const std::string& serial) {
   st.value().bind(1, serial);
   if (st.value().step_row()) return st.value().column_text(0);
   if (!st.value().status()) return std::unexpected(detail::in_file(db, "device model", st.value().status().error()));
-  return std::unexpected(Error{ErrorCode::not_found, db.path().string() + ": no device '" + serial + "'"});
+  return std::unexpected(name_not_found(db, NameKind::device, serial));
 }
 
 }  // namespace ats::db

@@ -239,7 +239,7 @@ TEST_F(TrendStore, AnUnknownDeviceOrParameterIsNotFoundAndTheMessageListsThePara
   auto dev = parameter_series(db(), query(TrendScope::device, "NOPE", "bias_tref_g"));
   ASSERT_FALSE(dev);
   EXPECT_EQ(dev.error().code, ErrorCode::not_found);
-  EXPECT_NE(dev.error().message.find("no device 'NOPE'"), std::string::npos);
+  EXPECT_NE(dev.error().message.find("device 'NOPE' not found in "), std::string::npos);
   auto par = parameter_series(db(), query(TrendScope::device, "TG-0001", "bias_g"));
   ASSERT_FALSE(par);
   EXPECT_EQ(par.error().code, ErrorCode::not_found);
@@ -248,7 +248,7 @@ TEST_F(TrendStore, AnUnknownDeviceOrParameterIsNotFoundAndTheMessageListsThePara
       << par.error().message;
   auto lot = parameter_series(db(), query(TrendScope::lot, "LOT-X", "sf_tref"));
   ASSERT_FALSE(lot);
-  EXPECT_NE(lot.error().message.find("no lot 'LOT-X'"), std::string::npos);
+  EXPECT_NE(lot.error().message.find("lot 'LOT-X' not found in "), std::string::npos);
 }
 
 TEST_F(TrendStore, TheGeneratorRefusesAStoreThatAlreadyHasRuns) {

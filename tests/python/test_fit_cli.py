@@ -75,7 +75,7 @@ class FitCliTest(unittest.TestCase):
     def test_an_unknown_run_is_refused_naming_it(self):
         bad = run(["fit", "--run", "99", "--db", self.db])
         self.assertEqual(bad.returncode, 1)
-        self.assertIn("no run with id 99", bad.stderr)
+        self.assertIn("run 99 not found in ", bad.stderr)
 
     def test_an_unknown_device_is_refused_naming_it(self):
         bad = run(["fit", "--device", "NO-SUCH-SN", "--db", self.db])

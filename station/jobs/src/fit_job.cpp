@@ -342,9 +342,7 @@ FitJobResult run_fit_job(db::Database& db, const FitJobRequest& req) {
   if (req.run_id) {
     auto all = db::read_run_fit_samples(db, *req.run_id);
     if (!all)
-      return fail(kind_of(all.error()), all.error().code == db::ErrorCode::not_found
-                                            ? file + ": no run with id " + std::to_string(*req.run_id)
-                                            : all.error().message);
+      return fail(kind_of(all.error()), all.error().message);
     auto devs = db::fit_devices_of_run(db, *req.run_id);
     if (!devs) return fail(FitJobFailure::runtime, devs.error().message);
     auto run = db::find_run(db, *req.run_id);
@@ -368,9 +366,7 @@ FitJobResult run_fit_job(db::Database& db, const FitJobRequest& req) {
   } else {
     auto dev = db::find_device(db, *req.device_serial);
     if (!dev)
-      return fail(kind_of(dev.error()), dev.error().code == db::ErrorCode::not_found
-                                            ? file + ": no device with serial '" + *req.device_serial + "'"
-                                            : dev.error().message);
+      return fail(kind_of(dev.error()), dev.error().message);
     auto runs = db::fit_runs_of_device(db, dev.value().id);
     if (!runs) return fail(FitJobFailure::runtime, runs.error().message);
     Target t{dev.value().id, dev.value().serial, {}, {}};

@@ -118,10 +118,10 @@ TEST(FitJob, BadRequestsAreRefusedNamingWhatWasWrong) {
   };
   FitJobRequest unknown_run;
   unknown_run.run_id = 999;
-  expect_bad(unknown_run, "no run with id 999");
+  expect_bad(unknown_run, "run 999 not found in ");
   FitJobRequest unknown_dev;
   unknown_dev.device_serial = "NOPE-1";
-  expect_bad(unknown_dev, "no device with serial 'NOPE-1'");
+  expect_bad(unknown_dev, "device 'NOPE-1' not found in ");
   FitJobRequest no_samples;
   no_samples.run_id = empty;
   expect_bad(no_samples, "run " + std::to_string(empty) + " has no samples");
