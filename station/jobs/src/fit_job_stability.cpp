@@ -4,6 +4,7 @@
 #include "ats/fit/allan.hpp"
 #include "ats/fit/lag.hpp"
 #include "ats/fit/stability.hpp"
+#include "ats/fit/temperature_rate.hpp"
 #include "ats/fit/thermal_fit.hpp"
 #include "ats/station/jobs/fit_job.hpp"
 #include "ats/fit/units.hpp"
@@ -55,15 +56,9 @@ SoakInstability soak_bias_instability(const fit::FitResult& fit, const std::vect
   }
   // Rate by central difference over ±rate_window_s; soak = |rate| ≤ deadband.
   const std::size_t n = t.size();
+  const std::vector<double> rate = fit::central_rate_c_per_min(t, temp, opt.rate_window_s);
   std::vector<bool> soak(n, false);
-  for (std::size_t i = 0, lo = 0, hi = 0; i < n; ++i) {
-    while (t[lo] < t[i] - opt.rate_window_s) ++lo;
-    if (hi < i) hi = i;
-    while (hi + 1 < n && t[hi + 1] <= t[i] + opt.rate_window_s) ++hi;
-    const double dt = t[hi] - t[lo];
-    const double rate = dt > 0.0 ? (temp[hi] - temp[lo]) / dt * 60.0 : 0.0;
-    soak[i] = std::abs(rate) <= opt.rate_deadband_c_per_min;
-  }
+  for (std::size_t i = 0; i < n; ++i) soak[i] = fit::thermal_branch(rate[i], opt.rate_deadband_c_per_min) == 0;
   std::size_t best_b = 0, best_e = 0;
   for (std::size_t i = 0; i < n;) {
     if (!soak[i]) {
