@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <stdexcept>
 #include <string>
 
 namespace ats::fit::spc {
@@ -38,6 +40,30 @@ Result<ImrLimits> imr_limits(std::span<const double> x, std::size_t begin, std::
   l.mr_ucl = kD4 * l.mr_bar;
   l.sigma_within = l.mr_bar / kD2;
   return l;
+}
+
+std::vector<std::size_t> mr_flags(std::span<const std::optional<double>> moving_range, double mr_ucl) {
+  std::vector<std::size_t> out;
+  for (std::size_t i = 0; i < moving_range.size(); ++i)
+    if (moving_range[i] && *moving_range[i] > mr_ucl) out.push_back(i);
+  return out;
+}
+
+// x_i − x̄_g(i), x̄_g = mean of the values of group g.
+std::vector<double> centre_by_group(std::span<const double> x, std::span<const long long> group) {
+  if (x.size() != group.size()) throw std::invalid_argument("centre_by_group: x and group sizes differ");
+  std::map<long long, std::pair<double, std::size_t>> sums;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    auto& [sum, n] = sums[group[i]];
+    sum += x[i];
+    ++n;
+  }
+  std::vector<double> out(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const auto& [sum, n] = sums[group[i]];
+    out[i] = x[i] - sum / static_cast<double>(n);
+  }
+  return out;
 }
 
 namespace {

@@ -11,7 +11,13 @@
 //         σ̂_within = MR̄ / 1.128
 //   * Nelson rules 1–8 on the zones of σ̂_within around the centre (see NelsonRule).
 //   * Cp/Cpk from σ̂_within, Pp/Ppk from the overall sample standard deviation.
+//   * MR chart: a moving range above MR UCL is flagged (mr_flags).
+//   * Lot / station charts: values centred on each device's own mean (centre_by_group), so
+//     the device-to-device spread does not masquerade as run-to-run variation.
 //   * Group comparison: Welch t-test (2 groups), one-way ANOVA and Welch ANOVA (k ≥ 2);
+//     stations measured on the same devices: a randomized complete block ANOVA with the
+//     devices as blocks (block_anova), which removes the device spread from the error;
+//     with each test the offset it would detect (detectable_offset, 80 % power).
 //     p-values from the t and F distributions through the regularized incomplete beta.
 // Every function is pure; expected failures (too few points, bad ranges) are values.
 #pragma once
@@ -49,6 +55,13 @@ std::vector<std::optional<double>> moving_ranges(std::span<const double> x);
 /// I-MR limits from x[begin, end). Fails when end > x.size(), begin ≥ end or the
 /// baseline has fewer than 2 points (no moving range).
 [[nodiscard]] Result<ImrLimits> imr_limits(std::span<const double> x, std::size_t begin, std::size_t end);
+
+/// Indices i whose moving range |x_i − x_{i−1}| exceeds mr_ucl (the MR chart's rule 1).
+std::vector<std::size_t> mr_flags(std::span<const std::optional<double>> moving_range, double mr_ucl);
+
+/// x_i − mean of the values of its group (group[i], any id; same size as x, else throws
+/// std::invalid_argument): per-device-centred values of a lot or station series.
+std::vector<double> centre_by_group(std::span<const double> x, std::span<const long long> group);
 
 // ---------------------------------------------------------------- Nelson rules
 /// Nelson (1984) rules, zones in units of σ around the centre line:
@@ -133,6 +146,28 @@ struct GroupTest {
 /// Fails when k < 2, a group has < 2 values or zero variance.
 [[nodiscard]] Result<GroupTest> welch_anova(const std::vector<std::vector<double>>& groups);
 
+/// Randomized complete block ANOVA (two-way, no interaction) on a table y[block][treatment]
+/// (every block has every treatment; e.g. blocks = devices, treatments = stations, y = the
+/// device's mean on the station):
+///   SS_T = b Σ_j (ȳ.j − ȳ..)²,  SS_B = t Σ_i (ȳi. − ȳ..)²,  SS_E = Σ_ij (y_ij − ȳi. − ȳ.j + ȳ..)²
+///   F = (SS_T/(t−1)) / (SS_E/((b−1)(t−1))),  df (t−1, (b−1)(t−1)),  p = P(F > f).
+/// For t = 2 this is the paired t-test (F = t²). Fails when b < 2, t < 2, a row has another
+/// length, or SS_E = 0.
+struct BlockAnova {
+  GroupTest test;                        ///< method "block_anova"
+  std::vector<double> treatment_means;   ///< ȳ.j, value unit
+  double mse = 0.0;                      ///< SS_E / df2, value unit²
+  std::size_t blocks = 0;
+};
+[[nodiscard]] Result<BlockAnova> block_anova(const std::vector<std::vector<double>>& table);
+
+/// The smallest true difference between two means that a two-sided test at `alpha` finds
+/// with probability `power`, given the standard error of that difference and its degrees of
+/// freedom:  δ = (t_{1−α/2, ν} + t_{power, ν}) · se.
+///   paired / block design: se = √(2·MSE / b);  Welch: se = √(s_a²/n_a + s_b²/n_b).
+/// NaN when se or ν is not positive, alpha outside (0, 1) or power outside (0, 1).
+double detectable_offset(double standard_error, double df, double alpha, double power = 0.8);
+
 // ---------------------------------------------------------------- distributions
 /// Regularized incomplete beta I_x(a, b), a, b > 0, x in [0, 1] (continued
 /// fraction, Lentz; relative accuracy ~1e-14). NaN outside the domain.
@@ -141,5 +176,8 @@ double incomplete_beta(double a, double b, double x);
 double student_t_cdf(double t, double df);
 /// F distribution CDF P(F_{d1,d2} ≤ f), d1, d2 > 0 (0 for f ≤ 0).
 double f_cdf(double f, double d1, double d2);
+/// Student t quantile: the t with P(T_ν ≤ t) = p, p in (0, 1), ν > 0 (NaN otherwise);
+/// bisection on student_t_cdf to |Δp| ≤ 1e-12.
+double student_t_quantile(double p, double df);
 
 }  // namespace ats::fit::spc
