@@ -154,7 +154,7 @@ TEST(RunRecovery, ASecondResumeOfARunALiveProcessDrivesIsRefusedNamingItAndTheLi
   test::Child& first = *live.first;
   const auto run_line = test::last_json_line_where(test::read_file(dir / "out1.txt"), "type", "run");
   ASSERT_TRUE(run_line) << "ats run --json says which run it drives first";
-  const std::string guid = run_line->value("run_id", "");
+  const std::string guid = run_line->value("guid", "");
   EXPECT_EQ(run_line->value("pid", 0L), static_cast<long>(first.pid()));
 
   // What another process (ats serve) sees: the run is leased by `first`.
@@ -270,7 +270,7 @@ TEST(RunRecovery, APausedRunStoppedWithSigtermResumesPaused) {
   ASSERT_TRUE(wait_state_line(dir / "out1.txt", "paused")) << test::read_file(dir / "out1.txt");
   first.signal(SIGTERM);
   ASSERT_EQ(first.wait(kRunLimit), 3);
-  const std::string guid = test::last_json_line_where(test::read_file(dir / "out1.txt"), "type", "run")->value("run_id", "");
+  const std::string guid = test::last_json_line_where(test::read_file(dir / "out1.txt"), "type", "run")->value("guid", "");
 
   test::Child second = station(resume_args(guid, db), dir / "out2.txt");
   ASSERT_TRUE(wait_state_line(dir / "out2.txt", "paused")) << test::read_file(dir / "out2.txt");

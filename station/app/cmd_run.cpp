@@ -32,8 +32,9 @@
 // quits at once).
 // Output: a live status line (rewritten with '\r' on a tty, one line per
 // second otherwise), or with --json one JSON object per line: "run" first
-// (GUID, session, pid, host), "state" at every state change, "progress",
-// "message", then one "verdict" per device and a "summary".
+// (session, pid, host), "state" at every state change, "progress",
+// "message", then one "verdict" per device and a "summary"; every line but
+// "message" carries "run_id" (the integer runs.id) and "guid" (the GUID).
 // Exit codes: 0 completed and no device failed; 1 bad plan / infeasible
 // sampling / a device failed its verdict; 3 connection or store failure,
 // aborted or interrupted run.
@@ -307,6 +308,7 @@ int run_command(const RunArgs& a) {
   // ---- the time axis: one for the whole run, with the interruption on it ------
   station::EngineOptions eo;
   eo.run_id = guid;
+  eo.run_row_id = run_id;
   eo.wait_slice_s = links.wait_slice_s;
   const double unix_now = db::unix_now_s();
   double t_now_s = 0.0;
@@ -348,14 +350,14 @@ int run_command(const RunArgs& a) {
   if (a.json) {
     // What a supervisor (ats serve) needs: the run, then every state change.
     eo.on_state = [&](const station::Transition& t) {
-      std::cout << ats::app::json_text(nlohmann::json{{"type", "state"}, {"run_id", guid},
+      std::cout << ats::app::json_text(nlohmann::json{{"type", "state"}, {"run_id", run_id}, {"guid", guid},
                                                       {"from", station::to_string(t.from)},
                                                       {"state", station::to_string(t.to)}, {"reason", t.reason},
                                                       {"time_s", t.time_s}},
                                        -1)
                 << std::endl;
     };
-    std::cout << ats::app::json_text(nlohmann::json{{"type", "run"}, {"run_id", guid},
+    std::cout << ats::app::json_text(nlohmann::json{{"type", "run"}, {"run_id", run_id}, {"guid", guid},
                                                     {"resumed", resumed.has_value()}, {"session", lease->session()},
                                                     {"pid", db::this_process().pid},
                                                     {"host", db::this_process().host}, {"db", db_path.string()},
@@ -428,8 +430,8 @@ int run_command(const RunArgs& a) {
   for (const auto& v : verdicts) {
     any_fail = any_fail || v.overall == station::OverallVerdict::fail;
     if (a.json) {
-      std::cout << ats::app::json_text(nlohmann::json{{"type", "verdict"}, {"serial", v.serial},
-                                                      {"verdict", station::to_string(v.overall)},
+      std::cout << ats::app::json_text(nlohmann::json{{"type", "verdict"}, {"run_id", run_id}, {"guid", guid},
+                                                      {"serial", v.serial}, {"verdict", station::to_string(v.overall)},
                                                       {"checks", station::to_json(v.checks)}},
                                        -1)
                 << "\n";
@@ -439,10 +441,14 @@ int run_command(const RunArgs& a) {
   }
   const std::string status(station::to_string(sum.final_state));
   if (a.json)
-    std::cout << ats::app::json_text(nlohmann::json{{"type", "summary"}, {"run_id", guid}, {"status", status}, {"reason", sum.reason},
-                                {"samples", sum.samples}, {"session_samples", sum.session_samples},
-                                {"session", lease->session()}, {"missed_deadlines", sum.missed_deadlines},
-                                {"suspensions", sum.suspensions}, {"run_time_s", sum.run_time_s}}, -1) << std::endl;
+    std::cout << ats::app::json_text(nlohmann::json{{"type", "summary"}, {"run_id", run_id}, {"guid", guid},
+                                                    {"status", status}, {"reason", sum.reason},
+                                                    {"samples", sum.samples}, {"session_samples", sum.session_samples},
+                                                    {"session", lease->session()},
+                                                    {"missed_deadlines", sum.missed_deadlines},
+                                                    {"suspensions", sum.suspensions}, {"run_time_s", sum.run_time_s}},
+                                     -1)
+              << std::endl;
   else
     std::cout << "run " << guid << " " << status << " (" << sum.reason << "): " << sum.samples << " samples, "
               << sum.missed_deadlines << " missed deadlines" << std::endl;

@@ -127,7 +127,8 @@ struct RunEngine::Impl {
 
   ProgressSnapshot snapshot() const {
     ProgressSnapshot p;
-    p.run_id = e.options_.run_id;
+    p.run_guid = e.options_.run_id;
+    p.run_id = e.options_.run_row_id;
     p.state = std::string(to_string(e.machine_.state()));
     if (runner) {
       const auto& rs = runner->state();

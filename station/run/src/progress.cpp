@@ -51,6 +51,7 @@ std::string format_progress_json(const ProgressSnapshot& p) {
   };
   nlohmann::json j{{"type", "progress"},
                    {"run_id", p.run_id},
+                   {"guid", p.run_guid},
                    {"state", p.state},
                    {"segment", p.segment},
                    {"segment_count", p.segment_count},

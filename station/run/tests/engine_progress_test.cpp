@@ -10,7 +10,8 @@ namespace {
 
 ProgressSnapshot sample_snapshot() {
   ProgressSnapshot p;
-  p.run_id = "3f2a";
+  p.run_id = 12;
+  p.run_guid = "3f2a";
   p.state = "running";
   p.segment = 3;
   p.segment_count = 7;
@@ -56,6 +57,8 @@ TEST(FormatProgressJson, IsOneParsableLineWithStableKeysAndNullForUnknown) {
   EXPECT_EQ(s.find('\n'), std::string::npos);
   const auto j = nlohmann::json::parse(s);
   EXPECT_EQ(j["type"], "progress");
+  EXPECT_EQ(j["run_id"], 12);      // the integer runs.id, as in every ATS JSON
+  EXPECT_EQ(j["guid"], "3f2a");
   EXPECT_EQ(j["state"], "running");
   EXPECT_EQ(j["segment"], 3);
   EXPECT_DOUBLE_EQ(j["air_temp_c"].get<double>(), 45.25);

@@ -97,7 +97,8 @@ struct ResumePoint {
 };
 
 struct EngineOptions {
-  std::string run_id;            ///< GUID, shown in progress
+  std::string run_id;            ///< GUID, shown in progress (JSON "guid") and messages
+  std::int64_t run_row_id = 0;   ///< runs.id, shown in progress (JSON "run_id")
   /// Run time 0 on the engine's clock: t_k = epoch_s + k · interval_s.
   double epoch_s = 0.0;
   std::optional<ResumePoint> resume;

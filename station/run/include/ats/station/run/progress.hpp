@@ -4,10 +4,11 @@
 //   * a one-line status for a terminal, rewritten in place with '\r' when
 //     stdout is a tty (plain lines, throttled, otherwise);
 //   * one JSON object per line (`ats run --json`), for other programs:
-//       {"type":"progress","run_id":"…","state":"running","segment":3,
+//       {"type":"progress","run_id":12,"guid":"…","state":"running","segment":3,
 //        "segment_count":7,"segment_label":"ramp to 70","cycle":1,"cycle_count":2,
 //        "air_temp_c":45.2,"dut_temp_c":43.1,"rate_c_per_min":1.0,"samples":1234,
 //        "missed_deadlines":0,"time_s":4321.0,"eta_s":8000.0}
+//     run_id is the integer runs.id and guid the run's GUID, as in every ATS JSON.
 //     Unknown temperatures are JSON null. Keys are stable.
 // Pure formatting: no I/O except through the std::ostream handed in.
 #pragma once
@@ -20,7 +21,8 @@
 namespace ats::station {
 
 struct ProgressSnapshot {
-  std::string run_id;                    ///< run GUID
+  std::int64_t run_id = 0;               ///< runs.id
+  std::string run_guid;                  ///< run GUID
   std::string state;                     ///< RunState name
   int segment = 0;                       ///< 1-based segment within the cycle, 0 = before the profile
   int segment_count = 0;                 ///< segments per cycle
