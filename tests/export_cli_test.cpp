@@ -310,7 +310,8 @@ TEST_F(ExportCli, DeviceWithoutAFitIsRefusedNamingTheDeviceAndNothingIsWrittenOr
   EXPECT_TRUE(exports(dev).empty());
   const Ran unknown = ats({"--device", "QA-NOSUCH", "--format", "bin", "-o", out.string()});
   EXPECT_EQ(unknown.code, 1);
-  EXPECT_NE(unknown.err.find("device QA-NOSUCH is not in"), std::string::npos) << unknown.err;
+  EXPECT_NE(unknown.err.find("device 'QA-NOSUCH' not found in"), std::string::npos) << unknown.err;
+  EXPECT_NE(unknown.err.find("nothing written"), std::string::npos) << unknown.err;
 }
 
 TEST_F(ExportCli, FitOfAnotherDeviceOrNoSuchFitIsRefused) {
@@ -325,7 +326,7 @@ TEST_F(ExportCli, FitOfAnotherDeviceOrNoSuchFitIsRefused) {
       << r.err;
   const Ran missing = ats({"--device", kSerial, "--fit", "999", "--format", "bin", "-o", out.string()});
   EXPECT_EQ(missing.code, 1);
-  EXPECT_NE(missing.err.find("fit 999 does not exist"), std::string::npos) << missing.err;
+  EXPECT_NE(missing.err.find("fit 999 not found in"), std::string::npos) << missing.err;
   EXPECT_FALSE(fs::exists(out));
   EXPECT_TRUE(exports(dev).empty());
 }
@@ -356,6 +357,7 @@ TEST_F(ExportCli, WhenTheRecordCannotBeWrittenTheFileIsRemovedAndTheExitCodeIsTh
                                "BEGIN SELECT RAISE(ABORT, 'refused by test trigger'); END;"));
   }
   const fs::path out = dir.path / "exp" / "unit.bin";
+  fs::create_directories(out.parent_path());  // -o into a missing folder is refused (exit 2)
   const Ran r = ats({"--device", kSerial, "--format", "bin", "-o", out.string()});
   EXPECT_EQ(r.code, 3);
   EXPECT_NE(r.err.find("refused by test trigger"), std::string::npos) << r.err;

@@ -5,8 +5,10 @@
 //   ats db info [--db FILE] [--json] schema version and row counts, read-only
 //
 // FILE defaults to $ATS_DB, else out/ats.db (ats::db::default_database_path()).
-// Exit codes: 0 ok; 1 the file is missing, not a database, or from a newer
-// ATS; 3 the file could not be created/migrated (I/O, permissions).
+// Exit codes: 0 ok; 1 `info` on a file that does not exist; 3 the store could not be
+// created, migrated, opened or read (not a database, corrupt, from a newer ATS, I/O,
+// permissions) — docs/cli.md.
+#include "cli_common.hpp"
 #include "command_registry.hpp"
 #include "json_output.hpp"
 
@@ -22,29 +24,14 @@
 namespace {
 
 using ats::db::Database;
-using ats::db::ErrorCode;
-
-std::filesystem::path chosen_path(const std::string& option) {
-  return option.empty() ? ats::db::default_database_path() : std::filesystem::path(option);
-}
-
-int exit_code_for(ErrorCode code) {
-  switch (code) {
-    case ErrorCode::schema_too_new:
-    case ErrorCode::invalid_argument:
-    case ErrorCode::not_found: return ats::app::kExitBadInput;
-    default: return ats::app::kExitRuntime;
-  }
-}
 
 int run_init(const std::string& db_option) {
-  const auto path = chosen_path(db_option);
+  const auto path = ats::app::database_path(db_option);
   auto before = std::filesystem::exists(path) ? ats::db::read_schema_version(path) : ats::db::Result<int>(0);
   auto db = Database::open(path);
   if (!db) {
     std::cerr << "ats db init: " << db.error().message << "\n";
-    return db.error().code == ErrorCode::io && std::filesystem::exists(path) ? ats::app::kExitBadInput
-                                                                              : exit_code_for(db.error().code);
+    return ats::app::kExitRuntime;
   }
   const int from = before ? before.value() : 0;
   std::cout << "database: " << path.string() << "\n"
@@ -55,18 +42,9 @@ int run_init(const std::string& db_option) {
 }
 
 int run_info(const std::string& db_option, bool json) {
-  const auto path = chosen_path(db_option);
-  if (!std::filesystem::exists(path)) {
-    std::cerr << "ats db info: " << path.string() << ": no such file (create it with `ats db init`)\n";
-    return ats::app::kExitBadInput;
-  }
-  ats::db::OpenOptions ro;
-  ro.read_only = true;
-  auto db = Database::open(path, ro);
-  if (!db) {
-    std::cerr << "ats db info: " << db.error().message << "\n";
-    return ats::app::kExitBadInput;
-  }
+  const auto path = ats::app::database_path(db_option);
+  auto db = ats::app::open_existing_store("db info", path, true);
+  if (!db) return db.error();
   nlohmann::json out;
   out["path"] = path.string();
   out["schema_version"] = db.value().schema_version();
@@ -99,7 +77,7 @@ int run_info(const std::string& db_option, bool json) {
             << ")\n"
             << "runs: " << c["runs"] << " (running " << r["running"] << ", completed " << r["completed"]
             << ", aborted " << r["aborted"] << ", interrupted " << r["interrupted"] << ")\n"
-            << "samples: " << c["samples"] << "\n"
+            << "readings (table samples): " << c["samples"] << "\n"
             << "events: " << c["events"] << "\n"
             << "devices: " << c["devices"] << ", lots: " << c["lots"] << ", stations: " << c["stations"] << "\n"
             << "fits: " << c["fits"] << ", coefficient sets: " << c["coefficient_sets"]

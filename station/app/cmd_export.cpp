@@ -17,6 +17,7 @@
 // docs/central-store.md). User documentation: docs/coefficients.md ("Exporting from the database").
 // Exit codes: 0 ok; 1 bad input (unknown device, no fit, fit of another device, fit with an
 // undetermined term or no scale factor, blob rejected); 2 usage; 3 database or file failure.
+#include "cli_common.hpp"
 #include "command_registry.hpp"
 #include "text_argument.hpp"
 #include "json_output.hpp"
@@ -101,11 +102,7 @@ db::Result<std::unique_ptr<db::StoreReader>> open_existing(const ExportArgs& a, 
   return db::central::open_store_reader(a.db, read_only);
 }
 
-int db_fail(const db::Error& e) {
-  const bool input = e.code == db::ErrorCode::not_found || e.code == db::ErrorCode::schema_too_new ||
-                     e.code == db::ErrorCode::invalid_argument;
-  return fail(input ? kExitBadInput : kExitRuntime, e.message);
-}
+int db_fail(const db::Error& e) { return fail(app::exit_code_for(e), e.message); }
 
 // ---- ats export --device SN --format F --------------------------------------------------
 
@@ -167,7 +164,8 @@ int run_export(const ExportArgs& a) {
   const std::string file = store.name();
 
   auto dev = store.find_device(a.device);
-  if (!dev) return fail(kExitBadInput, "device " + a.device + " is not in " + file + "; nothing written");
+  if (!dev) return dev.error().code == db::ErrorCode::not_found ? fail(kExitBadInput, dev.error().message + "; nothing written")
+                                                               : db_fail(dev.error());
   auto fits = store.fits_for_device(dev.value().id);
   if (!fits) return db_fail(fits.error());
   auto current = store.current_fit(dev.value().id);
@@ -175,8 +173,7 @@ int run_export(const ExportArgs& a) {
   db::FitRecord fit;
   if (a.fit_given) {
     auto f = store.find_fit(a.fit_id);
-    if (!f) return fail(kExitBadInput, "fit " + std::to_string(a.fit_id) + " does not exist in " + file +
-                                           "; nothing written");
+    if (!f) return fail(app::exit_code_for(f.error()), f.error().message + "; nothing written");
     if (f.value().device_id && *f.value().device_id != dev.value().id) {
       auto owner = store.find_device_by_id(*f.value().device_id);
       return fail(kExitBadInput, "fit " + std::to_string(a.fit_id) + " belongs to device " +
@@ -231,6 +228,8 @@ int run_export(const ExportArgs& a) {
                                   : fs::path(a.output);
   std::error_code ec;
   if (!to_stdout) out = fs::absolute(out, ec);
+  if (!to_stdout && !a.output.empty())  // a folder the user named must exist; only out/export/ is created
+    if (auto why = app::check_output_folder(out)) return fail(kExitBadInput, "-o " + *why + "; nothing written");
 
   db::NewCoefficientSet row;
   row.fit_id = fit.id;
@@ -277,8 +276,8 @@ int run_export(const ExportArgs& a) {
   for (const auto& t : reports::compensated_terms(s))
     if (t != "K0" && t != "K1") dynamic += ", " + t;
   info << "ats export: " << a.device << " fit " << fit.id << " (" << s.bias_g.size() << " b_k, K1_ref, "
-       << s.scale.size() << " s_k" << dynamic << "; T_ref " << num(s.t_ref_c) << " degC, calibrated "
-       << num(s.cal_min_c) << " .. " << num(s.cal_max_c) << " degC) -> "
+       << s.scale.size() << " s_k" << dynamic << "; T_ref " << num(s.t_ref_c) << " °C, calibrated "
+       << num(s.cal_min_c) << " .. " << num(s.cal_max_c) << " °C) -> "
        << (to_stdout ? std::string("stdout") : out.string()) << " (" << a.format << ", " << content.size()
        << " bytes; blob format " << s.format_version << ", CRC-32 " << hex32(crc) << "), recorded as coefficient set "
        << id.value() << " by " << row.exported_by << "\n";
@@ -303,7 +302,7 @@ int run_list(const ExportArgs& a) {
   auto opened = open_existing(a, true);
   if (!opened) return db_fail(opened.error());
   auto dev = opened.value()->find_device(a.device);
-  if (!dev) return fail(kExitBadInput, "device " + a.device + " is not in " + opened.value()->name());
+  if (!dev) return db_fail(dev.error());
   auto sets = opened.value()->coefficient_sets_for_device(dev.value().id);
   if (!sets) return db_fail(sets.error());
   nlohmann::json out = nlohmann::json::array();
@@ -391,8 +390,8 @@ int run_check(const ExportArgs& a) {
             << "  model          " << s.model << "\n"
             << "  fit            " << s.fit_id << " (" << s.fit_guid << ")\n"
             << "  created        " << reports::format_utc(s.created_unix_s) << "\n"
-            << "  T_ref          " << num(s.t_ref_c) << " degC\n"
-            << "  calibrated     " << num(s.cal_min_c) << " .. " << num(s.cal_max_c) << " degC\n"
+            << "  T_ref          " << num(s.t_ref_c) << " °C\n"
+            << "  calibrated     " << num(s.cal_min_c) << " .. " << num(s.cal_max_c) << " °C\n"
             << "  K1_ref         " << num(s.k1_ref) << " " << s.output_unit << "/g\n";
   for (std::size_t k = 0; k < s.bias_g.size(); ++k)
     std::cout << "  b" << k << "             " << num(s.bias_g[k]) << " g" << (k ? "/degC^" + std::to_string(k) : "")
@@ -424,7 +423,8 @@ ATS_REGISTER_COMMAND("export", 60, [](CLI::App& app) {
                                            "blob), list exports, or check a blob");
   auto* device = sub->add_option("--device", a->device, "device serial number")->check(ats::app::text_argument());
   auto* fit = sub->add_option("--fit", a->fit_id,
-                              "fit id (default: the device's current fit, see `ats fit --pin`); must be that device's");
+                              "fit id (default: the device's current fit, see `ats fit --pin`); must be that device's")
+                  ->check(app::row_id("fit"));
   auto* blob_version = sub->add_option("--blob-version", a->blob_version,
                                        "blob format: 2 carries the lag and hysteresis, 1 only K0 and K1 "
                                        "(default: 2 when the fit found tau, h or c, else 1)")

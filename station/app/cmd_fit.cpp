@@ -12,6 +12,7 @@
 // 1 bad input (unknown run/device/fit, a run neither completed nor imported without
 // --allow-incomplete, a run without samples, cv with < 3 runs, a device whose fit failed —
 // the others are still stored); 2 usage; 3 the store could not be read/written.
+#include "cli_common.hpp"
 #include "command_registry.hpp"
 #include "text_argument.hpp"
 #include "json_output.hpp"
@@ -99,7 +100,7 @@ void print_table(const DeviceFit& d) {
   if (d.reused)
     std::cout << "  stored        already fitted from these runs with these options (created "
               << d.created_at_utc << "): the stored fit, nothing new stored\n";
-  std::printf("  data          %d samples, %d run(s), T = %s, T_ref %.1f °C, range %.1f … %.1f °C\n", r.n_samples,
+  std::printf("  data          %d readings, %d run(s), T = %s, T_ref %.1f °C, range %.1f … %.1f °C\n", r.n_samples,
               r.n_runs, r.temperature_source.c_str(), r.t_ref_c, r.temp_min_c, r.temp_max_c);
   std::string score = r.order_score ? fmt("%.6g", *r.order_score) : "-";
   if (r.order_method == "cv") score += " µg (held-out RMS)";
@@ -219,16 +220,8 @@ int run_fit(const FitArgs& a) {
   req.allow_incomplete = a.allow_incomplete;
   if (std::isfinite(a.temp_noise_c)) req.temp_noise_c = a.temp_noise_c;
 
-  const auto path = a.db_path.empty() ? ats::db::default_database_path() : std::filesystem::path(a.db_path);
-  if (!std::filesystem::exists(path)) {
-    std::cerr << "ats fit: " << path.string() << ": no such database file\n";
-    return ats::app::kExitBadInput;
-  }
-  auto db = ats::db::Database::open(path);
-  if (!db) {
-    std::cerr << "ats fit: " << db.error().message << "\n";
-    return ats::app::kExitRuntime;
-  }
+  auto db = ats::app::open_existing_store("fit", ats::app::database_path(a.db_path), false);
+  if (!db) return db.error();
   if (a.pin > 0 || a.unpin) return run_pin(a, db.value());
   const auto res = ats::station::run_fit_job(db.value(), req);
   if (res.failure != ats::station::FitJobFailure::none) {
@@ -255,7 +248,7 @@ int run_fit(const FitArgs& a) {
 ATS_REGISTER_COMMAND("fit", 50, [](CLI::App& app) {
   auto* sub = app.add_subcommand("fit", "Fit the temperature model of devices from stored runs and store the fits");
   auto a = std::make_shared<FitArgs>();
-  auto* run = sub->add_option("--run", a->run_id, "fit every device of this run (runs.id)")->check(CLI::PositiveNumber);
+  auto* run = sub->add_option("--run", a->run_id, "fit every device of this run (runs.id)")->check(ats::app::row_id("run"));
   auto* dev = sub->add_option("--device", a->device, "fit this device (serial) over all its completed/imported runs")
       ->check(ats::app::text_argument());
   run->excludes(dev);

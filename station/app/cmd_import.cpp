@@ -127,7 +127,7 @@ int run_import(ImportArgs& args) {
   }
   std::cout << "imported " << args.file << ": run " << r.run.id << " (guid " << r.run.guid << "), "
             << r.check.devices.size() << (r.check.devices.size() == 1 ? " device, " : " devices, ") << samples
-            << " samples, output in " << r.check.output_unit
+            << " readings, output in " << r.check.output_unit
             << (r.check.temperature_source == "case" ? ", case temperature only (the fit finds the lag)" : "")
             << (r.check.started_at_utc.empty()
                                                                      ? " (no started_at in the file: import time used)"

@@ -51,7 +51,7 @@ class ImportCliTest(unittest.TestCase):
         p = self.ats_import(GOOD)
         self.assertEqual(p.returncode, 0, p.stderr)
         rows = data_lines(GOOD)
-        m = re.fullmatch(r"imported (\S+): run (\d+) \(guid ([0-9a-f-]{36})\), 2 devices, (\d+) samples, "
+        m = re.fullmatch(r"imported (\S+): run (\d+) \(guid ([0-9a-f-]{36})\), 2 devices, (\d+) readings, "
                          r"output in mA\n", p.stdout)
         self.assertIsNotNone(m, p.stdout)
         self.assertEqual(m.group(1), GOOD)
