@@ -78,9 +78,10 @@ double residual_from_blob(db::Database& db, db::RowId run, db::RowId device, con
 }
 
 /// How the report prints a number (reports' format_number with 4 significant digits).
-std::string four_digits(double v) {
+/// A residual as the run report shows it: three significant digits (docs/reports.md).
+std::string as_shown(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
+  std::snprintf(buf, sizeof buf, "%.3g", v);
   return buf;
 }
 
@@ -132,10 +133,16 @@ TEST(HonestNumbers, TheVerdictTheReportAndTheExportedBlobGiveOneFirmwareResidual
   const auto fits = db::fits_for_device(db, device).value();
   ASSERT_EQ(fits.size(), 1u) << "one fit, made by the run";
   const std::string fit_id = std::to_string(fits[0].id);
-  EXPECT_NE(html.find("<td>" + four_digits(verdict_ug) + " / "), std::string::npos) << four_digits(verdict_ug);
-  EXPECT_NE(html.find("<td>E2E-0001</td><td>" + fit_id + "</td><td>residual</td><td>" + four_digits(verdict_ug) +
-                      "</td>"),
-            std::string::npos);
+  const auto fw_row = html.find("<td>firmware residual rms / max</td><td class=\"num\">" + as_shown(verdict_ug) + " / ");
+  EXPECT_NE(fw_row, std::string::npos) << as_shown(verdict_ug);
+  EXPECT_LT(fw_row, html.find("<td>full-model residual rms / max</td>"));
+  // the acceptance table: one row per device, the residual cell the stored number, failed
+  const auto acc_row = html.find("<tr><td>E2E-0001 (fit " + fit_id + ")</td>");
+  ASSERT_NE(acc_row, std::string::npos);
+  EXPECT_NE(html.substr(acc_row, html.find("</tr>", acc_row) - acc_row)
+                .find("<td class=\"num fail\">" + as_shown(verdict_ug) + " µg"),
+            std::string::npos)
+      << html.substr(acc_row, 600);
   // `ats fit --run 1` afterwards returns that same stored fit
   const auto refit = test::run_ats({"fit", "--run", "1", "--db", db_path.string()});
   EXPECT_EQ(refit.code, 0) << refit.err;
@@ -228,7 +235,7 @@ TEST(HonestNumbers, FitsTakeCompletedRunsOnlyNeverTwiceAndExportAndReportsUseOne
   // the reports show that same fit as current
   for (const auto& [args, expected] :
        {std::pair{std::vector<std::string>{"report", "--run", "1"},
-                  "<td>" + std::to_string(complete_id) + " (" + model + ", current)</td>"},
+                  "<td>fit " + std::to_string(complete_id) + " (" + model + ", current)</td>"},
         std::pair{std::vector<std::string>{"report", "--device", "E2E-0001"},
                   "Fit " + std::to_string(complete_id) + " (" + model + "), the device&#39;s current fit"},
         std::pair{std::vector<std::string>{"report", "--run", "2"},

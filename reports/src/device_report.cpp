@@ -3,6 +3,7 @@
 #include "ats/reports/device_report.hpp"
 
 #include "ats/fit/stability.hpp"
+#include "ats/reports/display_units.hpp"
 #include "ats/reports/html_page.hpp"
 #include "ats/reports/run_report_model.hpp"
 #include "ats/reports/run_report_verdict.hpp"
@@ -14,25 +15,6 @@
 
 namespace ats::reports {
 namespace {
-
-/// Display scale of a stored unit: values in g (and g/°C^k) are shown in µg.
-struct DisplayUnit {
-  double scale = 1.0;
-  std::string unit;
-};
-DisplayUnit display_unit(const std::string& unit) {
-  constexpr double kUgPerG = 1e6;
-  if (unit == "g" || unit.rfind("g/", 0) == 0) return {kUgPerG, "µ" + unit};
-  return {1.0, unit};
-}
-
-bool is_scale_factor_unit(const std::string& unit) {
-  return unit.size() > 2 && unit.compare(unit.size() - 2, 2, "/g") == 0;
-}
-
-std::string coefficient_row_value(const fit::Coefficient& c) {
-  return c.status == fit::TermStatus::estimated && c.value ? format_number(*c.value, 8) : "—";
-}
 
 std::string status_text(fit::TermStatus s) {
   return s == fit::TermStatus::estimated ? "estimated" : s == fit::TermStatus::undetermined ? "undetermined" : "not modelled";
@@ -70,10 +52,12 @@ void add_coefficients(HtmlPage& page, db::StoreReader& store, const db::FitRecor
                        {"orders (bias n / scale factor m)", std::to_string(f.bias_order) + " / " + std::to_string(f.sf_order)},
                        {"residual rms / max after compensation", format_number(f.residual_rms_ug, 4) + " / " +
                                                                      format_number(f.residual_max_ug, 4) + " µg"}});
-  HtmlTable t{{"coefficient", "value", "σ", "unit", "status", "reason"}, {}, "Coefficients", {}};
+  HtmlTable t{{"coefficient", "value ± 1σ", "unit", "status", "reason"}, {}, "Coefficients (display units)", {}};
+  t.numeric_columns = {1};
   auto row = [&](const fit::Coefficient& c) {
-    t.rows.push_back({c.name, coefficient_row_value(c), c.sigma ? format_number(*c.sigma, 3) : "—", c.unit,
-                      status_text(c.status), c.reason});
+    const bool est = c.status == fit::TermStatus::estimated && c.value;
+    t.rows.push_back({c.name, est ? coefficient_display(c, false) : "—", display_unit(c.unit).unit, status_text(c.status),
+                      c.reason});
     t.row_tones.push_back(c.status == fit::TermStatus::undetermined ? "warn" : "");
   };
   for (const auto& c : f.bias) row(c);
@@ -95,12 +79,7 @@ db::Result<DeviceReport> build_device_report(db::Database& db, std::string_view 
 db::Result<DeviceReport> build_device_report(db::StoreReader& store, std::string_view serial,
                                              const DeviceReportOptions& options) {
   auto dev_r = store.find_device(serial);
-  if (!dev_r) {
-    if (dev_r.error().code == db::ErrorCode::not_found)
-      return std::unexpected(db::Error{db::ErrorCode::not_found,
-                                       "device " + std::string(serial) + " not found in " + store.name()});
-    return std::unexpected(dev_r.error());
-  }
+  if (!dev_r) return std::unexpected(dev_r.error());  // the store's own "not found" wording
   const db::DeviceRecord& dev = dev_r.value();
   auto runs = store.runs_for_device(dev.id);
   if (!runs) return std::unexpected(runs.error());
@@ -143,38 +122,45 @@ db::Result<DeviceReport> build_device_report(db::StoreReader& store, std::string
   page.add_heading("Parameters over runs");
   if (names.value().empty())
     page.add_note("No fitted parameters stored for this device \u2014 run `ats fit --device " + dev.serial + "`.");
-  HtmlTable st{{"parameter", "unit", "runs", "mean", "std-dev (all runs)",
-                "std-dev (last " + std::to_string(options.repeatability_last_n) + ")", "mean σ", "drift per run",
-                "std-dev (all) ppm", "std-dev (last) ppm"},
+  HtmlTable st{{"parameter", "unit", "runs", "mean", "σ all runs",
+                "σ last " + std::to_string(options.repeatability_last_n), "mean per-run σ", "drift per run"},
                {}, "Run-to-run repeatability (sample standard deviation over runs)", {}};
+  st.numeric_columns = {2, 3, 4, 5, 6, 7};
   std::size_t chart_k = 0;
   for (const auto& name : names.value()) {
     auto hist = store.parameter_history(dev.id, name);
     if (!hist) return std::unexpected(hist.error());
     const auto& h = hist.value();
     if (h.empty()) continue;
-    const DisplayUnit du = display_unit(h.front().unit);
-    std::vector<double> x, v, lo, hi, values, sigmas;
+    const ParameterDisplay pd = parameter_display(name, h.front().unit);
+    double raw_mean = 0.0;
+    for (const auto& p : h) raw_mean += p.value / static_cast<double>(h.size());
+    std::vector<double> x, values, lo, hi, sigmas;
     bool all_sigma = true;
     for (std::size_t i = 0; i < h.size(); ++i) {
       x.push_back(static_cast<double>(i + 1));
-      v.push_back(h[i].value * du.scale);
-      values.push_back(h[i].value * du.scale);
-      lo.push_back(h[i].sigma ? (h[i].value - *h[i].sigma) * du.scale : NAN);
-      hi.push_back(h[i].sigma ? (h[i].value + *h[i].sigma) * du.scale : NAN);
-      if (h[i].sigma) sigmas.push_back(*h[i].sigma * du.scale);
+      const double v = to_display(pd, h[i].value, raw_mean);
+      values.push_back(v);
+      const double sd = h[i].sigma ? spread_to_display(pd, *h[i].sigma, raw_mean) : NAN;
+      lo.push_back(v - sd);
+      hi.push_back(v + sd);
+      if (h[i].sigma) sigmas.push_back(sd);
       else all_sigma = false;
     }
+    const std::string mean_text = pd.relative ? format_number(raw_mean, 8) + " " + h.front().unit : "";
     ChartSpec c;
     c.id = "param-" + std::to_string(chart_k++);
-    c.title = name + " over runs";
-    c.x_label = "run of this device (1 = first)";
-    c.y_label = name + " (" + du.unit + ")";
+    c.title = pd.title + " over runs" + (pd.relative ? " (ppm of the mean " + mean_text + ")" : "");
+    c.x_label = "run of this device (#, 1 = its first)";
+    c.y_label = pd.title + " (" + pd.unit + ")";
     c.height_px = 260;
+    c.half_width = true;
+    c.x_integer = true;
     c.x = x;
-    c.series.push_back(ChartSeries{.label = name, .unit = du.unit, .y = v, .color = "#1f77b4", .points = true});
-    c.series.push_back(ChartSeries{.label = "+1σ", .unit = du.unit, .y = hi, .color = "#9ecae1", .dashed = true});
-    c.series.push_back(ChartSeries{.label = "\u22121σ", .unit = du.unit, .y = lo, .color = "#9ecae1", .dashed = true});
+    c.series.push_back(ChartSeries{.label = pd.title, .unit = pd.unit, .y = values, .color = "#1f77b4",
+                                   .with_markers = true, .point_size_px = 6});
+    c.series.push_back(ChartSeries{.label = "+1σ", .unit = pd.unit, .y = hi, .color = "#9ecae1", .dashed = true});
+    c.series.push_back(ChartSeries{.label = "\u22121σ", .unit = pd.unit, .y = lo, .color = "#9ecae1", .dashed = true});
     page.add_chart(std::move(c));
 
     const fit::RunToRun all = fit::run_to_run(values, all_sigma ? sigmas : std::vector<double>{});
@@ -183,14 +169,13 @@ db::Result<DeviceReport> build_device_report(db::StoreReader& store, std::string
     const std::vector<double> tail(values.begin() + static_cast<std::ptrdiff_t>(from), values.end());
     const fit::RunToRun last = fit::run_to_run(tail);
     const fit::Drift d = fit::drift(x, values);
-    const bool sf = is_scale_factor_unit(h.front().unit) && all.mean != 0.0;
-    auto ppm = [&](double s) { return sf ? format_number(s / std::fabs(all.mean) * 1e6, 3) : std::string("—"); };
-    st.rows.push_back({name, du.unit, std::to_string(all.n), format_number(all.mean, 8),
-                       all.n >= 2 ? format_number(all.std_dev, 3) : "—",
-                       last.n >= 2 ? format_number(last.std_dev, 3) : "—",
-                       all_sigma ? format_number(all.mean_sigma, 3) : "—",
-                       d.valid ? format_number(d.slope, 3) + " ± " + format_number(d.slope_sigma, 2) : "—",
-                       all.n >= 2 ? ppm(all.std_dev) : "—", last.n >= 2 ? ppm(last.std_dev) : "—"});
+    // Digits follow the spread: the run-to-run σ when there is one, else the mean per-run σ.
+    const double digits_sigma = all.n >= 2 && all.std_dev > 0.0 ? all.std_dev : all.mean_sigma;
+    st.rows.push_back({pd.title + " (" + name + ")", pd.relative ? "ppm of mean" : pd.unit, std::to_string(all.n),
+                       pd.relative ? mean_text : format_like_sigma(all.mean, digits_sigma, 6),
+                       all.n >= 2 ? format_number(all.std_dev, 2) : "—", last.n >= 2 ? format_number(last.std_dev, 2) : "—",
+                       all_sigma ? format_number(all.mean_sigma, 2) : "—",
+                       d.valid ? format_with_sigma(d.slope, d.slope_sigma) : "—"});
   }
   if (!st.rows.empty()) page.add_table(std::move(st));
 

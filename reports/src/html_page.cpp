@@ -77,6 +77,38 @@ std::string anchor_for(std::string_view text, std::size_t index) {
   return a;
 }
 
+void append_json_strings(std::string& out, const std::vector<std::string>& values) {
+  out += '[';
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (i) out += ',';
+    append_json_string(out, values[i]);
+  }
+  out += ']';
+}
+
+void append_marker_json(std::string& out, const ChartMarker& m) {
+  out += "{\"x\":";
+  append_json_number(out, m.x);
+  out += ",\"label\":";
+  append_json_string(out, m.label);
+  out += ",\"color\":";
+  append_json_string(out, m.color);
+  out += std::string(",\"dashed\":") + (m.dashed ? "true" : "false") + "}";
+}
+
+void append_band_json(std::string& out, const ChartBand& b) {
+  out += std::string("{\"axis\":\"") + (b.axis == BandAxis::x ? "x" : "y") + "\",\"from\":";
+  append_json_number(out, b.from);
+  out += ",\"to\":";
+  append_json_number(out, b.to);
+  out += ",\"label\":";
+  append_json_string(out, b.label);
+  out += ",\"color\":";
+  append_json_string(out, b.color);
+  out += std::string(",\"in_range\":") + (b.in_range ? "true" : "false");
+  out += std::string(",\"label_at_start\":") + (b.label_at_start ? "true" : "false") + "}";
+}
+
 void append_chart_json(std::string& out, const ChartSpec& c) {
   std::vector<std::vector<double>> ys;
   ys.reserve(c.series.size());
@@ -95,6 +127,21 @@ void append_chart_json(std::string& out, const ChartSpec& c) {
   append_json_string(out, c.y2_label);
   out += ",\"height_px\":" + std::to_string(c.height_px);
   out += ",\"points_in\":" + std::to_string(c.x.size());
+  out += std::string(",\"x_integer\":") + (c.x_integer ? "true" : "false");
+  out += ",\"markers\":[";
+  for (std::size_t i = 0; i < c.markers.size(); ++i) {
+    if (i) out += ',';
+    append_marker_json(out, c.markers[i]);
+  }
+  out += "],\"bands\":[";
+  for (std::size_t i = 0; i < c.bands.size(); ++i) {
+    if (i) out += ',';
+    append_band_json(out, c.bands[i]);
+  }
+  out += "],\"row_info\":";
+  append_json_strings(out, c.row_info);
+  out += ",\"row_links\":";
+  append_json_strings(out, c.row_links);
   out += ",\"series\":[";
   for (std::size_t i = 0; i < c.series.size(); ++i) {
     const auto& s = c.series[i];
@@ -109,6 +156,11 @@ void append_chart_json(std::string& out, const ChartSpec& c) {
     out += std::string(",\"dashed\":") + (s.dashed ? "true" : "false");
     out += std::string(",\"right_axis\":") + (s.right_axis ? "true" : "false");
     out += std::string(",\"span_gaps\":") + (s.span_gaps ? "true" : "false");
+    out += std::string(",\"with_markers\":") + (s.with_markers ? "true" : "false");
+    out += ",\"point_size\":";
+    append_json_number(out, s.point_size_px);
+    out += ",\"point_labels\":";
+    append_json_strings(out, s.point_labels);
     out += '}';
   }
   out += "],\"data\":[";
@@ -177,13 +229,23 @@ void HtmlPage::add_preformatted(std::string_view summary, std::string_view text)
                                             html_escape(text) + "</pre></details>\n"});
 }
 
+namespace {
+bool known_tone(const std::string& tone) { return tone == "pass" || tone == "fail" || tone == "warn"; }
+}  // namespace
+
 void HtmlPage::add_table(HtmlTable t) {
   if (!t.row_tones.empty() && t.row_tones.size() != t.rows.size())
     throw std::invalid_argument("HtmlTable: row_tones must be empty or one per row");
+  if (!t.cell_tones.empty() && t.cell_tones.size() != t.rows.size())
+    throw std::invalid_argument("HtmlTable: cell_tones must be empty or one per row");
+  auto numeric = [&](std::size_t col) {
+    return std::find(t.numeric_columns.begin(), t.numeric_columns.end(), col) != t.numeric_columns.end();
+  };
   std::string h = "<table>\n";
   if (!t.caption.empty()) h += "<caption>" + html_escape(t.caption) + "</caption>\n";
   h += "<thead><tr>";
-  for (const auto& c : t.columns) h += "<th>" + html_escape(c) + "</th>";
+  for (std::size_t c = 0; c < t.columns.size(); ++c)
+    h += (numeric(c) ? "<th class=\"num\">" : "<th>") + html_escape(t.columns[c]) + "</th>";
   h += "</tr></thead>\n<tbody>\n";
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     const auto& row = t.rows[r];
@@ -191,8 +253,14 @@ void HtmlPage::add_table(HtmlTable t) {
       throw std::invalid_argument("HtmlTable: row " + std::to_string(r) + " has " + std::to_string(row.size()) +
                                   " cells, expected " + std::to_string(t.columns.size()));
     const std::string tone = t.row_tones.empty() ? "" : t.row_tones[r];
-    h += tone == "pass" || tone == "fail" || tone == "warn" ? "<tr class=\"" + tone + "\">" : "<tr>";
-    for (const auto& cell : row) h += "<td>" + html_escape(cell) + "</td>";
+    h += known_tone(tone) ? "<tr class=\"" + tone + "\">" : "<tr>";
+    if (!t.cell_tones.empty() && t.cell_tones[r].size() != row.size())
+      throw std::invalid_argument("HtmlTable: cell_tones of row " + std::to_string(r) + " must have one entry per cell");
+    for (std::size_t c = 0; c < row.size(); ++c) {
+      std::string cls = numeric(c) ? "num" : "";
+      if (!t.cell_tones.empty() && known_tone(t.cell_tones[r][c])) cls += (cls.empty() ? "" : " ") + t.cell_tones[r][c];
+      h += (cls.empty() ? "<td>" : "<td class=\"" + cls + "\">") + html_escape(row[c]) + "</td>";
+    }
     h += "</tr>\n";
   }
   h += "</tbody>\n</table>\n";
@@ -208,6 +276,18 @@ void HtmlPage::add_chart(ChartSpec chart) {
       throw std::invalid_argument("ChartSpec '" + chart.id + "': series '" + s.label + "' has " +
                                   std::to_string(s.y.size()) + " values for " + std::to_string(chart.x.size()) +
                                   " x values");
+  const bool decimated = chart.max_points != 0 && chart.x.size() > chart.max_points;
+  auto per_row = [&](const std::vector<std::string>& v, const std::string& what) {
+    if (v.empty()) return;
+    if (v.size() != chart.x.size())
+      throw std::invalid_argument("ChartSpec '" + chart.id + "': " + what + " has " + std::to_string(v.size()) +
+                                  " entries for " + std::to_string(chart.x.size()) + " x values");
+    if (decimated)
+      throw std::invalid_argument("ChartSpec '" + chart.id + "': " + what + " on a chart that is decimated");
+  };
+  for (const auto& s : chart.series) per_row(s.point_labels, "point_labels of '" + s.label + "'");
+  per_row(chart.row_info, "row_info");
+  per_row(chart.row_links, "row_links");
   if (chart.x.empty()) {  // nothing to draw: say so instead of an empty canvas
     add_note("No data for the chart \u201c" + chart.title + "\u201d.");
     return;
@@ -232,25 +312,42 @@ std::string HtmlPage::render() const {
   out += uplot_js();
   out += "\n</script>\n</head>\n<body>\n<main>\n";
   out += "<div id=\"ats-status\" data-charts-expected=\"" + std::to_string(charts_) +
-         "\" data-charts-rendered=\"0\" data-charts-failed=\"\" data-errors=\"\"></div>\n";
+         "\" data-charts-rendered=\"0\" data-charts-failed=\"\" data-errors=\"\" data-chart-info=\"[]\" "
+         "data-overflow-px=\"0\"></div>\n";
   out += "<h1>" + html_escape(title_) + "</h1>\n";
   if (toc_.size() > 1) {
     out += "<nav><ul>\n";
     for (const auto& [anchor, text] : toc_) out += "<li><a href=\"#" + anchor + "\">" + html_escape(text) + "</a></li>\n";
     out += "</ul></nav>\n";
   }
-  for (const auto& b : blocks_) {
+  auto half = [&](std::size_t k) {
+    return k < blocks_.size() && blocks_[k].kind == Block::Kind::chart && charts_list_[blocks_[k].chart].half_width;
+  };
+  bool in_row = false;  // inside a <div class="chart-row"> holding two half-width charts
+  for (std::size_t k = 0; k < blocks_.size(); ++k) {
+    const Block& b = blocks_[k];
     if (b.kind == Block::Kind::html) {
       out += b.html;
       continue;
     }
     const ChartSpec& c = charts_list_[b.chart];
+    const bool opens_row = !in_row && half(k) && half(k + 1);
+    if (opens_row) out += "<div class=\"chart-row\">\n";
     out += "<div class=\"chart\" id=\"chart-" + c.id + "\"><div class=\"tools\"><button type=\"button\" "
            "class=\"reset\">reset zoom</button>drag to zoom, double-click to reset";
+    if (!c.row_info.empty()) out += " \u00b7 hover for details, click to pin";
     if (c.max_points != 0 && c.x.size() > c.max_points)
       out += " \u00b7 " + std::to_string(c.x.size()) + " points shown as min/max of " +
              std::to_string(c.max_points / 2) + " buckets";
-    out += "</div><div class=\"plot\"></div></div>\n";
+    out += "</div><div class=\"plot\"></div>";
+    if (!c.row_info.empty()) out += "<div class=\"hover\">\u00a0</div>";
+    out += "</div>\n";
+    if (in_row) {
+      out += "</div>\n";
+      in_row = false;
+    } else if (opens_row) {
+      in_row = true;
+    }
   }
   out += "<footer>Generated by ATS. Charts: uPlot " + html_escape(uplot_version()) +
          " (MIT), embedded; this file needs no network.</footer>\n";

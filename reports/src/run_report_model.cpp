@@ -2,6 +2,7 @@
 #include "ats/reports/run_report_model.hpp"
 
 #include "ats/fit/lag.hpp"
+#include "ats/fit/temperature_rate.hpp"
 #include "ats/fit/thermal_fit.hpp"
 #include "numbers.hpp"
 
@@ -95,6 +96,8 @@ db::Result<fit::FitResult> fit_result_from_json(const nlohmann::json& doc) {
   if (auto e = read_coefficient(member(doc, "delta_p"), "delta_p", r.delta_p)) return std::unexpected(*e);
   if (auto e = read_coefficient(member(doc, "tau_s"), "tau_s", r.tau_s)) return std::unexpected(*e);
   if (auto e = read_coefficient(member(member(doc, "hysteresis"), "h"), "hysteresis.h", r.hysteresis_g)) return std::unexpected(*e);
+  if (auto e = read_coefficient(member(member(doc, "hysteresis"), "c"), "hysteresis.c", r.rate_coeff_g_per_c_per_min))
+    return std::unexpected(*e);
   const auto& order = member(doc, "order");
   r.order_method = order.is_object() ? order.value("method", std::string{}) : "";
   r.bias_order = order.is_object() ? order.value("bias_order", 0) : 0;
@@ -147,26 +150,65 @@ std::vector<double> model_temperatures(const fit::FitResult& fit, const std::vec
   return t;
 }
 
+namespace {
+
+/// Rate and branch of every input from the fit's source temperature (device sensor, else
+/// case), over the inputs that have it; 0 / soak elsewhere.
+void rates_and_branches(const fit::FitResult& fit, const std::vector<ModelInput>& inputs, std::vector<ModelPoint>& out) {
+  const fit::FitOptions defaults;  // the fit JSON does not store its rate window: the fit used the defaults
+  std::vector<double> time_s, temp_c;
+  std::vector<std::size_t> where;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const auto& t = fit.temperature_source == "device_sensor" ? inputs[i].device_temp_c : inputs[i].case_temp_c;
+    if (!t) continue;
+    time_s.push_back(inputs[i].time_s);
+    temp_c.push_back(*t);
+    where.push_back(i);
+  }
+  const std::vector<double> rate = fit::central_rate_c_per_min(time_s, temp_c, defaults.rate_window_s);
+  for (std::size_t k = 0; k < where.size(); ++k) {
+    out[where[k]].rate_c_per_min = rate[k];
+    out[where[k]].branch = fit::thermal_branch(rate[k], defaults.rate_deadband_c_per_min);
+  }
+}
+
+}  // namespace
+
 std::vector<ModelPoint> evaluate_fit(const fit::FitResult& fit, const std::vector<ModelInput>& inputs) {
+  constexpr double kMicro = 1e6;
   const std::vector<double> temps = model_temperatures(fit, inputs);
   const double k2 = coefficient_or_zero(fit.k2);
   const double d_o = coefficient_or_zero(fit.delta_o);
   const double d_p = coefficient_or_zero(fit.delta_p);
+  const double h = coefficient_or_zero(fit.hysteresis_g);
+  const double c = coefficient_or_zero(fit.rate_coeff_g_per_c_per_min);
+  const double b0 = fit.bias.empty() ? 0.0 : coefficient_or_zero(fit.bias[0]);
+  // K1_ref as evaluate_model uses it: the fitted one, or the nominal K1 when SF was not determined.
+  const double k1_ref = fit.scale_factor_determined ? coefficient_or_zero(fit.k1_ref) : fit.nominal_k1_used.value_or(0.0);
   std::vector<ModelPoint> out(inputs.size());
+  rates_and_branches(fit, inputs, out);
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     const ModelInput& in = inputs[i];
     ModelPoint& p = out[i];
     p.model_temp_c = temps[i];
     if (!std::isfinite(temps[i])) {
-      p.model_output = p.residual_ug = kNaN;
+      p.model_output = p.full_residual_ug = p.bias_error_ug = p.bias_curve_ug = kNaN;
+      p.sf_error_ppm = p.sf_curve_ppm = kNaN;
       continue;
     }
     const fit::ModelAtTemperature m = fit::evaluate_model(fit, temps[i]);
     p.clipped = m.clipped;
-    p.model_output = m.k1_per_g * (m.k0_g + in.input_g + k2 * in.input_g * in.input_g + d_o * in.pendulous_g -
-                                   d_p * in.output_axis_g);
-    const fit::Compensated c = fit::compensate(fit, in.output, temps[i]);
-    p.residual_ug = (c.accel_g - in.input_g) * 1e6;
+    const double inner = m.k0_g + in.input_g + k2 * in.input_g * in.input_g + d_o * in.pendulous_g -
+                         d_p * in.output_axis_g;
+    const double hyst_g = h * p.branch + c * p.rate_c_per_min;
+    p.model_output = m.k1_per_g * inner;
+    const double output_full = p.model_output + k1_ref * hyst_g;
+    const double r_ug = (in.output - output_full) / m.k1_per_g * kMicro;
+    p.full_residual_ug = r_ug;
+    p.bias_curve_ug = (m.k0_g - b0) * kMicro;
+    p.bias_error_ug = p.bias_curve_ug + hyst_g * kMicro + r_ug;
+    p.sf_curve_ppm = (m.k1_per_g / k1_ref - 1.0) * kMicro;
+    p.sf_error_ppm = std::fabs(in.input_g) >= kMinInputForScaleFactor_g ? p.sf_curve_ppm + r_ug / in.input_g : kNaN;
   }
   return out;
 }

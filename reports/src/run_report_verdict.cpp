@@ -1,7 +1,11 @@
 // run_report_verdict.cpp — stored verdict lines, plan limits, fit vs acceptance.
 #include "ats/reports/run_report_verdict.hpp"
 
+#include "ats/reports/display_units.hpp"
+#include "ats/reports/html_page.hpp"
 #include "ats/reports/run_report_model.hpp"
+
+#include <nlohmann/json.hpp>
 
 #include <toml++/toml.h>
 
@@ -43,7 +47,72 @@ std::string unit_of(std::string_view key) {
 
 }  // namespace
 
-std::optional<StoredVerdict> parse_verdict_event(std::string_view message) {
+namespace {
+
+/// value, limit, unit and detail of one stored check document into `to` (fields missing or
+/// of the wrong type are left as they were).
+void merge_check(StoredCheck& to, const nlohmann::json& c) {
+  if (c.contains("value") && c["value"].is_number()) to.value = c["value"].get<double>();
+  if (c.contains("limit") && c["limit"].is_number()) to.limit = c["limit"].get<double>();
+  if (c.contains("unit") && c["unit"].is_string()) to.unit = c["unit"].get<std::string>();
+  if (c.contains("detail") && c["detail"].is_string() && !c["detail"].get<std::string>().empty())
+    to.detail = c["detail"].get<std::string>();
+}
+
+/// Values, limits, units and details of the checks from the verdict document, matched by name.
+void merge_detail(StoredVerdict& v, std::string_view detail_json) {
+  if (detail_json.empty()) return;
+  const nlohmann::json doc = nlohmann::json::parse(detail_json, nullptr, false);
+  if (!doc.is_object() || !doc.contains("checks") || !doc["checks"].is_array()) return;
+  for (const auto& c : doc["checks"]) {
+    if (!c.is_object() || !c.contains("name") || !c["name"].is_string()) continue;
+    const std::string name = c["name"].get<std::string>();
+    auto it = std::find_if(v.checks.begin(), v.checks.end(), [&](const StoredCheck& s) { return s.name == name; });
+    if (it != v.checks.end()) merge_check(*it, c);
+  }
+}
+
+std::string num(double v, int significant) { return format_number(v, significant); }
+
+}  // namespace
+
+std::vector<StoredCheck> stored_checks_from_json(const nlohmann::json& checks) {
+  std::vector<StoredCheck> out;
+  if (!checks.is_array()) return out;
+  for (const auto& c : checks) {
+    if (!c.is_object() || !c.contains("name") || !c["name"].is_string()) continue;
+    StoredCheck s;
+    s.name = c["name"].get<std::string>();
+    s.status = c.contains("status") && c["status"].is_string() ? c["status"].get<std::string>() : "?";
+    merge_check(s, c);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+CheckDisplay display_check(const StoredCheck& c) {
+  CheckDisplay d;
+  if (!c.value || c.status == "not_evaluated") return d;
+  const double v = *c.value;
+  const bool has_limit = c.limit.has_value();
+  const double lim = c.limit.value_or(0.0);
+  if (c.unit == "fraction") {
+    d.measured = format_fixed(v * 100.0, 1) + " %";
+    if (has_limit) d.limit = "\u2265 " + format_fixed(lim * 100.0, 1) + " %";
+  } else if (c.unit == "readings") {
+    d.measured = format_fixed(v, 0) + (v == 1.0 ? " reading" : " readings");
+    if (has_limit) d.limit = "\u2264 " + format_fixed(lim, 0);
+  } else if (c.unit == "cycle") {
+    d.measured = "cycle " + format_fixed(v, 0);
+  } else {
+    const std::string unit = c.unit == "ug" ? "µg" : c.unit == "ug_per_c" ? "µg/°C" : c.unit == "ppm_per_c" ? "ppm/°C" : c.unit;
+    d.measured = num(v, 3) + " " + unit;
+    if (has_limit) d.limit = "\u2264 " + num(lim, 3) + " " + unit;
+  }
+  return d;
+}
+
+std::optional<StoredVerdict> parse_verdict_event(std::string_view message, std::string_view detail_json) {
   constexpr std::string_view kPrefix = "verdict ";
   if (message.substr(0, kPrefix.size()) != kPrefix) return std::nullopt;
   const auto parts = split_double_space(message.substr(kPrefix.size()));
@@ -65,6 +134,7 @@ std::optional<StoredVerdict> parse_verdict_event(std::string_view message) {
     }
     v.checks.push_back(std::move(c));
   }
+  merge_detail(v, detail_json);
   return v;
 }
 

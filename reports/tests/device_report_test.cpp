@@ -85,30 +85,37 @@ TEST(DeviceReport, ShowsRunsParameterHistoryRepeatabilityCoefficientsAndExports)
   EXPECT_EQ(r.value().charts, 2u);
   EXPECT_NE(html.find("id=\"chart-param-0\""), std::string::npos);
   EXPECT_NE(html.find("<tr class=\"pass\"><td>1</td><td>" + std::to_string(h.runs[0]) + "</td>"), std::string::npos);
-  // repeatability of bias_tref_g in µg: all five runs and the last three, 3 significant digits
-  const std::string all = format_number(sample_std({1000, 1010, 990, 1004, 998}), 3);
-  const std::string last3 = format_number(sample_std({990, 1004, 998}), 3);
-  EXPECT_NE(html.find("<td>bias_tref_g</td><td>µg</td><td>5</td><td>1000.4</td><td>" + all + "</td><td>" + last3 +
-                      "</td>"),
+  // repeatability of bias_tref_g in µg: all five runs and the last three (2 significant digits);
+  // the mean to the decimal place of its run-to-run σ (7.4 µg → one decimal)
+  const std::string all = format_number(sample_std({1000, 1010, 990, 1004, 998}), 2);
+  const std::string last3 = format_number(sample_std({990, 1004, 998}), 2);
+  EXPECT_NE(html.find("<td>bias at T_ref (bias_tref_g)</td><td>µg</td><td class=\"num\">5</td><td class=\"num\">1000.4</td>"
+                      "<td class=\"num\">" + all + "</td><td class=\"num\">" + last3 + "</td>"),
             std::string::npos)
       << "expected std-devs " << all << " / " << last3;
-  // scale factor std-dev also in ppm of the mean: steps of 1 ppm → std of 0..4 = 1.58 ppm
-  EXPECT_NE(html.find("<td>" + format_number(sample_std({0, 1, 2, 3, 4}), 3) + "</td>"), std::string::npos);
-  // latest coefficients with σ and the undetermined K2 flagged
-  EXPECT_NE(html.find("<td>K1_ref</td><td>1.3</td>"), std::string::npos);
+  // the scale factor reads in ppm of its mean: steps of 1 ppm → std of 0..4 = 1.58 ppm
+  EXPECT_NE(html.find("<td>scale factor at T_ref (sf_tref)</td><td>ppm of mean</td><td class=\"num\">5</td>"
+                      "<td class=\"num\">1.3000026 mA/g</td><td class=\"num\">" +
+                      format_number(sample_std({0, 1, 2, 3, 4}), 2) + "</td>"),
+            std::string::npos);
+  // latest coefficients with σ in display units and the undetermined K2 flagged
+  EXPECT_NE(html.find("<td>K1_ref</td><td class=\"num\">1.30000000 ± 0.00000030</td><td>mA/g</td>"), std::string::npos);
+  EXPECT_NE(html.find("<td>b1</td><td class=\"num\">+20.0000 ± 0.0060</td><td>µg/°C</td>"), std::string::npos);
   EXPECT_NE(html.find("<tr class=\"warn\"><td>K2</td>"), std::string::npos);
   // the exported set with its CRC
   EXPECT_NE(html.find("<td>ats-coef-v1</td><td>64</td><td>0xDEADBEEF</td><td>tester</td>"), std::string::npos);
 }
 
-TEST(DeviceReport, ParameterChartsAreInMicrogForValuesStoredInG) {
+TEST(DeviceReport, ParameterChartsAreInMicrogAndTheScaleFactorInPpmOfItsMean) {
   TempStore store;
   make_history(store.db_path());
   auto db = db::Database::open(store.db_path()).value();
   auto r = build_device_report(db, "SN-T1");
   ASSERT_TRUE(r);
-  EXPECT_NE(r.value().html.find("\"y_label\":\"bias_tref_g (µg)\""), std::string::npos);
+  EXPECT_NE(r.value().html.find("\"y_label\":\"bias at T_ref (µg)\""), std::string::npos);
   EXPECT_NE(r.value().html.find("[1000,1010,990,1004,998]"), std::string::npos);
+  EXPECT_NE(r.value().html.find("\"y_label\":\"scale factor at T_ref (ppm)\""), std::string::npos);
+  EXPECT_NE(r.value().html.find("scale factor at T_ref over runs (ppm of the mean 1.3000026 mA/g)"), std::string::npos);
 }
 
 TEST(DeviceReport, DeviceWithoutParametersSaysHowToGetThem) {
@@ -128,7 +135,7 @@ TEST(DeviceReport, UnknownSerialIsNotFound) {
   auto r = build_device_report(db, "SN-NOPE");
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, db::ErrorCode::not_found);
-  EXPECT_NE(r.error().message.find("device SN-NOPE not found in"), std::string::npos);
+  EXPECT_NE(r.error().message.find("device 'SN-NOPE' not found in"), std::string::npos);
 }
 
 }  // namespace

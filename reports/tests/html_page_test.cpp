@@ -117,6 +117,79 @@ TEST(HtmlPage, RefusesMalformedChartsAndTables) {
   EXPECT_THROW(page.add_table(HtmlTable{{"a", "b"}, {{"only one"}}}), std::invalid_argument);
 }
 
+TEST(HtmlPage, EmbedsMarkersBandsPointLabelsAndHoverRowsForThePageScript) {
+  HtmlPage page{"t"};
+  ChartSpec c = small_chart("trend");
+  c.x_integer = true;
+  c.markers.push_back(ChartMarker{.x = 0.5, .label = "pause <now>"});
+  c.bands.push_back(ChartBand{.axis = BandAxis::x, .from = 0.0, .to = 0.5, .label = "baseline"});
+  c.bands.push_back(ChartBand{.from = -1.0, .to = 1.0, .label = "\u00b11\u03c3", .color = "rgba(0,0,0,0.1)"});
+  c.series[0].point_labels = {"", "R1", ""};
+  c.row_info = {"run 1", "run 2", "run 3"};
+  c.row_links = {"run-1.html", "run-2.html", "run-3.html"};
+  page.add_chart(c);
+  const std::string html = page.render();
+  EXPECT_NE(html.find("\"markers\":[{\"x\":0.5,\"label\":\"pause \\u003cnow\\u003e\",\"color\":\"\",\"dashed\":true}]"),
+            std::string::npos);
+  EXPECT_NE(html.find("{\"axis\":\"x\",\"from\":0,\"to\":0.5,\"label\":\"baseline\""), std::string::npos);
+  EXPECT_NE(html.find("\"point_labels\":[\"\",\"R1\",\"\"]"), std::string::npos);
+  EXPECT_NE(html.find("\"row_links\":[\"run-1.html\",\"run-2.html\",\"run-3.html\"]"), std::string::npos);
+  EXPECT_NE(html.find("\"x_integer\":true"), std::string::npos);
+  EXPECT_NE(html.find("<div class=\"hover\">"), std::string::npos);  // the hover line under the chart
+}
+
+TEST(HtmlPage, RefusesPerRowTextOfTheWrongLengthOrOnADecimatedChart) {
+  HtmlPage page{"t"};
+  ChartSpec labels = small_chart("c1");
+  labels.series[0].point_labels = {"R1"};
+  EXPECT_THROW(page.add_chart(labels), std::invalid_argument);
+  ChartSpec info = small_chart("c2");
+  info.row_info = {"a", "b"};
+  EXPECT_THROW(page.add_chart(info), std::invalid_argument);
+  ChartSpec decimated = small_chart("c3");
+  decimated.max_points = 2;  // 3 points > 2: decimated, so rows no longer match
+  decimated.row_info = {"a", "b", "c"};
+  EXPECT_THROW(page.add_chart(decimated), std::invalid_argument);
+}
+
+TEST(HtmlPage, TwoHalfWidthChartsShareARow) {
+  HtmlPage page{"t"};
+  for (const char* id : {"a", "b", "c"}) {
+    ChartSpec c = small_chart(id);
+    c.half_width = true;
+    page.add_chart(c);
+  }
+  const std::string html = page.render();
+  // a and b in one row; c, alone, outside any row
+  const auto row = html.find("<div class=\"chart-row\">");
+  ASSERT_NE(row, std::string::npos);
+  EXPECT_LT(row, html.find("id=\"chart-a\""));
+  EXPECT_EQ(count_of(html, "<div class=\"chart-row\">"), 1u);
+  EXPECT_LT(html.find("</div>\n</div>\n", html.find("id=\"chart-b\"")), html.find("id=\"chart-c\""));
+}
+
+TEST(HtmlPage, TablesTakeCellTonesAndRightAlignedNumericColumns) {
+  HtmlPage page{"t"};
+  HtmlTable t{{"device", "bias"}, {{"SN-1", "1.02 mg"}}, "", {}};
+  t.cell_tones = {{"", "fail"}};
+  t.numeric_columns = {1};
+  page.add_table(t);
+  EXPECT_NE(page.render().find("<tr><td>SN-1</td><td class=\"num fail\">1.02 mg</td></tr>"), std::string::npos);
+  HtmlTable bad{{"a", "b"}, {{"1", "2"}}, "", {}};
+  bad.cell_tones = {{"pass"}};
+  EXPECT_THROW(page.add_table(bad), std::invalid_argument);
+}
+
+TEST(HtmlPage, PrintsOnA4WithoutZoomButtonsAndWithWrappedTables) {
+  HtmlPage page{"t"};
+  page.add_chart(small_chart("c1"));
+  const std::string html = page.render();
+  EXPECT_NE(html.find("@page{size:A4 portrait"), std::string::npos);
+  EXPECT_NE(html.find("@media print{"), std::string::npos);
+  EXPECT_NE(html.find("overflow-wrap:anywhere"), std::string::npos);
+  EXPECT_NE(html.find("addEventListener(\"beforeprint\""), std::string::npos);  // charts re-drawn at print width
+}
+
 TEST(DecimateMinMax, KeepsEveryPeakAndStaysWithinTheBudget) {
   // GIVEN 100 000 points of a slow sine with one narrow spike and one narrow dip
   constexpr std::size_t kN = 100'000, kBudget = 2'000;

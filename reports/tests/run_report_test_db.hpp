@@ -17,6 +17,8 @@
 #include "ats/db/sample_writer.hpp"
 #include "ats/fit/fit_json.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -99,11 +101,38 @@ name = "report test"
 min_air_temp_c = -45.0
 max_air_temp_c = 75.0
 max_rate_c_per_min = 2.0
+min_dut_temp_c = -42.0
+max_dut_temp_c = 72.0
 [acceptance]
 max_abs_bias_mg = 5.0
 max_bias_tc_ug_per_c = 10.0
 max_residual_ug = 20.0
 )";
+
+/// Training events of a 4-cycle run of SN-T1 (station training.cpp detail documents): bias
+/// at T_ref 1000, 1030, 1012, 1010 µg; SF 1.3·(1 + {40, −20, 5, 0} ppm) mA/g; settled at
+/// cycle 4 with limits 11 µg / 16 ppm over the last 3 cycles.
+inline void add_training_events(const std::filesystem::path& path, db::RowId run_id) {
+  auto db = db::Database::open(path).value();
+  const double bias_ug[] = {1000.0, 1030.0, 1012.0, 1010.0};
+  const double sf_ppm[] = {40.0, -20.0, 5.0, 0.0};
+  for (int k = 1; k <= 4; ++k) {
+    nlohmann::json d{{"type", "training_unit"}, {"serial", "SN-T1"}, {"cycle", k},
+                     {"status", k == 4 ? "settled" : "training"},
+                     {"settled_at_cycle", k == 4 ? nlohmann::json(4) : nlohmann::json(nullptr)},
+                     {"bias_tref_ug", bias_ug[k - 1]}, {"sf_tref_ma_per_g", kK1_ma_per_g * (1.0 + sf_ppm[k - 1] * 1e-6)},
+                     {"bias_spread_ug", k >= 3 ? nlohmann::json(9.0) : nlohmann::json(nullptr)}, {"bias_limit_ug", 11.0},
+                     {"sf_spread_ppm", k >= 3 ? nlohmann::json(12.6) : nlohmann::json(nullptr)}, {"sf_limit_ppm", 16.0},
+                     {"last_n", 3}, {"reason", k == 4 ? "last 3 cycles within 11 µg and 16 ppm" : "window not full"}};
+    db::NewEvent e;
+    e.run_id = run_id;
+    e.time_s = 1800.0 * k;
+    e.kind = db::EventKind::training;
+    e.message = "training: SN-T1 cycle " + std::to_string(k);
+    e.detail_json = d.dump();
+    if (!db::add_event(db, e)) throw std::runtime_error("add_event");
+  }
+}
 
 /// Creates the run described at the top. ASSERTs on every store call.
 inline TestRun make_test_run(const std::filesystem::path& path, bool with_fit) {
@@ -163,19 +192,34 @@ inline TestRun make_test_run(const std::filesystem::path& path, bool with_fit) {
     }
     if (!w->close()) throw std::runtime_error("writer close");
   }
-  auto ev = [&](double time_s, db::EventKind kind, std::string msg) {
+  auto ev = [&](double time_s, db::EventKind kind, std::string msg, std::string detail = {}) {
     db::NewEvent e;
     e.run_id = t.run_id;
     e.time_s = time_s;
     e.kind = kind;
     e.message = std::move(msg);
+    e.detail_json = std::move(detail);
     if (!db::add_event(db, e)) throw std::runtime_error("add_event");
   };
+  const std::string runner = R"({"runner_event":"segment_start"})";
   ev(0.0, db::EventKind::state, "idle → running: run started");
+  ev(0.0, db::EventKind::info, "cycle 1 of 1", R"({"runner_event":"cycle_start"})");
+  ev(0.0, db::EventKind::info, "segment 1/2: ramp to +70.0 °C at 0.92 °C/min ('heat')", runner);
   ev(1800.0, db::EventKind::fault, "sample 60: scanner timeout <ch 101>");
   ev(1830.0, db::EventKind::state, "running → suspended: instruments not answering");
+  ev(2000.0, db::EventKind::state, "suspended → running: instruments answering again");
   ev(2400.0, db::EventKind::operator_action, "pause requested");
-  ev(7200.0, db::EventKind::info, "verdict PASS  SN-T1  completeness pass  temp_band pass  abs_bias pass");
+  ev(2400.0, db::EventKind::state, "paused: operator request");
+  ev(3000.0, db::EventKind::state, "running: operator resume");
+  ev(3600.0, db::EventKind::warning, "setpoint +75.3 °C limited to +75.0 °C (air limit)", R"({"runner_event":"limit_clip"})");
+  ev(3610.0, db::EventKind::warning, "setpoint +75.2 °C limited to +75.0 °C (air limit)", R"({"runner_event":"limit_clip"})");
+  ev(6000.0, db::EventKind::info, "segment 2/2: soak at +70.0 °C until |rate| < 0.050 °C/min for 10m00s", runner);
+  // SN-T1's verdict carries its measured values (station to_json(DeviceVerdict)); SN-T2's is the older line only.
+  ev(7200.0, db::EventKind::info, "verdict PASS  SN-T1  completeness pass  temp_band pass  abs_bias pass",
+     R"({"serial":"SN-T1","overall":"pass","checks":[)"
+     R"({"name":"completeness","status":"pass","value":0.996,"limit":0.99,"unit":"fraction","detail":"239 of 240 readings valid"},)"
+     R"({"name":"temp_band","status":"pass","value":0,"limit":0,"unit":"readings","detail":"all readings inside"},)"
+     R"({"name":"abs_bias","status":"pass","value":1.02,"limit":5,"unit":"mg","detail":"|bias| 1.02 mg"}]})");
   ev(7200.0, db::EventKind::warning,
      "verdict FAIL  SN-T2  completeness pass  temp_band pass  abs_bias fail (|b0| 6.1 mg > 5 mg)");
   if (with_fit) {

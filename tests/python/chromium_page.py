@@ -1,8 +1,12 @@
 """Open an ATS HTML page (report, trend page) in Debian's headless Chromium and read what
-the page's own script recorded in <div id="ats-status">: how many charts drew and every
-JS error. Shared by test_report_chromium.py and test_trend_page.py."""
+the page's own script recorded in <div id="ats-status">: how many charts drew, every JS
+error, per chart what it drew (values, axis labels, bands, markers, point labels) and how
+far the page is wider than the window; print it to PDF and count the pages. Shared by
+test_report_chromium.py and test_trend_page.py."""
 import html.parser
+import json
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -42,9 +46,13 @@ def chromium(args, workdir):
     return subprocess.run(cmd, capture_output=True, text=True, timeout=BROWSER_TIMEOUT_S)
 
 
+# The window the pages are read in: the narrowest desktop the brief asks for.
+WINDOW = "1280,1600"
+
+
 def page_status(path, workdir):
     """(status attributes, console log, dumped DOM) of the page at `path` after its scripts ran."""
-    r = chromium(["--virtual-time-budget=%d" % VIRTUAL_TIME_BUDGET_MS, "--window-size=1280,1600",
+    r = chromium(["--virtual-time-budget=%d" % VIRTUAL_TIME_BUDGET_MS, "--window-size=" + WINDOW,
                   "--dump-dom", "file://" + os.path.abspath(path)], workdir)
     if r.returncode != 0:
         raise AssertionError("chromium failed (%d): %s" % (r.returncode, r.stderr[-2000:]))
@@ -70,3 +78,50 @@ def problems(status, console, expected_charts=None):
     if uncaught:
         out.append("console: " + " | ".join(uncaught[:5]))
     return out
+
+
+def chart_info(status):
+    """Per chart, what the page's script says it drew: {id: {points, x_label, y_label, bands, markers, labels}}."""
+    return {c["id"]: c for c in json.loads(status.get("data-chart-info") or "[]")}
+
+
+# An axis label names its unit in parentheses: "temperature (°C)", "bias − b0 (µg)".
+UNIT_IN_LABEL = re.compile(r"\([^()]*[^\s()][^()]*\)\s*$")
+
+
+def chart_problems(status):
+    """Charts without data or without both axis labels carrying a unit, as readable lines."""
+    out = []
+    info = chart_info(status)
+    if len(info) != int(status.get("data-charts-expected", "0")):
+        out.append("chart info for %d of %s charts" % (len(info), status.get("data-charts-expected")))
+    for cid, c in info.items():
+        if c.get("points", 0) <= 0:
+            out.append("%s: no data drawn" % cid)
+        for axis in ("x_label", "y_label"):
+            if not UNIT_IN_LABEL.search(c.get(axis) or ""):
+                out.append("%s: %s %r has no unit in parentheses" % (cid, axis, c.get(axis)))
+    if int(status.get("data-overflow-px", "0")) > 0:
+        out.append("page is %s px wider than the %s px window" % (status["data-overflow-px"], WINDOW.split(",")[0]))
+    return out
+
+
+def screenshot(path, png, workdir, height=2400):
+    """PNG of the page at the 1280 px window width."""
+    r = chromium(["--virtual-time-budget=%d" % VIRTUAL_TIME_BUDGET_MS, "--hide-scrollbars",
+                  "--window-size=1280,%d" % height, "--screenshot=" + png, "file://" + os.path.abspath(path)], workdir)
+    if r.returncode != 0:
+        raise AssertionError("chromium screenshot failed (%d): %s" % (r.returncode, r.stderr[-2000:]))
+
+
+def pdf_pages(path, workdir):
+    """Pages of the page printed by Chromium (A4 from the page's own @page rule)."""
+    pdf = os.path.join(workdir, os.path.basename(path) + ".pdf")
+    r = chromium(["--virtual-time-budget=%d" % VIRTUAL_TIME_BUDGET_MS, "--no-pdf-header-footer",
+                  "--print-to-pdf=" + pdf, "file://" + os.path.abspath(path)], workdir)
+    if r.returncode != 0 or not os.path.exists(pdf):
+        raise AssertionError("chromium print-to-pdf failed (%d): %s" % (r.returncode, r.stderr[-2000:]))
+    with open(pdf, "rb") as f:
+        data = f.read()
+    # Page objects are "/Type /Page" (the page tree is "/Type /Pages").
+    return len(re.findall(rb"/Type\s*/Page(?![s\w])", data))

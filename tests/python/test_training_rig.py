@@ -16,6 +16,8 @@ import subprocess
 import tempfile
 import unittest
 
+from chromium_page import chart_info, chart_problems, page_status, problems
+
 BIN = os.environ.get("ATS_BIN_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "build", "bin"))
 SRC = os.environ.get("ATS_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
 ATS = os.path.join(BIN, "ats")
@@ -80,6 +82,23 @@ class TrainingOnTheRig(unittest.TestCase):
             if e["settled"] and e.get("settled_at_cycle") == e["cycle"]:
                 self.assertLessEqual(e["bias_spread_ug"], e["bias_limit_ug"])
                 self.assertLessEqual(e["sf_spread_ppm"], e["sf_limit_ppm"])
+
+    def test_the_run_report_draws_the_training_charts_with_the_settling_band(self):
+        # The run report of the training run: bias and scale factor at T_ref per cycle with the
+        # settling band, checked in headless Chromium by the page's own status (test_report_chromium.py).
+        out = os.path.join(self.tmp.name, "training.html")
+        r = subprocess.run([ATS, "report", "--run", "1", "--db", self.db, "-o", out], capture_output=True, text=True,
+                           timeout=120)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        status, console, _ = page_status(out, self.tmp.name)
+        self.assertEqual(problems(status, console), [])
+        self.assertEqual(chart_problems(status), [])
+        info = chart_info(status)
+        for cid in ("training-bias", "training-sf"):
+            self.assertIn(cid, info)
+            self.assertGreaterEqual(info[cid]["points"], 4 * LAST_N, info[cid])  # four units, ≥ last_n cycles each
+            self.assertEqual(info[cid]["bands"], 1, info[cid])  # the settling band
+        self.assertEqual(info["training-bias"]["markers"], 4)  # every unit's "ready" cycle
 
 
 if __name__ == "__main__":

@@ -8,6 +8,8 @@
 //               .y_label = "temperature (°C)"};
 //   c.x = time_h;
 //   c.series.push_back(ChartSeries{.label = "air", .unit = "°C", .y = air_c});
+//   c.markers.push_back(ChartMarker{.x = 1.5, .label = "pause"});
+//   c.bands.push_back(ChartBand{.axis = BandAxis::y, .from = 72, .to = 72, .label = "max DUT +72 °C"});
 //   page.add_chart(std::move(c));
 //   std::string html = page.render();
 //
@@ -20,13 +22,22 @@
 //    "<\/"); numbers with 10 significant digits; NaN / ±inf become null (a gap);
 //  * charts: axes with their labels (units), a legend with the value under the cursor,
 //    drag-select to zoom (x), double-click or the "reset zoom" button to show all again;
+//    shaded bands and reference lines (ChartBand) under the data, vertical event markers
+//    (ChartMarker) and point labels (ChartSeries::point_labels) over it; an optional hover
+//    line per x row (ChartSpec::row_info / row_links, click the plot to pin it);
 //  * series longer than ChartSpec::max_points are decimated before embedding
 //    (decimate_min_max below), so an hours-long run stays light and keeps its peaks;
+//  * a print stylesheet: A4 portrait, charts re-drawn at the printed width, tables
+//    wrapped, no zoom buttons; on screen nothing is wider than the window (≥ 1280 px);
 //  * a status element <div id="ats-status" data-charts-expected="N"
-//    data-charts-rendered="K" data-errors="…"> updated by the page's own script: K counts
-//    charts whose canvas has a non-zero size and non-blank pixels in the plot area;
-//    data-errors collects window.onerror and console.error text. Tests read it
-//    (tests/python/test_report_chromium.py).
+//    data-charts-rendered="K" data-charts-failed="…" data-errors="…" data-chart-info="[…]"
+//    data-overflow-px="W"> updated by the page's own script: K counts charts whose
+//    canvas has a non-zero size and whose plot area changed when the series were drawn;
+//    data-errors collects window.onerror and console.error text; data-chart-info holds,
+//    per chart, {id, points (non-null values drawn), x_label, y_label, y2_label, bands,
+//    markers, labels (how many of each were drawn inside the plot area)}; data-overflow-px
+//    is how far the page is wider than the window. Tests read it
+//    (tests/python/chromium_page.py).
 #pragma once
 
 #include <cstddef>
@@ -52,6 +63,35 @@ struct ChartSeries {
   bool dashed = false;        ///< dashed line (model curves, limits)
   bool right_axis = false;    ///< plot against the right axis (ChartSpec::y2_label)
   bool span_gaps = false;     ///< draw lines across NaN gaps
+  bool with_markers = false;  ///< a line with a marker at every value (points = false)
+  double point_size_px = 3.0; ///< marker diameter (points or with_markers)
+  /// Optional text drawn beside each point (empty string = none); empty vector = no labels,
+  /// else one entry per x (add_chart throws otherwise). Only for charts that are not
+  /// decimated (ChartSpec::max_points = 0 or x.size() <= max_points).
+  std::vector<std::string> point_labels{};
+};
+
+/// A vertical line at x over the whole plot height, with a short label at the top
+/// (segment starts, cycles, pauses, suspensions, resumes, limit excursions).
+struct ChartMarker {
+  double x = 0.0;
+  std::string label{};
+  std::string color{};        ///< CSS colour; empty = grey
+  bool dashed = true;
+};
+
+enum class BandAxis { x, y };
+
+/// A shaded range of x (e.g. the baseline runs) or of y (e.g. an acceptance band, the
+/// 1σ/2σ zones), drawn under the data; from == to draws a reference line instead.
+struct ChartBand {
+  BandAxis axis = BandAxis::y;
+  double from = 0.0;
+  double to = 0.0;
+  std::string label{};        ///< drawn inside the plot at the band's right (y) or top (x) edge
+  std::string color{};        ///< CSS colour (use an alpha, e.g. "rgba(44,160,44,0.12)"); empty = light grey
+  bool in_range = true;       ///< y bands: the y axis range includes the band
+  bool label_at_start = false;  ///< y bands: label at the left end instead of the right
 };
 
 /// One chart. x must be non-decreasing (sort scatter data by x first).
@@ -67,6 +107,16 @@ struct ChartSpec {
   /// Largest number of points embedded per series; longer data is decimated
   /// (decimate_min_max). 0 = never decimate.
   std::size_t max_points = 4000;
+  bool x_integer = false;     ///< x ticks at whole numbers only (run numbers, cycles)
+  bool half_width = false;    ///< two consecutive half-width charts share a row (one column below 900 px)
+  std::vector<ChartMarker> markers{};
+  std::vector<ChartBand> bands{};
+  /// Optional hover text per x row ("run 38 · 2026-02-25 · TST-3"), and an optional
+  /// relative link per row (a file name such as "run-38.html"; only [A-Za-z0-9._/-]
+  /// characters are followed). Empty = none; else one entry per x (add_chart throws
+  /// otherwise). Like point_labels, only for charts that are not decimated.
+  std::vector<std::string> row_info{};
+  std::vector<std::string> row_links{};
 };
 
 /// A table of escaped text. Every row must have columns.size() cells (add_table throws otherwise).
@@ -77,6 +127,11 @@ struct HtmlTable {
   /// Optional tone per row: "" plain, "pass" (green), "fail" (red), "warn" (amber).
   /// Empty vector = all plain; otherwise one entry per row.
   std::vector<std::string> row_tones{};
+  /// Optional tone per cell (same words), overriding the row's; empty = none, else one
+  /// vector per row with one entry per column.
+  std::vector<std::vector<std::string>> cell_tones{};
+  /// Columns (0-based) whose cells are numbers: right-aligned, tabular digits.
+  std::vector<std::size_t> numeric_columns{};
 };
 
 /// Min/max decimation for aligned series (one x, many y).
@@ -111,8 +166,10 @@ class HtmlPage {
   /// Throws std::invalid_argument (programmer error) when a row's cell count differs
   /// from columns.size() or row_tones has the wrong size.
   void add_table(HtmlTable table);
-  /// Throws std::invalid_argument (programmer error) for a bad or repeated id or a series
-  /// whose length differs from x. A chart with no x values becomes a note "No data …".
+  /// Throws std::invalid_argument (programmer error) for a bad or repeated id, a series,
+  /// point_labels, row_info or row_links whose length differs from x, or labels / row
+  /// info on a chart that would be decimated. A chart with no x values becomes a note
+  /// "No data …".
   void add_chart(ChartSpec chart);
 
   std::size_t chart_count() const { return charts_; }

@@ -2,7 +2,7 @@
 //
 // fits.result_json is ats::fit::to_json(FitResult) (docs/fit-json.md). The fit library
 // has no reader for it, so fit_result_from_json() rebuilds the fields that
-// ats::fit::evaluate_model() and ats::fit::compensate() use — t_ref_c, temp_range_c,
+// ats::fit::evaluate_model() uses (and ats::fit::compensate() would) — t_ref_c, temp_range_c,
 // temperature_source, bias b_k, scale_factor (k1_ref, s_k, nominal_k1_used), k2,
 // delta_o, delta_p, tau_s, hysteresis.h, residual.rms_ug/max_abs_ug/sigma_ug, orders —
 // and the report evaluates the model with the fit library itself.
@@ -12,9 +12,25 @@
 //     output_model = K1(T)·( K0(T) + a_i + K2·a_i² + δo·a_p − δp·a_o )
 //     K0(T) = Σ b_k d^k,   K1(T) = K1_ref·(1 + Σ s_k d^k)          (fit::evaluate_model)
 //
-// Residual after compensation (what remains after the firmware's correction, µg):
+// The full-model residual per reading, input-referred in µg (d as above, T the model
+// temperature); what firmware leaves is not computed here: it is stored with the fit
+// (fit JSON "firmware_residual", through the C99 reference: firmware_residual.hpp):
 //
-//     residual_ug = ( output / K1(T) − K0(T) − a_i ) · 1e6            (fit::compensate)
+//     full-model residual = ( output − output_full ) / K1(T) · 1e6
+//     output_full = K1(T)·( K0(T) + a_i + K2·a_i² + δo·a_p − δp·a_o ) + K1_ref·(h·branch + c·rate)
+//
+// branch and rate are those of the fit (fit/temperature_rate.hpp over the fit's source
+// temperature: the device sensor, else the case temperature; FitOptions defaults).
+// The readings split into what the fit attributes to bias and to scale factor (partial
+// residuals: the model part plus the full-model residual r, so the points scatter about
+// the fitted curve exactly as the data do):
+//
+//     bias error  = ( K0(T) − b0 + h·branch + c·rate ) · 1e6 + r                 µg
+//     bias curve  = ( K0(T) − b0 ) · 1e6          (the branches ± h are drawn apart)
+//     SF error    = ( K1(T)/K1_ref − 1 ) · 1e6 + r / a_i                      ppm, |a_i| ≥ 0.5 g
+//     SF curve    = ( K1(T)/K1_ref − 1 ) · 1e6
+//
+// (r/a_i: an input-referred error of r µg at a_i g is r/a_i ppm of scale factor.)
 //
 // T is the model temperature of the fit: the device sensor ("device_sensor"), the case
 // temperature ("case"), or the case temperature through the fitted lag τ
@@ -54,10 +70,19 @@ struct ModelInput {
   std::optional<double> case_temp_c;     ///< fixture / case, °C
 };
 
+/// Smallest |a_i| at which a reading says something about the scale factor (SF error).
+inline constexpr double kMinInputForScaleFactor_g = 0.5;
+
 struct ModelPoint {
   double model_temp_c = 0.0;   ///< T the fit's model uses, °C (NaN when not available)
-  double model_output = 0.0;   ///< output_model above, output unit (NaN when T is NaN)
-  double residual_ug = 0.0;    ///< residual after compensation, µg (NaN when T is NaN)
+  double model_output = 0.0;   ///< output_model above (no hysteresis), output unit (NaN when T is NaN)
+  double full_residual_ug = 0.0;  ///< full-model residual r, µg (NaN when T is NaN)
+  double rate_c_per_min = 0.0; ///< dT/dt of the fit's source temperature, °C/min
+  int branch = 0;              ///< +1 heating, −1 cooling, 0 soak
+  double bias_error_ug = 0.0;  ///< partial residual of the bias, µg (NaN when T is NaN)
+  double bias_curve_ug = 0.0;  ///< K0(T) − b0, µg
+  double sf_error_ppm = 0.0;   ///< partial residual of the scale factor, ppm (NaN when |a_i| < 0.5 g)
+  double sf_curve_ppm = 0.0;   ///< K1(T)/K1_ref − 1, ppm
   bool clipped = false;        ///< T outside the calibrated range (clipped for the model)
 };
 
@@ -65,7 +90,7 @@ struct ModelPoint {
 /// fit.temperature_source as described above; NaN where the needed temperature is missing.
 std::vector<double> model_temperatures(const fit::FitResult& fit, const std::vector<ModelInput>& inputs);
 
-/// Model output and compensation residual for every input (same order).
+/// Model, residuals and the bias / scale-factor split for every input (same order).
 std::vector<ModelPoint> evaluate_fit(const fit::FitResult& fit, const std::vector<ModelInput>& inputs);
 
 }  // namespace ats::reports

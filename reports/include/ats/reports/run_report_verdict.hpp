@@ -6,13 +6,21 @@
 //     verdict PASS  SN-0001  completeness pass  temp_band pass  abs_bias fail (|b0| 6.1 mg > 5 mg)
 //
 // (overall PASS / FAIL / INCONCLUSIVE, then "name status" per check, a failed check
-// followed by its detail in parentheses; fields separated by two spaces). The measured
-// values behind each check are not stored, so the report shows the statuses as stored,
-// the plan's limits from the plan snapshot, and its own comparison of the fit with
-// [acceptance] (acceptance_checks below).
+// followed by its detail in parentheses; fields separated by two spaces). Since wave 2 the
+// event's detail_json holds the measured values too (station to_json(DeviceVerdict)):
+//
+//     {"serial":"SN-0001","overall":"pass","checks":[{"name":"completeness",
+//      "status":"pass","value":1.0,"limit":0.99,"unit":"fraction","detail":"…"}, …]}
+//
+// (station units: fraction, readings, mg, ug_per_c, ppm_per_c, ug, cycle, s). Older runs
+// have only the line: their checks carry no value. A fit stores its acceptance checks in the
+// same form (fit JSON "acceptance.checks", docs/fit-json.md); for a fit stored without them
+// the report compares the fit with [acceptance] itself (acceptance_checks below).
 #pragma once
 
 #include "ats/fit/fit_types.hpp"
+
+#include <nlohmann/json.hpp>
 
 #include <optional>
 #include <string>
@@ -22,9 +30,12 @@
 namespace ats::reports {
 
 struct StoredCheck {
-  std::string name;    ///< completeness, temp_band, abs_bias, bias_tc, sf_tc, residual, noise
+  std::string name;    ///< completeness, temp_band, abs_bias, bias_tc, sf_tc, residual, noise, training
   std::string status;  ///< pass, fail, not_evaluated
-  std::string detail;  ///< only for failed checks
+  std::string detail;  ///< from the line: failed checks only; from detail_json: every check
+  std::optional<double> value;  ///< measured, in `unit` (detail_json only)
+  std::optional<double> limit;  ///< limit, in `unit` (detail_json only)
+  std::string unit;             ///< station unit (detail_json only)
 };
 
 struct StoredVerdict {
@@ -33,8 +44,22 @@ struct StoredVerdict {
   std::vector<StoredCheck> checks;
 };
 
-/// Parse a verdict event message (format above). nullopt when `message` is not one.
-std::optional<StoredVerdict> parse_verdict_event(std::string_view message);
+/// Parse a verdict event (format above). nullopt when `message` is not one. When
+/// `detail_json` is the verdict document, the checks take their values, limits, units and
+/// details from it (a malformed document is ignored: the line alone is used).
+std::optional<StoredVerdict> parse_verdict_event(std::string_view message, std::string_view detail_json = {});
+
+/// Checks stored as [{"name", "status", "value", "limit", "unit", "detail"}] (a fit's
+/// "acceptance.checks"); entries without a string name are left out.
+std::vector<StoredCheck> stored_checks_from_json(const nlohmann::json& checks);
+
+/// A station check value for people: `text` in display units ("99.6 %", "1.02 mg",
+/// "12.3 µg/°C", "cycle 6"), and the comparison with the limit ("≥ 99 %", "≤ 5 mg").
+struct CheckDisplay {
+  std::string measured;
+  std::string limit;
+};
+CheckDisplay display_check(const StoredCheck& c);
 
 /// One numeric limit of the plan snapshot.
 struct PlanLimit {
