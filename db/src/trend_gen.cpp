@@ -4,6 +4,7 @@
 #include "ats/db/statement.hpp"
 #include "sql_util.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -62,8 +63,12 @@ std::string trend_gen_serial(int device_index) {
   return buf;
 }
 
-Result<TrendGenSummary> generate_trend_store(Database& db, const TrendGenOptions& o) {
+Result<TrendGenSummary> generate_trend_store(Database& db, const TrendGenOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
+  TrendGenOptions o = options;
+  if (o.step_run_min == 0) o.step_run_min = std::max(2, static_cast<int>(std::lround(0.5 * o.runs_per_device)));
+  if (o.step_run_max == 0)
+    o.step_run_max = std::max(o.step_run_min, static_cast<int>(std::lround(0.8 * o.runs_per_device)));
   auto bad = [](const std::string& m) {
     return std::unexpected(Error{ErrorCode::invalid_argument, "trend-gen: " + m});
   };
@@ -72,7 +77,8 @@ Result<TrendGenSummary> generate_trend_store(Database& db, const TrendGenOptions
   }
   if (o.step_fraction < 0.0 || o.step_fraction > 1.0) return bad("step fraction must be in [0, 1]");
   if (o.step_run_min < 2 || o.step_run_max < o.step_run_min || o.step_run_max > o.runs_per_device) {
-    return bad("step runs must satisfy 2 <= min <= max <= runs per device");
+    return bad("step runs " + std::to_string(o.step_run_min) + ".." + std::to_string(o.step_run_max) +
+               " must satisfy 2 <= min <= max <= runs per device (" + std::to_string(o.runs_per_device) + ")");
   }
   if (add_minutes(o.start_utc, 0).empty()) {
     return bad("start '" + o.start_utc + "' is not YYYY-MM-DDTHH:MM:SS.mmmZ");
@@ -188,9 +194,9 @@ Result<TrendGenSummary> generate_trend_store(Database& db, const TrendGenOptions
       r.bind(3, station + 1);
       r.bind(4, started);
       r.bind(5, add_minutes(started, kRunSpacingMin - 1));
-      r.bind(6, step_here ? "trend-gen: injected bias step of " +
-                                std::to_string(t.step_g * 1e6) + " ug from this run on"
-                          : std::string());
+      char note[96];
+      std::snprintf(note, sizeof note, "trend-gen: injected bias step of %+.1f µg from this run on", t.step_g * 1e6);
+      r.bind(6, step_here ? std::string(note) : std::string());
       if (auto s = r.run(); !s) return fail(s.error());
       Statement& rd = ins_rd.value();
       rd.reset();
@@ -201,7 +207,8 @@ Result<TrendGenSummary> generate_trend_store(Database& db, const TrendGenOptions
       const double step = (t.step_run != 0 && j >= t.step_run) ? t.step_g : 0.0;
       const int dv = d + 1;
       for (Status s : {
-               put(run_id, dv, "bias_tref_g", t.b0_g + lot_bias[t.lot] + normal(0.0, o.bias_r2r_sigma_g) + step,
+               put(run_id, dv, "bias_tref_g",
+                   t.b0_g + lot_bias[t.lot] + station * o.station_bias_step_g + normal(0.0, o.bias_r2r_sigma_g) + step,
                    2e-6, "g"),
                put(run_id, dv, "sf_tref", t.k1_ma_per_g * (1.0 + normal(0.0, 20e-6)),
                    5e-6 * t.k1_ma_per_g, "mA/g"),

@@ -10,8 +10,10 @@
 //    endpoints) and waits for it; the run advances the rig's time itself.
 // 4. Analysis, each as its own `ats` command on the stored run (what a user
 //    would type): `ats fit --run ID`, `ats report --run ID`, `ats report
-//    --device SN` for the first device, `ats export --device SN --format bin`
-//    for every device. `--run-only` stops after step 3.
+//    --device SN` for the first device, from the second run on `ats trend
+//    --device SN --param bias_tref_g --html …` (the trend page beside the run
+//    reports), `ats export --device SN --format bin` for every device.
+//    `--run-only` stops after step 3.
 // 5. Prints where everything went: database, report files, coefficient blobs
 //    (reports/ and export/ beside the database: out/ for the default out/ats.db),
 //    and what to try next, `ats serve` on the same database among it.
@@ -21,6 +23,7 @@
 
 #include "ats/db/database.hpp"
 #include "ats/db/repository.hpp"
+#include "ats/db/statement.hpp"
 #include "ats/station/plan/plan.hpp"
 #include "ats/station/rig/rig.hpp"
 #include "ats/thermal/timeline.hpp"
@@ -67,12 +70,37 @@ int run_self(const std::vector<std::string>& args) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+/// How many runs of device `serial` have fitted parameters (0 when the store cannot say).
+std::int64_t runs_with_parameters(const fs::path& db_path, const std::string& serial) {
+  ats::db::OpenOptions ro;
+  ro.read_only = true;
+  auto db = ats::db::Database::open(db_path, ro);
+  if (!db) return 0;
+  auto st = ats::db::Statement::prepare(
+      db.value(), "SELECT count(DISTINCT p.run_id) FROM run_parameters p JOIN devices d ON d.id = p.device_id "
+                  "WHERE d.serial = ? AND p.name = 'bias_tref_g'");
+  if (!st) return 0;
+  st.value().bind(1, serial);
+  return st.value().step_row() ? st.value().column_int(0) : 0;
+}
+
+std::string trend_page_name(const std::string& serial) { return "trend-" + serial + "-bias_tref_g.html"; }
+
 /// Step 4: fit, reports and export of run `run_id`, each a separate `ats`
 /// command. Returns 0 or the first failing step's exit code.
 int run_analysis(const fs::path& db_path, std::int64_t run_id, const ats::station::Plan& plan) {
   const std::string db = db_path.string();
   const fs::path out_dir = fs::absolute(db_path).parent_path();
   const std::string run = std::to_string(run_id);
+  // The folders the analysis writes into (ats report / export refuse a folder that does not exist).
+  std::error_code ec;
+  for (const char* folder : {"reports", "export"}) {
+    fs::create_directories(out_dir / folder, ec);
+    if (ec) {
+      std::cerr << "ats demo: " << (out_dir / folder).string() << ": cannot create folder: " << ec.message() << "\n";
+      return ats::app::kExitRuntime;
+    }
+  }
   std::cout << "\n== 4/4 analysis of run " << run << "\n-- ats fit --run " << run << "\n" << std::flush;
   if (int c = run_self({"fit", "--run", run, "--db", db}); c != 0) return c;
   std::cout << "-- ats report --run " << run << "\n" << std::flush;
@@ -85,6 +113,16 @@ int run_analysis(const fs::path& db_path, std::int64_t run_id, const ats::statio
     const std::string& serial = plan.devices.front().serial;
     if (int c = run_self({"report", "--device", serial, "--db", db, "-o",
                           (out_dir / "reports" / ("device-" + serial + ".html")).string()});
+        c != 0) {
+      return c;
+    }
+  }
+  if (!plan.devices.empty() && runs_with_parameters(db_path, plan.devices.front().serial) >= 2) {
+    // Two or more runs of a unit: its trend page beside the run reports (links to run-<ID>.html work).
+    const std::string& serial = plan.devices.front().serial;
+    std::cout << "-- ats trend --device " << serial << " --param bias_tref_g\n" << std::flush;
+    if (int c = run_self({"trend", "--device", serial, "--param", "bias_tref_g", "--db", db, "--html",
+                          (out_dir / "reports" / trend_page_name(serial)).string()});
         c != 0) {
       return c;
     }
@@ -155,14 +193,18 @@ int run_demo(const DemoArgs& args) {
   std::cout << "database: " << fs::absolute(db_path).string() << " (run " << run_id << ")\n";
   if (!args.run_only && analysis_code == 0 && run_id > 0) {
     const fs::path out_dir = fs::absolute(db_path).parent_path();
-    std::cout << "reports:  " << (out_dir / "reports").string() << "/run-" << run_id << ".html, device-"
-              << plan.devices.front().serial << ".html\n"
+    const std::string serial = plan.devices.empty() ? "SN" : plan.devices.front().serial;
+    std::cout << "reports:  " << (out_dir / "reports").string() << "/run-" << run_id << ".html, device-" << serial
+              << ".html";
+    if (runs_with_parameters(db_path, serial) >= 2) std::cout << ", " << trend_page_name(serial);
+    std::cout << "\n"
               << "blobs:    " << (out_dir / "export").string() << "/<serial>-fit<id>.bin\n";
   }
   std::cout << "try:\n"
             << "  sqlite3 " << db_path.string() << " 'SELECT * FROM v_run_summary ORDER BY run_id DESC LIMIT 1'\n"
             << "  build/bin/ats trend --device " << (plan.devices.empty() ? "SN" : plan.devices.front().serial)
-            << " --param bias_tref_g --db " << db_path.string() << "   (needs two or more runs: run the demo again)\n"
+            << " --param bias_tref_g --db " << db_path.string()
+            << "   (needs two or more runs: run the demo again; the demo then writes the trend page too)\n"
             << "  build/bin/ats trend-gen --db out/trend.db && build/bin/ats trend --lot TLOT-01 --param bias_tref_g"
                " --db out/trend.db\n"
             << "  build/bin/ats plan check " << args.plan_path << "\n"

@@ -2,7 +2,8 @@
 // queries, the SPC checks and demos (model in db/include/ats/db/trend_gen.hpp).
 //
 //   ats trend-gen --db FILE [--devices N] [--runs N] [--lots N] [--stations N]
-//                 [--seed S] [--step-fraction F] [--step-sigmas K] [--json]
+//                 [--seed S] [--step-fraction F] [--step-sigmas K] [--step-run-min A]
+//                 [--step-run-max B] [--station-bias-step-ug U] [--json]
 //
 // Writes into a new or empty store (refuses one that has runs). Prints the number
 // of runs and the injected bias steps (serial, run index, size). Exit codes: 0 ok;
@@ -40,9 +41,14 @@ int run_gen(const GenOptions& o) {
   }
   const auto& r = s.value();
   if (o.as_json) {
-    nlohmann::json j = {{"database", o.db}, {"devices", r.devices}, {"runs", r.runs},
-                        {"parameter_rows", r.parameter_rows}, {"seconds", r.seconds},
-                        {"seed", o.gen.seed}, {"bias_r2r_sigma_g", o.gen.bias_r2r_sigma_g}};
+    nlohmann::json j = {{"database", o.db},
+                        {"devices", r.devices},
+                        {"runs", r.runs},
+                        {"parameter_rows", r.parameter_rows},
+                        {"seconds", r.seconds},
+                        {"seed", o.gen.seed},
+                        {"bias_r2r_sigma_g", o.gen.bias_r2r_sigma_g},
+                        {"station_bias_step_g", o.gen.station_bias_step_g}};
     j["steps"] = nlohmann::json::array();
     for (const auto& st : r.steps)
       j["steps"].push_back({{"serial", st.serial}, {"run_index", st.run_index}, {"step_g", st.step_g}});
@@ -53,7 +59,7 @@ int run_gen(const GenOptions& o) {
               r.runs, r.parameter_rows, r.seconds, static_cast<unsigned long long>(o.gen.seed));
   std::printf("injected bias steps (%zu):\n", r.steps.size());
   for (const auto& st : r.steps)
-    std::printf("  %s from run %d: %+.1f ug\n", st.serial.c_str(), st.run_index, st.step_g * 1e6);
+    std::printf("  %s from run %d: %+.1f µg\n", st.serial.c_str(), st.run_index, st.step_g * 1e6);
   return ats::app::kExitOk;
 }
 
@@ -71,8 +77,16 @@ ATS_REGISTER_COMMAND("trend-gen", 61, [](CLI::App& app) {
   sub->add_option("--seed", o->gen.seed, "random seed (default 20261213)");
   sub->add_option("--step-fraction", o->gen.step_fraction, "share of devices with a bias step (default 0.1)");
   sub->add_option("--step-sigmas", o->gen.step_sigmas, "step size in run-to-run sigmas (default 6)");
-  sub->add_option("--step-run-min", o->gen.step_run_min, "earliest run of a step (default 25)");
-  sub->add_option("--step-run-max", o->gen.step_run_max, "latest run of a step (default 40)");
+  sub->add_option("--step-run-min", o->gen.step_run_min, "earliest run of a step (default: half of --runs, 25 of 50)")
+      ->check(CLI::Range(2, 100000));
+  sub->add_option("--step-run-max", o->gen.step_run_max, "latest run of a step (default: 4/5 of --runs, 40 of 50)")
+      ->check(CLI::Range(2, 100000));
+  auto station_step_ug = std::make_shared<double>(0.0);
+  sub->add_option("--station-bias-step-ug", *station_step_ug,
+                  "bias offset added per station: station k (0-based) reads k times this, µg (default 0)");
   sub->add_flag("--json", o->as_json, "print the summary and the steps as JSON");
-  ats::app::set_run(sub, [o] { return run_gen(*o); });
+  ats::app::set_run(sub, [o, station_step_ug] {
+    o->gen.station_bias_step_g = *station_step_ug * 1e-6;
+    return run_gen(*o);
+  });
 });
