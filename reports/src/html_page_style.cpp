@@ -15,7 +15,7 @@ p{max-width:62em;line-height:1.4}
 table{border-collapse:collapse;margin:.5em 0 1em;font-size:.92em;max-width:100%}
 caption{text-align:left;font-weight:600;padding:.2em 0}
 th,td{border:1px solid #d0d7de;padding:3px 8px;text-align:left;vertical-align:top;overflow-wrap:anywhere}
-th{background:#f6f8fa}
+th{background:#f6f8fa;overflow-wrap:break-word}  /* headers break between words, not inside them */
 td.num,th.num{text-align:right;font-variant-numeric:tabular-nums}
 td.num{white-space:nowrap}
 tr.pass td,td.pass{background:#e6f4ea} tr.fail td,td.fail{background:#fde7e9} tr.warn td,td.warn{background:#fff4d6}
