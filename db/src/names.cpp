@@ -73,9 +73,23 @@ std::string did_you_mean(const std::vector<std::string>& near) {
   return s + "?";
 }
 
+std::string not_found_message(std::string_view kind, std::string_view key, std::string_view store,
+                              const std::vector<std::string>& stored) {
+  return std::string(kind) + " '" + std::string(key) + "' not found in " + std::string(store) +
+         did_you_mean(closest_names(key, stored));
+}
+
+std::string parameter_not_found_message(std::string_view parameter, std::string_view scope, std::string_view key,
+                                        std::string_view store, const std::vector<std::string>& available) {
+  std::string msg = "parameter '" + std::string(parameter) + "' not found for " + std::string(scope) +
+                    (key.empty() ? "" : " '" + std::string(key) + "'") + " in " + std::string(store) +
+                    did_you_mean(closest_names(parameter, available, 1)) + " (available: ";
+  for (std::size_t i = 0; i < available.size(); ++i) msg += (i ? ", " : "") + available[i];
+  return msg + ")";
+}
+
 Error name_not_found(Database& db, NameKind kind, std::string_view key) {
-  std::string msg = std::string(kind_word(kind)) + " '" + std::string(key) + "' not found in " + db.path().string();
-  msg += did_you_mean(closest_names(key, stored_names(db, kind)));
+  const std::string msg = not_found_message(kind_word(kind), key, db.path().string(), stored_names(db, kind));
   return Error{ErrorCode::not_found, msg};
 }
 

@@ -96,12 +96,6 @@ Status check_key(Database& db, const TrendQuery& q) {
   return std::unexpected(name_not_found(db, kind, q.key));
 }
 
-std::string join_names(const std::vector<std::string>& names) {
-  std::string s;
-  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
-  return s.empty() ? "(none)" : s;
-}
-
 }  // namespace
 
 Result<std::vector<std::string>> available_parameters(Database& db, const TrendQuery& q) {
@@ -158,11 +152,9 @@ Result<std::vector<TrendPoint>> parameter_series(Database& db, const TrendQuery&
     bool known = false;
     for (const auto& n : names.value()) known = known || n == q.parameter;
     if (!known) {
-      std::string msg = "parameter '" + q.parameter + "' not found for " + scope_word(q.scope) +
-                        (q.key.empty() ? "" : " '" + q.key + "'") + " in " + db.path().string();
-      const auto near = closest_names(q.parameter, names.value(), 1);
-      if (!near.empty()) msg += "; did you mean '" + near.front() + "'?";
-      return std::unexpected(Error{ErrorCode::not_found, msg + " (available: " + join_names(names.value()) + ")"});
+      return std::unexpected(Error{ErrorCode::not_found,
+                                   parameter_not_found_message(q.parameter, scope_word(q.scope), q.key,
+                                                               db.path().string(), names.value())});
     }
   }
   return points;

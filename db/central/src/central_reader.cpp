@@ -3,6 +3,7 @@
 #include "ats/db/central/store_reader.hpp"
 
 #include "ats/db/central/migrations.hpp"
+#include "ats/db/names.hpp"
 
 namespace ats::db::central {
 namespace {
@@ -47,7 +48,13 @@ db::Result<db::DeviceRecord> CentralStoreReader::device_where(const std::string&
 }
 
 db::Result<db::DeviceRecord> CentralStoreReader::find_device(std::string_view serial) {
-  return device_where("d.serial = $1", std::string(serial), "serial '" + std::string(serial) + "'");
+  auto d = device_where("d.serial = $1", std::string(serial), "serial '" + std::string(serial) + "'");
+  if (d || d.error().code != db::ErrorCode::not_found) return d;
+  // The words of a station's store (ats/db/names.hpp), with the nearest stored serials.
+  std::vector<std::string> serials;
+  if (auto all = run("SELECT serial FROM devices ORDER BY serial COLLATE \"C\"", {}))
+    for (int i = 0; i < all.value().size(); ++i) serials.push_back(all.value().text(i, 0));
+  return std::unexpected(db::Error{db::ErrorCode::not_found, db::not_found_message("device", serial, name(), serials)});
 }
 
 db::Result<db::DeviceRecord> CentralStoreReader::find_device_by_id(db::RowId device_id) {

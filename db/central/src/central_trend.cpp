@@ -2,6 +2,7 @@
 // db/src/trend.cpp in PostgreSQL, with the same selection, order, run numbering and
 // not_found messages (the messages name the server instead of the file).
 #include "ats/db/central/store_reader.hpp"
+#include "ats/db/names.hpp"
 
 #include <unordered_map>
 
@@ -46,12 +47,6 @@ std::pair<std::string, std::vector<Param>> where_clause(const db::TrendQuery& q,
   return {w, params};
 }
 
-std::string join_names(const std::vector<std::string>& names) {
-  std::string s;
-  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
-  return s.empty() ? "(none)" : s;
-}
-
 }  // namespace
 
 db::Result<std::vector<db::TrendPoint>> CentralStoreReader::parameter_series(const db::TrendQuery& q) {
@@ -66,9 +61,17 @@ db::Result<std::vector<db::TrendPoint>> CentralStoreReader::parameter_series(con
                                                         : "SELECT 1 FROM stations WHERE name = $1";
     auto k = run(sql, {q.key});
     if (!k) return std::unexpected(k.error());
-    if (k.value().size() == 0)
+    if (k.value().size() == 0) {
+      auto stored = run(q.scope == db::TrendScope::device ? "SELECT serial FROM devices ORDER BY serial COLLATE \"C\""
+                        : q.scope == db::TrendScope::lot  ? "SELECT name FROM lots ORDER BY name COLLATE \"C\""
+                                                          : "SELECT name FROM stations ORDER BY name COLLATE \"C\"",
+                        {});
+      std::vector<std::string> names;
+      if (stored)
+        for (int i = 0; i < stored.value().size(); ++i) names.push_back(stored.value().text(i, 0));
       return std::unexpected(
-          db::Error{db::ErrorCode::not_found, name() + ": no " + scope_word(q.scope) + " '" + q.key + "'"});
+          db::Error{db::ErrorCode::not_found, db::not_found_message(scope_word(q.scope), q.key, name(), names)});
+    }
   }
   auto [where, params] = where_clause(q, true);
   auto r = run("SELECT r.id, r.guid::text, d.id, d.serial, d.model, coalesce(l.name, ''), coalesce(st.name, ''),"
@@ -111,9 +114,8 @@ db::Result<std::vector<db::TrendPoint>> CentralStoreReader::parameter_series(con
   }
   if (!known)
     return std::unexpected(db::Error{db::ErrorCode::not_found,
-                                     name() + ": no parameter '" + q.parameter + "' for " + scope_word(q.scope) +
-                                         (q.key.empty() ? "" : " '" + q.key + "'") + "; available: " +
-                                         join_names(available)});
+                                     db::parameter_not_found_message(q.parameter, scope_word(q.scope), q.key, name(),
+                                                                     available)});
   return points;
 }
 

@@ -107,9 +107,12 @@ TEST(CentralReader, UnknownKeysAndParametersFailWithTheSameWordsNamingTheStore) 
     ASSERT_FALSE(a);
     ASSERT_FALSE(b);
     EXPECT_EQ(a.error().code, b.error().code);
-    std::string la = a.error().message.substr(a.error().message.find(": ") + 2);
-    std::string lb = b.error().message.substr(b.error().message.find(": ") + 2);
-    EXPECT_EQ(la, lb);
+    // the same words, each naming its own store (ats/db/names.hpp)
+    auto unnamed = [](std::string m, const std::string& store) {
+      const auto at = m.find(store);
+      return at == std::string::npos ? m : m.replace(at, store.size(), "<store>");
+    };
+    EXPECT_EQ(unnamed(a.error().message, s.lite.name()), unnamed(b.error().message, s.pg->name()));
     EXPECT_NE(b.error().message.find(s.pg->name()), std::string::npos) << b.error().message;
   }
 }

@@ -34,6 +34,16 @@ std::vector<std::string> closest_names(std::string_view word, const std::vector<
 /// "; did you mean 'A', 'B'?" for a non-empty list, "" for an empty one.
 std::string did_you_mean(const std::vector<std::string>& near);
 
+/// The words of every not-found name, for any store (a file, the central server):
+/// "<kind> 'KEY' not found in STORE" + did_you_mean(closest_names(key, stored)).
+std::string not_found_message(std::string_view kind, std::string_view key, std::string_view store,
+                              const std::vector<std::string>& stored);
+
+/// "parameter 'P' not found for <scope>[ 'KEY'] in STORE[; did you mean 'X'?] (available: A, B)"
+/// — a trend parameter the selection does not have; `available` are the ones it has.
+std::string parameter_not_found_message(std::string_view parameter, std::string_view scope, std::string_view key,
+                                        std::string_view store, const std::vector<std::string>& available);
+
 /// What a name lookup is about.
 enum class NameKind { device, lot, station };
 
