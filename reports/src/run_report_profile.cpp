@@ -2,6 +2,7 @@
 // temperature limits, and markers for what happened (segments, cycles, pauses, suspensions,
 // resumes, faults, limit clips, readings beyond the DUT limits).
 #include "run_report_parts.hpp"
+#include "numbers.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -13,7 +14,6 @@
 namespace ats::reports::detail {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kSecondsPerHour = 3600.0;
 constexpr const char* kSegmentColor = "#8c959f";
 constexpr const char* kCycleColor = "#6f42c1";

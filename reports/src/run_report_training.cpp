@@ -12,6 +12,7 @@
 // and the band is ± the plan's spread limit about that mean.
 #include "ats/reports/display_units.hpp"
 #include "run_report_parts.hpp"
+#include "numbers.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -23,7 +24,6 @@
 namespace ats::reports::detail {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct CyclePoint {
   double bias_ug = kNaN;
