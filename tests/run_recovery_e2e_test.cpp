@@ -119,6 +119,10 @@ TEST(RunRecovery, ARigKilledAndRestartedMidRunIsReconnectedAndTheRunCompletesOnI
 
   rig->child.signal(SIGKILL);  // chamber, scanner and positioner gone at once
   ASSERT_EQ(rig->child.wait(10s), -SIGKILL);
+  // Its pty links go as an unplugged adapter's device node does: left in place, they
+  // point at pseudo-terminal numbers the kernel hands to the next rig — another
+  // test's, under ctest -j — and the healing station would open and lock that one.
+  for (const char* link : {"scanner", "positioner"}) fs::remove(dir / link);
   std::this_thread::sleep_for(250ms);  // 30 s of simulated time: past outage_to_safe_s = 6 s
   std::vector<std::string> again = rig_args;
   again[3] = std::to_string(rig->port());  // the same endpoint
