@@ -102,12 +102,8 @@ class HeldRelay {
         p.push_back({b, POLLIN, 0});
       }
       if (::poll(p.data(), p.size(), 100) <= 0) continue;
-      if (p[0].revents & POLLIN) {
-        const int fd = ::accept(listen_fd_, nullptr, nullptr);
-        if (fd >= 0) pairs_.push_back({fd, connect_target()});
-      }
       std::vector<std::pair<int, int>> open;
-      for (std::size_t k = 0; k < pairs_.size(); ++k) {
+      for (std::size_t k = 0; k < (p.size() - 1) / 2; ++k) {  // the pairs polled above
         bool closed = false;
         for (std::size_t side = 0; side < 2 && !closed; ++side) {
           const pollfd& from = p[1 + 2 * k + side];
@@ -122,6 +118,10 @@ class HeldRelay {
         } else {
           open.push_back(pairs_[k]);
         }
+      }
+      if (p[0].revents & POLLIN) {  // a new connection: relayed from the next poll on
+        const int fd = ::accept(listen_fd_, nullptr, nullptr);
+        if (fd >= 0) open.push_back({fd, connect_target()});
       }
       pairs_ = std::move(open);
     }
