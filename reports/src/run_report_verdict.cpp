@@ -4,6 +4,7 @@
 #include "ats/reports/display_units.hpp"
 #include "ats/reports/html_page.hpp"
 #include "ats/reports/run_report_model.hpp"
+#include "ats/fit/units.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -105,7 +106,7 @@ CheckDisplay display_check(const StoredCheck& c) {
   } else if (c.unit == "cycle") {
     d.measured = "cycle " + format_fixed(v, 0);
   } else {
-    const std::string unit = c.unit == "ug" ? "µg" : c.unit == "ug_per_c" ? "µg/°C" : c.unit == "ppm_per_c" ? "ppm/°C" : c.unit;
+    const std::string unit(fit::unit_text(c.unit));
     d.measured = num(v, 3) + " " + unit;
     if (has_limit) d.limit = "\u2264 " + num(lim, 3) + " " + unit;
   }

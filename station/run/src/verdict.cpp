@@ -1,5 +1,7 @@
 #include "ats/station/run/verdict.hpp"
 
+#include "ats/fit/units.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,7 +17,8 @@ VerdictCheck limit_check(std::string name, double value, double limit, std::stri
   VerdictCheck c{std::move(name), value <= limit ? CheckStatus::pass : CheckStatus::fail, value, limit,
                  std::move(unit), ""};
   char buf[320];
-  std::snprintf(buf, sizeof buf, "%s %.4g %s (limit %.4g)", what.c_str(), value, c.unit.c_str(), limit);
+  const std::string shown(fit::unit_text(c.unit));  // the unit key stays in c.unit (JSON)
+  std::snprintf(buf, sizeof buf, "%s %.4g %s (limit %.4g)", what.c_str(), value, shown.c_str(), limit);
   c.detail = buf;
   return c;
 }

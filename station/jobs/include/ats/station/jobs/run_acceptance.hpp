@@ -10,7 +10,7 @@
 // an event of the run, with its numbers:
 //
 //   message      "acceptance PASS  QA-0001  abs_bias pass  …  residual pass (firmware residual
-//                (blob format 2: K0, K1, h) rms 6.1 ug (limit 20))  noise pass"
+//                (blob format 2: K0, K1, h) rms 6.1 µg (limit 20))  noise pass"
 //   kind         info when it passed, warning otherwise
 //   detail_json  {"serial", "overall", "fit_id", "checks": [{name, status, value, limit, unit, detail}]}
 #pragma once
