@@ -93,6 +93,11 @@ class Chamber {
 
   /// Human-readable endpoint, e.g. "tcp://127.0.0.1:1502 unit 1" or "rtu:/dev/pts/5@19200 8N1 unit 1".
   virtual std::string endpoint() const = 0;
+
+  /// The controller's identity as it reports it (model, firmware), read when
+  /// the link was opened; "" when the protocol has no identity query (a
+  /// Modbus register map without one). For the run's instrument record.
+  virtual std::string identity() const { return {}; }
 };
 
 }  // namespace ats::thermal
