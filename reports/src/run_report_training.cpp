@@ -116,8 +116,9 @@ void add_training_section(HtmlPage& page, const RunView& view) {
                              ? std::optional<int>(u.last["settled_at_cycle"].get<int>())
                              : std::nullopt;
     if (settled) bc.markers.push_back(ChartMarker{.x = static_cast<double>(*settled), .label = serial + " ready", .color = "#1a7f37"});
-    auto spread = [&](const char* value, const char* limit, const char* unit) {
-      const double v = number(u.last, value), l = number(u.last, limit);
+    // Init-capture, not [&]: clang 15 cannot capture a structured binding (C++20, P1091).
+    auto spread = [&last = u.last](const char* value, const char* limit, const char* unit) {
+      const double v = number(last, value), l = number(last, limit);
       return std::isfinite(v) ? format_number(v, 3) + " " + unit + " (\u2264 " + format_number(l, 3) + ")" : std::string("—");
     };
     t.rows.push_back({serial, status, settled ? std::to_string(*settled) : "—",
