@@ -87,7 +87,7 @@ TEST(SlidingRate, NoiseOnTheSlopeIsAsSmallAsTheLeastSquaresFormulaSays) {
   // σ_slope = σ / √Σ(t−t̄)², Σ(t−t̄)² = N(N²−1)/12·h² = 25·624/12·25 s² = 32500 s²
   // → 0.02 / 180.3 °C/s = 0.00666 °C/min.
   constexpr double kSigmaC = 0.02;
-  constexpr double kExpectedSlopeSigma = 0.02 / std::sqrt(32500.0) * 60.0;
+  const double kExpectedSlopeSigma = 0.02 / std::sqrt(32500.0) * 60.0;  // std::sqrt is not constexpr in clang
   std::mt19937_64 rng(3);
   std::normal_distribution<double> noise(0.0, kSigmaC);
   double sum_sq = 0.0;
