@@ -6,6 +6,7 @@
 namespace ats::db {
 
 using detail::in_file;
+using detail::query_rows;
 
 Result<RowId> add_event(Database& db, const NewEvent& event) {
   if (!event.detail_json.empty() && !detail::json_valid(db, event.detail_json)) {
@@ -31,20 +32,15 @@ Result<RowId> add_event(Database& db, const NewEvent& event) {
 }
 
 Result<std::vector<EventRecord>> events_for_run(Database& db, RowId run_id) {
-  auto st = Statement::prepare(
+  return query_rows<EventRecord>(
       db, "SELECT id, run_id, time_s, kind, message, coalesce(detail_json, ''), created_at "
-          "FROM events WHERE run_id = ? ORDER BY time_s, id");
-  if (!st) return std::unexpected(st.error());
-  st.value().bind(1, run_id);
-  std::vector<EventRecord> out;
-  while (st.value().step_row()) {
-    const Statement& s = st.value();
-    out.push_back(EventRecord{s.column_int(0), s.column_int(1), s.column_double(2),
-                              parse_event_kind(s.column_text(3)).value_or(EventKind::info),
-                              s.column_text(4), s.column_text(5), s.column_text(6)});
-  }
-  if (!st.value().status()) return std::unexpected(in_file(db, "read events", st.value().status().error()));
-  return out;
+          "FROM events WHERE run_id = ? ORDER BY time_s, id",
+      "read events", [&](Statement& s) { s.bind(1, run_id); },
+      [](const Statement& s) {
+        return EventRecord{s.column_int(0), s.column_int(1), s.column_double(2),
+                           parse_event_kind(s.column_text(3)).value_or(EventKind::info),
+                           s.column_text(4), s.column_text(5), s.column_text(6)};
+      });
 }
 
 }  // namespace ats::db

@@ -10,6 +10,7 @@
 namespace ats::db {
 
 using detail::in_file;
+using detail::query_rows;
 
 namespace {
 
@@ -42,13 +43,10 @@ struct DeviceRow {
 };
 
 Result<std::vector<DeviceRow>> run_device_rows(Database& db, RowId run_id) {
-  auto st = Statement::prepare(db, "SELECT device_id, load_ohm FROM run_devices WHERE run_id = ? ORDER BY device_id");
-  if (!st) return std::unexpected(st.error());
-  st.value().bind(1, run_id);
-  std::vector<DeviceRow> out;
-  while (st.value().step_row()) out.push_back({st.value().column_int(0), st.value().column_optional_double(1)});
-  if (!st.value().status()) return std::unexpected(in_file(db, "read run_devices", st.value().status().error()));
-  return out;
+  return query_rows<DeviceRow>(
+      db, "SELECT device_id, load_ohm FROM run_devices WHERE run_id = ? ORDER BY device_id", "read run_devices",
+      [&](Statement& s) { s.bind(1, run_id); },
+      [](const Statement& s) { return DeviceRow{s.column_int(0), s.column_optional_double(1)}; });
 }
 
 Status scan(Database& db, RowId run_id, std::optional<RowId> device_id, std::map<RowId, DeviceRunSamples>& out,
@@ -141,43 +139,33 @@ Result<std::map<RowId, DeviceRunSamples>> read_run_fit_samples(Database& db, Row
 
 Result<std::vector<FitRunInfo>> fit_runs_of_device(Database& db, RowId device_id) {
   // The per-device sample count scans each run's key range once (no device index on samples).
-  auto st = Statement::prepare(
+  return query_rows<FitRunInfo>(
       db, "SELECT r.id, r.guid, r.status, r.source, r.started_at, "
           "(SELECT count(*) FROM samples s WHERE s.run_id = r.id AND s.device_id = rd.device_id) "
           "FROM run_devices rd JOIN runs r ON r.id = rd.run_id WHERE rd.device_id = ? "
-          "ORDER BY r.started_at, r.id");
-  if (!st) return std::unexpected(st.error());
-  st.value().bind(1, device_id);
-  std::vector<FitRunInfo> out;
-  while (st.value().step_row()) {
-    const Statement& s = st.value();
-    FitRunInfo info;
-    info.run_id = s.column_int(0);
-    info.guid = s.column_text(1);
-    info.status = parse_run_status(s.column_text(2)).value_or(RunStatus::running);
-    info.source = s.column_text(3);
-    info.started_at_utc = s.column_text(4);
-    info.sample_count = s.column_int(5);
-    out.push_back(std::move(info));
-  }
-  if (!st.value().status()) return std::unexpected(in_file(db, "read runs of device", st.value().status().error()));
-  return out;
+          "ORDER BY r.started_at, r.id",
+      "read runs of device", [&](Statement& s) { s.bind(1, device_id); },
+      [](const Statement& s) {
+        FitRunInfo info;
+        info.run_id = s.column_int(0);
+        info.guid = s.column_text(1);
+        info.status = parse_run_status(s.column_text(2)).value_or(RunStatus::running);
+        info.source = s.column_text(3);
+        info.started_at_utc = s.column_text(4);
+        info.sample_count = s.column_int(5);
+        return info;
+      });
 }
 
 Result<std::vector<FitDeviceInfo>> fit_devices_of_run(Database& db, RowId run_id) {
-  auto st = Statement::prepare(
+  return query_rows<FitDeviceInfo>(
       db, "SELECT d.id, d.serial, d.model, rd.load_ohm FROM run_devices rd "
           "JOIN devices d ON d.id = rd.device_id WHERE rd.run_id = ? "
-          "ORDER BY rd.slot IS NULL, rd.slot, d.id");
-  if (!st) return std::unexpected(st.error());
-  st.value().bind(1, run_id);
-  std::vector<FitDeviceInfo> out;
-  while (st.value().step_row()) {
-    const Statement& s = st.value();
-    out.push_back({s.column_int(0), s.column_text(1), s.column_text(2), s.column_optional_double(3)});
-  }
-  if (!st.value().status()) return std::unexpected(in_file(db, "read devices of run", st.value().status().error()));
-  return out;
+          "ORDER BY rd.slot IS NULL, rd.slot, d.id",
+      "read devices of run", [&](Statement& s) { s.bind(1, run_id); },
+      [](const Statement& s) {
+        return FitDeviceInfo{s.column_int(0), s.column_text(1), s.column_text(2), s.column_optional_double(3)};
+      });
 }
 
 Result<std::string> run_source(Database& db, RowId run_id) {

@@ -8,6 +8,7 @@
 namespace ats::db {
 
 using detail::in_file;
+using detail::query_rows;
 using detail::Savepoint;
 
 Result<RowId> insert_fit(Database& db, const NewFit& fit, std::span<const RowId> run_ids) {
@@ -84,23 +85,13 @@ Result<FitRecord> find_fit(Database& db, RowId fit_id) {
 }
 
 Result<std::vector<FitRecord>> fits_for_device(Database& db, RowId device_id) {
-  auto st = Statement::prepare(db, std::string(kFitColumns) + "WHERE device_id = ? ORDER BY id");
-  if (!st) return std::unexpected(st.error());
-  st.value().bind(1, device_id);
-  std::vector<FitRecord> out;
-  while (st.value().step_row()) out.push_back(fit_from_row(st.value()));
-  if (!st.value().status()) return std::unexpected(in_file(db, "read fits of device", st.value().status().error()));
-  return out;
+  return query_rows<FitRecord>(db, std::string(kFitColumns) + "WHERE device_id = ? ORDER BY id", "read fits of device",
+                               [&](Statement& s) { s.bind(1, device_id); }, fit_from_row);
 }
 
 Result<std::vector<RowId>> fit_run_ids(Database& db, RowId fit_id) {
-  auto st = Statement::prepare(db, "SELECT run_id FROM fit_runs WHERE fit_id = ? ORDER BY run_id");
-  if (!st) return std::unexpected(st.error());
-  st.value().bind(1, fit_id);
-  std::vector<RowId> out;
-  while (st.value().step_row()) out.push_back(st.value().column_int(0));
-  if (!st.value().status()) return std::unexpected(in_file(db, "read fit runs", st.value().status().error()));
-  return out;
+  return query_rows<RowId>(db, "SELECT run_id FROM fit_runs WHERE fit_id = ? ORDER BY run_id", "read fit runs",
+                           [&](Statement& s) { s.bind(1, fit_id); }, [](const Statement& s) { return s.column_int(0); });
 }
 
 Result<std::optional<FitRecord>> find_fit_by_request(Database& db, RowId device_id, std::string_view request_key) {
@@ -197,22 +188,17 @@ Result<RowId> insert_coefficient_set(Database& db, const NewCoefficientSet& set)
 }
 
 Result<std::vector<CoefficientSetRecord>> coefficient_sets_for_device(Database& db, RowId device_id) {
-  auto st = Statement::prepare(
+  return query_rows<CoefficientSetRecord>(
       db, "SELECT id, fit_id, device_id, format, blob, exported_by, exported_at, crc32, output_path "
-          "FROM coefficient_sets WHERE device_id = ? ORDER BY exported_at, id");
-  if (!st) return std::unexpected(st.error());
-  st.value().bind(1, device_id);
-  std::vector<CoefficientSetRecord> out;
-  while (st.value().step_row()) {
-    const Statement& s = st.value();
-    std::optional<std::uint32_t> crc;
-    if (auto c = s.column_optional_int(7)) crc = static_cast<std::uint32_t>(*c);
-    out.push_back(CoefficientSetRecord{s.column_int(0), s.column_int(1), s.column_int(2),
-                                       s.column_text(3), s.column_blob_string(4), s.column_text(5),
-                                       s.column_text(6), crc, s.column_text(8)});
-  }
-  if (!st.value().status()) return std::unexpected(in_file(db, "read coefficient sets", st.value().status().error()));
-  return out;
+          "FROM coefficient_sets WHERE device_id = ? ORDER BY exported_at, id",
+      "read coefficient sets", [&](Statement& s) { s.bind(1, device_id); },
+      [](const Statement& s) {
+        std::optional<std::uint32_t> crc;
+        if (auto c = s.column_optional_int(7)) crc = static_cast<std::uint32_t>(*c);
+        return CoefficientSetRecord{s.column_int(0),  s.column_int(1),  s.column_int(2),
+                                    s.column_text(3), s.column_blob_string(4), s.column_text(5),
+                                    s.column_text(6), crc,             s.column_text(8)};
+      });
 }
 
 Status put_run_parameters(Database& db, std::span<const RunParameter> parameters) {
@@ -242,18 +228,10 @@ Status put_run_parameters(Database& db, std::span<const RunParameter> parameters
 namespace {
 template <class Bind>
 Result<std::vector<RunParameter>> query_parameters(Database& db, std::string_view sql, Bind bind) {
-  auto st = Statement::prepare(db, sql);
-  if (!st) return std::unexpected(st.error());
-  bind(st.value());
-  std::vector<RunParameter> out;
-  while (st.value().step_row()) {
-    const Statement& s = st.value();
-    out.push_back(RunParameter{s.column_int(0), s.column_int(1), s.column_text(2), s.column_double(3),
-                               s.column_optional_double(4), s.column_text(5),
-                               s.column_optional_int(6)});
-  }
-  if (!st.value().status()) return std::unexpected(in_file(db, "read run parameters", st.value().status().error()));
-  return out;
+  return query_rows<RunParameter>(db, sql, "read run parameters", bind, [](const Statement& s) {
+    return RunParameter{s.column_int(0), s.column_int(1), s.column_text(2), s.column_double(3),
+                        s.column_optional_double(4), s.column_text(5), s.column_optional_int(6)};
+  });
 }
 }  // namespace
 

@@ -49,13 +49,8 @@ RunSession read_session(const Statement& st) {
 
 template <class Bind>
 Result<std::vector<RunSession>> query_sessions(Database& db, std::string_view tail, Bind bind) {
-  auto st = Statement::prepare(db, std::string(kSessionSelect) + std::string(tail));
-  if (!st) return std::unexpected(st.error());
-  bind(st.value());
-  std::vector<RunSession> out;
-  while (st.value().step_row()) out.push_back(read_session(st.value()));
-  if (!st.value().status()) return std::unexpected(in_file(db, "read run_sessions", st.value().status().error()));
-  return out;
+  return detail::query_rows<RunSession>(db, std::string(kSessionSelect) + std::string(tail), "read run_sessions", bind,
+                                        read_session);
 }
 
 std::string first_line(const std::string& path) {

@@ -109,19 +109,14 @@ double RunExtent::last_time_s() const {
 }
 
 Result<std::vector<ChamberLogEntry>> read_chamber_log(Database& db, RowId run_id) {
-  auto st = Statement::prepare(
+  return detail::query_rows<ChamberLogEntry>(
       db, "SELECT run_id, time_s, setpoint_c, air_temp_c, product_temp_c FROM chamber_log "
-          "WHERE run_id = ? ORDER BY time_s");
-  if (!st) return std::unexpected(st.error());
-  st.value().bind(1, run_id);
-  std::vector<ChamberLogEntry> out;
-  while (st.value().step_row()) {
-    const Statement& s = st.value();
-    out.push_back(ChamberLogEntry{s.column_int(0), s.column_double(1), s.column_optional_double(2),
-                                  s.column_optional_double(3), s.column_optional_double(4)});
-  }
-  if (!st.value().status()) return std::unexpected(in_file(db, "read chamber log", st.value().status().error()));
-  return out;
+          "WHERE run_id = ? ORDER BY time_s",
+      "read chamber log", [&](Statement& s) { s.bind(1, run_id); },
+      [](const Statement& s) {
+        return ChamberLogEntry{s.column_int(0), s.column_double(1), s.column_optional_double(2),
+                               s.column_optional_double(3), s.column_optional_double(4)};
+      });
 }
 
 }  // namespace ats::db

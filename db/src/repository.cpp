@@ -107,13 +107,8 @@ DeviceRecord read_device(const Statement& st) {
 
 template <class Bind>
 Result<std::vector<DeviceRecord>> query_devices(Database& db, std::string_view where, Bind bind) {
-  auto st = Statement::prepare(db, std::string(kDeviceSelect) + std::string(where));
-  if (!st) return std::unexpected(st.error());
-  bind(st.value());
-  std::vector<DeviceRecord> out;
-  while (st.value().step_row()) out.push_back(read_device(st.value()));
-  if (!st.value().status()) return std::unexpected(in_file(db, "read devices", st.value().status().error()));
-  return out;
+  return detail::query_rows<DeviceRecord>(db, std::string(kDeviceSelect) + std::string(where), "read devices", bind,
+                                          read_device);
 }
 }  // namespace
 

@@ -39,13 +39,7 @@ RunRecord read_run(const Statement& st) {
 
 template <class Bind>
 Result<std::vector<RunRecord>> query_runs(Database& db, std::string_view tail, Bind bind) {
-  auto st = Statement::prepare(db, std::string(kRunSelect) + std::string(tail));
-  if (!st) return std::unexpected(st.error());
-  bind(st.value());
-  std::vector<RunRecord> out;
-  while (st.value().step_row()) out.push_back(read_run(st.value()));
-  if (!st.value().status()) return std::unexpected(in_file(db, "read runs", st.value().status().error()));
-  return out;
+  return detail::query_rows<RunRecord>(db, std::string(kRunSelect) + std::string(tail), "read runs", bind, read_run);
 }
 
 /// The one run of `r`; `not_found` is the error when there is none.
@@ -177,19 +171,13 @@ Status add_run_device(Database& db, const RunDevice& rd) {
 }
 
 Result<std::vector<RunDevice>> list_run_devices(Database& db, RowId run_id) {
-  auto st = Statement::prepare(
-      db, "SELECT run_id, device_id, slot, channel, load_ohm FROM run_devices WHERE run_id = ? "
-          "ORDER BY device_id");
-  if (!st) return std::unexpected(st.error());
-  st.value().bind(1, run_id);
-  std::vector<RunDevice> out;
-  while (st.value().step_row()) {
-    const Statement& s = st.value();
-    out.push_back(RunDevice{s.column_int(0), s.column_int(1), s.column_optional_int(2),
-                            s.column_optional_int(3), s.column_optional_double(4)});
-  }
-  if (!st.value().status()) return std::unexpected(in_file(db, "read run devices", st.value().status().error()));
-  return out;
+  return detail::query_rows<RunDevice>(
+      db, "SELECT run_id, device_id, slot, channel, load_ohm FROM run_devices WHERE run_id = ? ORDER BY device_id",
+      "read run devices", [&](Statement& s) { s.bind(1, run_id); },
+      [](const Statement& s) {
+        return RunDevice{s.column_int(0), s.column_int(1), s.column_optional_int(2), s.column_optional_int(3),
+                         s.column_optional_double(4)};
+      });
 }
 
 }  // namespace ats::db

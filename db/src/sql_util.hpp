@@ -6,12 +6,29 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace ats::db::detail {
 
 /// Prefix an error with the database file and the table/operation.
 inline Error in_file(const Database& db, std::string_view what, const Error& e) {
   return Error{e.code, db.path().string() + ": " + std::string(what) + ": " + e.message};
+}
+
+/// Every row of `sql`, each made a T by `row(const Statement&)`, in the order the query
+/// gives; `bind(Statement&)` binds its parameters first. Fails with the error of
+/// Statement::prepare as it is, or, when a step fails, with in_file(db, what, SQLite's error).
+template <class T, class Bind, class Row>
+Result<std::vector<T>> query_rows(const Database& db, std::string_view sql, std::string_view what, Bind&& bind,
+                                  Row&& row) {
+  auto st = Statement::prepare(db, sql);
+  if (!st) return std::unexpected(st.error());
+  bind(st.value());
+  std::vector<T> out;
+  while (st.value().step_row()) out.push_back(row(std::as_const(st.value())));
+  if (!st.value().status()) return std::unexpected(in_file(db, what, st.value().status().error()));
+  return out;
 }
 
 /// SAVEPOINT that rolls back unless release() succeeded. Works inside or

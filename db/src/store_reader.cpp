@@ -20,13 +20,9 @@ Result<std::vector<RunRecord>> SqliteStoreReader::runs_for_device(RowId device_i
 Result<std::vector<EventRecord>> SqliteStoreReader::events_for_run(RowId run_id) { return db::events_for_run(*db_, run_id); }
 
 Result<std::vector<std::string>> SqliteStoreReader::parameter_names(RowId device_id) {
-  auto st = Statement::prepare(*db_, "SELECT DISTINCT name FROM run_parameters WHERE device_id = ? ORDER BY name");
-  if (!st) return std::unexpected(st.error());
-  st.value().bind(1, device_id);
-  std::vector<std::string> names;
-  while (st.value().step_row()) names.push_back(st.value().column_text(0));
-  if (!st.value().status()) return std::unexpected(detail::in_file(*db_, "parameter names", st.value().status().error()));
-  return names;
+  return detail::query_rows<std::string>(
+      *db_, "SELECT DISTINCT name FROM run_parameters WHERE device_id = ? ORDER BY name", "parameter names",
+      [&](Statement& s) { s.bind(1, device_id); }, [](const Statement& s) { return s.column_text(0); });
 }
 
 Result<std::vector<RunParameter>> SqliteStoreReader::parameter_history(RowId device_id, std::string_view name) {
@@ -53,19 +49,14 @@ Result<std::vector<CoefficientSetRecord>> SqliteStoreReader::coefficient_sets_fo
 }
 
 Result<std::vector<RecordedExport>> SqliteStoreReader::exports_with_blob(std::span<const std::uint8_t> blob) {
-  auto st = Statement::prepare(
+  return detail::query_rows<RecordedExport>(
       *db_, "SELECT c.id, d.serial, c.fit_id, c.exported_at, c.exported_by, c.output_path "
-           "FROM coefficient_sets c JOIN devices d ON d.id = c.device_id WHERE c.blob = ? ORDER BY c.id");
-  if (!st) return std::unexpected(st.error());
-  st.value().bind_blob(1, blob);
-  std::vector<RecordedExport> out;
-  while (st.value().step_row()) {
-    const Statement& s = st.value();
-    out.push_back({s.column_int(0), s.column_text(1), s.column_int(2), s.column_text(3), s.column_text(4),
-                   s.column_text(5)});
-  }
-  if (!st.value().status()) return std::unexpected(detail::in_file(*db_, "recorded exports", st.value().status().error()));
-  return out;
+            "FROM coefficient_sets c JOIN devices d ON d.id = c.device_id WHERE c.blob = ? ORDER BY c.id",
+      "recorded exports", [&](Statement& s) { s.bind_blob(1, blob); },
+      [](const Statement& s) {
+        return RecordedExport{s.column_int(0),  s.column_text(1), s.column_int(2),
+                              s.column_text(3), s.column_text(4), s.column_text(5)};
+      });
 }
 
 Result<RowId> SqliteStoreReader::insert_coefficient_set(const NewCoefficientSet& set) {
