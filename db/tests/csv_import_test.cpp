@@ -3,7 +3,7 @@
 #include "ats/db/repository.hpp"
 #include "ats/db/statement.hpp"
 
-#include "temp_dir.hpp"
+#include "ats/test/temp_dir.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -16,7 +16,7 @@ namespace ats::db {
 namespace {
 
 using ::testing::HasSubstr;
-using testing::TempDir;
+using test::TempDir;
 
 const std::filesystem::path kFixtures = std::filesystem::path(ATS_SOURCE_DIR) / "fixtures" / "csv";
 

@@ -2,7 +2,7 @@
 #include "ats/db/database.hpp"
 #include "ats/db/migrations.hpp"
 #include "ats/db/repository.hpp"
-#include "temp_dir.hpp"
+#include "ats/test/temp_dir.hpp"
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
@@ -12,7 +12,7 @@
 namespace ats::db {
 namespace {
 
-using testing::TempDir;
+using test::TempDir;
 
 int raw_user_version(const std::filesystem::path& p) {
   auto v = read_schema_version(p);

@@ -3,7 +3,7 @@
 #include "ats/db/repository.hpp"
 #include "ats/db/sample_writer.hpp"
 #include "ats/db/statement.hpp"
-#include "temp_dir.hpp"
+#include "store_fixture.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,18 +12,13 @@
 namespace ats::db {
 namespace {
 
-using testing::TempDir;
-
 // Conversions are one multiply/divide of doubles and one cos/sin: a few ulps.
 constexpr double kArithmeticTol = 1e-12;
 constexpr double kLoadOhm = 1000.0;
 
-class FitSamples : public ::testing::Test {
+class FitSamples : public testing::StoreFixture {
  protected:
-  void SetUp() override {
-    auto opened = Database::open(dir_ / "ats.db");
-    ASSERT_TRUE(opened) << opened.error().message;
-    db_.emplace(std::move(opened.value()));
+  void fill() override {
     dev_a_ = upsert_device(db(), {"SN-A", "QA", "L1"}).value();
     dev_b_ = upsert_device(db(), {"SN-B", "QA", "L1"}).value();
     NewRun nr;
@@ -32,7 +27,6 @@ class FitSamples : public ::testing::Test {
     ASSERT_TRUE(add_run_device(db(), {run_, dev_b_, 1, 101, kLoadOhm}));
     ASSERT_TRUE(add_run_device(db(), {run_, dev_a_, 2, 103, kLoadOhm}));
   }
-  Database& db() { return *db_; }
 
   // Station-style rows: volts, angle, no stored axes. Devices alternate a, b.
   void write_station_rows(int n) {
@@ -56,8 +50,6 @@ class FitSamples : public ::testing::Test {
     ASSERT_TRUE(w.value()->close());
   }
 
-  TempDir dir_;
-  std::optional<Database> db_;
   RowId dev_a_ = 0, dev_b_ = 0, run_ = 0;
 };
 

@@ -2,31 +2,26 @@
 // range, and each device's current fit (pinned, else the newest full-range complete fit).
 #include "ats/db/fits.hpp"
 #include "ats/db/repository.hpp"
-#include "temp_dir.hpp"
+#include "store_fixture.hpp"
 
 #include <gtest/gtest.h>
 
 namespace ats::db {
 namespace fits_lineage_test {
 
-using testing::TempDir;
 
 /// A fit document with only the calibrated range the rule looks at.
 std::string range_json(double lo_c, double hi_c) {
   return R"({"temp_range_c": [)" + std::to_string(lo_c) + ", " + std::to_string(hi_c) + "]}";
 }
 
-class FitLineage : public ::testing::Test {
+class FitLineage : public testing::StoreFixture {
  protected:
-  void SetUp() override {
-    auto opened = Database::open(dir_ / "ats.db");
-    ASSERT_TRUE(opened) << opened.error().message;
-    db_.emplace(std::move(opened.value()));
+  void fill() override {
     device_ = upsert_device(db(), {"SN-L", "QA", "LOT-1"}).value();
     other_ = upsert_device(db(), {"SN-O", "QA", "LOT-1"}).value();
     run_ = create_run(db(), NewRun{}).value().id;
   }
-  Database& db() { return *db_; }
 
   RowId fit(RowId device, double lo_c, double hi_c, bool incomplete = false, const std::string& key = "") {
     NewFit nf;
@@ -46,8 +41,6 @@ class FitLineage : public ::testing::Test {
     return c && c.value() ? c.value()->fit.id : 0;
   }
 
-  TempDir dir_;
-  std::optional<Database> db_;
   RowId device_ = 0, other_ = 0, run_ = 0;
 };
 

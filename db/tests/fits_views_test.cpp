@@ -2,7 +2,7 @@
 #include "ats/db/fits.hpp"
 #include "ats/db/repository.hpp"
 #include "ats/db/statement.hpp"
-#include "temp_dir.hpp"
+#include "store_fixture.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,18 +11,13 @@
 namespace ats::db {
 namespace {
 
-using testing::TempDir;
-
 // Values are stored and read as IEEE doubles; SQL arithmetic in the views
 // (sum of squares) loses a few ulps relative to the values' size.
 constexpr double kSqlArithmeticTol = 1e-12;
 
-class FitsAndViews : public ::testing::Test {
+class FitsAndViews : public testing::StoreFixture {
  protected:
-  void SetUp() override {
-    auto opened = Database::open(dir_ / "ats.db");
-    ASSERT_TRUE(opened) << opened.error().message;
-    db_.emplace(std::move(opened.value()));
+  void fill() override {
     device_a_ = upsert_device(db(), {"SN-A", "QA", "LOT-1"}).value();
     device_b_ = upsert_device(db(), {"SN-B", "QA", "LOT-1"}).value();
     for (int i = 0; i < 3; ++i) {
@@ -34,10 +29,7 @@ class FitsAndViews : public ::testing::Test {
       ASSERT_TRUE(add_run_device(db(), {runs_[i], device_b_, 2, 102, std::nullopt}));
     }
   }
-  Database& db() { return *db_; }
 
-  TempDir dir_;
-  std::optional<Database> db_;
   RowId device_a_ = 0, device_b_ = 0;
   RowId runs_[3]{};
 };

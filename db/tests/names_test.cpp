@@ -2,7 +2,7 @@
 #include "ats/db/names.hpp"
 #include "ats/db/repository.hpp"
 #include "ats/db/trend.hpp"
-#include "ats/test/temp_dir.hpp"
+#include "store_fixture.hpp"
 
 #include <gtest/gtest.h>
 
@@ -31,12 +31,9 @@ TEST(ClosestNames, KeepsOnlyTheNearestNamesWithinAThirdOfTheWord) {
   EXPECT_EQ(closest_names("TG-0001", serials), (std::vector<std::string>{"TG-0001"}));
 }
 
-class NamesStore : public ::testing::Test {
+class NamesStore : public testing::StoreFixture {
  protected:
-  void SetUp() override {
-    auto opened = Database::open(dir_ / "names.db");
-    ASSERT_TRUE(opened) << opened.error().message;
-    db_.emplace(std::move(opened.value()));
+  void fill() override {
     for (const char* serial : {"SN-0009", "SN-0019", "QA-1234"}) {
       DeviceInfo info;
       info.serial = serial;
@@ -44,29 +41,27 @@ class NamesStore : public ::testing::Test {
       ASSERT_TRUE(upsert_device(*db_, info));
     }
   }
-  test::TempDir dir_{"ats-names"};
-  std::optional<Database> db_;
 };
 
 TEST_F(NamesStore, AnUnknownSerialIsNotFoundWithTheStoredSerialsThatAreClose) {
   auto r = find_device(*db_, "SN-009");
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, ErrorCode::not_found);
-  EXPECT_EQ(r.error().message, "device 'SN-009' not found in " + (dir_ / "names.db").string() +
+  EXPECT_EQ(r.error().message, "device 'SN-009' not found in " + store_path().string() +
                                    "; did you mean 'SN-0009', 'SN-0019'?");
 }
 
 TEST_F(NamesStore, ANameFarFromEveryStoredOneGetsNoSuggestion) {
   auto r = find_device(*db_, "XYZ-77777");
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().message, "device 'XYZ-77777' not found in " + (dir_ / "names.db").string());
+  EXPECT_EQ(r.error().message, "device 'XYZ-77777' not found in " + store_path().string());
 }
 
 TEST_F(NamesStore, AnUnknownRunSaysWhichRunsTheStoreHolds) {
   auto r = find_run(*db_, 99);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, ErrorCode::not_found);
-  EXPECT_EQ(r.error().message, "run 99 not found in " + (dir_ / "names.db").string() + " (it holds no runs)");
+  EXPECT_EQ(r.error().message, "run 99 not found in " + store_path().string() + " (it holds no runs)");
 }
 
 TEST_F(NamesStore, TrendQueriesUseTheSameWordingForLots) {
@@ -76,7 +71,7 @@ TEST_F(NamesStore, TrendQueriesUseTheSameWordingForLots) {
   q.parameter = "bias_tref_g";
   auto r = parameter_series(*db_, q);
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().message, "lot 'LOT7' not found in " + (dir_ / "names.db").string() + "; did you mean 'LOT-7'?");
+  EXPECT_EQ(r.error().message, "lot 'LOT7' not found in " + store_path().string() + "; did you mean 'LOT-7'?");
 }
 
 }  // namespace names_test

@@ -1,6 +1,6 @@
 // repository_test.cpp — stations, lots, devices, runs, run devices, events.
 #include "ats/db/repository.hpp"
-#include "temp_dir.hpp"
+#include "store_fixture.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,16 +10,8 @@
 namespace ats::db {
 namespace {
 
-using testing::TempDir;
-
-class Repository : public ::testing::Test {
+class Repository : public testing::StoreFixture {
  protected:
-  void SetUp() override {
-    auto opened = Database::open(dir_ / "ats.db");
-    ASSERT_TRUE(opened) << opened.error().message;
-    db_.emplace(std::move(opened.value()));
-  }
-  Database& db() { return *db_; }
   RunRef new_run(const std::string& station, const std::string& started_at) {
     NewRun nr;
     nr.station = station;
@@ -31,9 +23,6 @@ class Repository : public ::testing::Test {
     EXPECT_TRUE(r) << (r ? "" : r.error().message);
     return r ? r.value() : RunRef{};
   }
-
-  TempDir dir_;
-  std::optional<Database> db_;
 };
 
 TEST_F(Repository, UpsertingTheSameStationLotAndDeviceTwiceReturnsTheSameIds) {

@@ -2,7 +2,7 @@
 // error it names when one row of a many-chunk batch fails.
 #include "ats/db/readers.hpp"
 #include "ats/db/sample_writer.hpp"
-#include "temp_dir.hpp"
+#include "ats/test/temp_dir.hpp"
 #include "writer_fixture.hpp"
 
 #include <gmock/gmock.h>
@@ -17,7 +17,7 @@ namespace {
 using ::testing::HasSubstr;
 using testing::RunFixture;
 using testing::sample_for;
-using testing::TempDir;
+using test::TempDir;
 using Clock = std::chrono::steady_clock;
 
 TEST(SampleWriterBuffer, WhenTheDiskIsStuckPushDropsPastMaxPendingSamplesWithoutBlockingAndReportsIt) {

@@ -3,7 +3,7 @@
 #include "ats/db/repository.hpp"
 #include "ats/db/sample_writer.hpp"
 #include "ats/db/statement.hpp"
-#include "temp_dir.hpp"
+#include "ats/test/temp_dir.hpp"
 #include "writer_fixture.hpp"
 
 #include <gtest/gtest.h>
@@ -16,7 +16,7 @@ namespace {
 
 using testing::RunFixture;
 using testing::sample_for;
-using testing::TempDir;
+using test::TempDir;
 
 void expect_same(const Sample& got, const Sample& want) {
   EXPECT_EQ(got.run_id, want.run_id);

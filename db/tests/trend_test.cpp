@@ -3,7 +3,7 @@
 #include "ats/db/trend.hpp"
 #include "ats/db/trend_gen.hpp"
 #include "ats/db/statement.hpp"
-#include "temp_dir.hpp"
+#include "ats/test/temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +14,7 @@
 namespace ats::db {
 namespace {
 
-using testing::TempDir;
+using test::TempDir;
 
 // Values go through SQLite as IEEE doubles unchanged; SQL aggregates (avg, sum
 // of squares) differ from a C++ loop by summation order only: a few ulps of the

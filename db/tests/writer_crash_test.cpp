@@ -12,7 +12,7 @@
 #include "ats/db/readers.hpp"
 #include "ats/db/sample_writer.hpp"
 #include "ats/db/statement.hpp"
-#include "temp_dir.hpp"
+#include "ats/test/temp_dir.hpp"
 #include "writer_fixture.hpp"
 
 #include <gtest/gtest.h>
@@ -30,7 +30,7 @@ namespace {
 
 using testing::RunFixture;
 using testing::sample_for;
-using testing::TempDir;
+using test::TempDir;
 using Clock = std::chrono::steady_clock;  // CLOCK_MONOTONIC: same clock in parent and child
 
 constexpr double kCommitInterval_s = 1.0;   // the writer's default, the guarantee under test

@@ -16,13 +16,13 @@
 #include "ats/db/repository.hpp"
 #include "ats/db/sample_writer.hpp"
 #include "ats/fit/fit_json.hpp"
+#include "ats/test/temp_dir.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -70,23 +70,13 @@ inline fit::FitResult known_fit(const std::string& serial) {
   return f;
 }
 
+/// A temporary folder (removed with it) and the path of the store in it.
 class TempStore {
  public:
-  TempStore() {
-    std::string tmpl = (std::filesystem::temp_directory_path() / "ats_report_test_XXXXXX").string();
-    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    dir_ = tmpl;
-  }
-  TempStore(const TempStore&) = delete;
-  TempStore& operator=(const TempStore&) = delete;
-  ~TempStore() {
-    std::error_code ec;
-    std::filesystem::remove_all(dir_, ec);
-  }
   std::filesystem::path db_path() const { return dir_ / "ats.db"; }
 
  private:
-  std::filesystem::path dir_;
+  test::TempDir dir_{"ats-report-test"};
 };
 
 struct TestRun {
