@@ -1,9 +1,10 @@
 // chamber_check.cpp — plausibility of controller readings and the connect-time check (chamber_check.hpp).
 #include "ats/thermal/chamber_check.hpp"
 
+#include "ats/input/number_text.hpp"
+
 #include <cfloat>
 #include <cmath>
-#include <cstdio>
 
 namespace ats::thermal {
 
@@ -11,11 +12,7 @@ namespace {
 // At connect only: a non-zero value this small is suspicious when the driver can decode it better.
 constexpr double kTinyAtConnectC = 1e-3;
 
-std::string temp_text(double c) {
-  char b[48];
-  std::snprintf(b, sizeof b, "%+.6g °C", c);
-  return b;
-}
+std::string temp_text(double c) { return input::number_text("%+.6g °C", c); }
 
 std::unexpected<Error> mismatch(Chamber& c, const std::string& what) {
   std::string cause = c.explain_implausible_reading();

@@ -1,6 +1,7 @@
 #include "ats/thermal/timeline.hpp"
 
 #include "ats/thermal/setpoint_guard.hpp"
+#include "ats/input/number_text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,11 +12,7 @@ namespace ats::thermal {
 
 namespace {
 
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
+std::string num(double v) { return input::number_text("%g", v); }
 
 std::string where(std::size_t i, const SegmentSpec& s) {
   std::string w = "segment " + std::to_string(i + 1) + " (" + segment_kind_name(s.kind);

@@ -3,20 +3,16 @@
 
 #include "ats/station/instruments/instrument_settings.hpp"
 #include "ats/thermal/register_map_codec.hpp"
+#include "ats/input/number_text.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <map>
 
 namespace ats::station {
 
 namespace {
 
-std::string fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
+std::string fmt(double v) { return input::number_text("%.4g", v); }
 
 /// " (the default: the plan does not set it)" when `key` is not in the file — the
 /// error then sits at the table that makes the default wrong, and says so.

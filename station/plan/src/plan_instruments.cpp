@@ -2,6 +2,7 @@
 #include "ats/station/plan/plan_sections.hpp"
 
 #include "ats/station/instruments/instrument_settings.hpp"
+#include "ats/input/number_text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,11 +11,7 @@ namespace ats::station::detail {
 
 namespace {
 
-std::string fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
+std::string fmt(double v) { return input::number_text("%g", v); }
 
 }  // namespace
 

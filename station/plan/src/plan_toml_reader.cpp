@@ -2,21 +2,17 @@
 #include "ats/station/plan/plan_toml_reader.hpp"
 
 #include "ats/input/text.hpp"
+#include "ats/input/number_text.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 
 namespace ats::station {
 
 namespace {
 
-std::string fmt_number(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
+std::string fmt_number(double v) { return input::number_text("%.10g", v); }
 
 int line_of(const toml::source_region& r) { return static_cast<int>(r.begin.line); }
 int column_of(const toml::source_region& r) { return static_cast<int>(r.begin.column); }

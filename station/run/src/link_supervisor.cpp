@@ -1,18 +1,15 @@
 // link_supervisor.cpp — lost instrument links and their bounded back-off (link_supervisor.hpp).
 #include "ats/station/run/link_supervisor.hpp"
 
+#include "ats/input/number_text.hpp"
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 namespace ats::station {
 
 namespace {
-std::string secs(double s) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.1f s", s);
-  return b;
-}
+std::string secs(double s) { return input::number_text("%.1f s", s); }
 }  // namespace
 
 const char* instrument_name(Instrument which) { return which == Instrument::scanner ? "scanner" : "positioner"; }

@@ -1,9 +1,10 @@
 // time_axis.cpp — a resumed run's time axis (time_axis.hpp).
 #include "ats/station/run/time_axis.hpp"
 
+#include "ats/input/number_text.hpp"
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 namespace ats::station {
 
@@ -11,11 +12,7 @@ namespace {
 // Grid index arithmetic tolerates this much float error, in intervals.
 constexpr double kGridEpsilon = 1e-9;
 
-std::string secs(double s) {
-  char b[48];
-  std::snprintf(b, sizeof b, "%.1f s", s);
-  return b;
-}
+std::string secs(double s) { return input::number_text("%.1f s", s); }
 }  // namespace
 
 double clock_rate(const std::string& clock) {
