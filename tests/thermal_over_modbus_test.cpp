@@ -12,6 +12,7 @@
 // (noise 0.02 °C rms) — what the in-process tests use through the chamber's
 // product input.
 #include "../thermal/tests/ramp_scenario.hpp"
+#include "../thermal/tests/runner_rig.hpp"
 #include "ats/thermal/chamber_model.hpp"
 #include "ats/thermal/chamber_params.hpp"
 #include "ats/thermal/clocks.hpp"
@@ -24,6 +25,7 @@
 #include "ats/thermal/register_map_codec.hpp"
 #include "ats/thermal/sim_control.hpp"
 #include "ats/thermal/soak_rate.hpp"
+#include "ats/test/temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
@@ -41,16 +43,11 @@
 namespace ats::thermal {
 namespace {
 
-const std::string kChamberToml = std::string(ATS_SOURCE_DIR) + "/fixtures/rig/chamber.toml";
-
-// Figure of merit, as in thermal/tests/profile_runner_test.cpp (docs/thermal-control.md):
-// least-squares slope of each device's noise-free temperature over 5-min windows (stride 30 s),
-// from 5 min after the ramp starts until the reference reaches the target.
-constexpr double kSettleS = 300.0;
-constexpr double kWindowS = 300.0;
-constexpr double kStrideS = 30.0;
-// Requirement: the devices' rate stays within 3 % of nominal in cascade mode.
-constexpr double kRateTolerance = 0.03;
+// Figure of merit and requirement as in thermal/tests/profile_runner_test.cpp (ramp_scenario.hpp).
+using ::ats::thermal::testing::kRateTolerance;
+using ::ats::thermal::testing::kSettleS;
+using ::ats::thermal::testing::kStrideS;
+using ::ats::thermal::testing::kWindowS;
 // Response timeouts (wall ms). The simulator answers in well under a millisecond.
 // Fault cases: every dropped reply / silent period costs one timeout of wall
 // time, so it is short; a spurious one on a loaded machine is only one more
@@ -65,11 +62,8 @@ constexpr int kControlTimeoutMs = 2000;
 // Give up on a run that has not finished after this much simulated time.
 constexpr double kMaxSimS = 8 * 3600.0;
 
-ChamberParams rig_params() {
-  auto p = load_chamber_params(kChamberToml);
-  if (!p) throw std::runtime_error(p.error().message);
-  return p.value();
-}
+using ::ats::thermal::testing::EventLog;
+using ::ats::thermal::testing::rig_params;
 
 RegisterMap builtin_map(const std::string& name) {
   auto m = load_register_map(builtin_register_map_dir() + "/" + name + ".toml");
@@ -86,25 +80,12 @@ LinkConfig link_config(int response_timeout_ms, int retries) {
   return c;
 }
 
-struct TempDir {
-  TempDir() {
-    std::string tmpl = (std::filesystem::temp_directory_path() / "ats-e2e-modbus-XXXXXX").string();
-    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed for " + tmpl);
-    path = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-  std::string path;
-};
-
 enum class Wire { tcp, rtu };
 
 /// ChamberModel behind a started ChamberModbusServer; the station side: a
 /// ModbusChamber driver, a control-block ModbusLink and a SteppedClock whose
 /// advance writes sim_control::kAdvanceMs over that link.
-struct ModbusRig {
+struct ModbusRig : EventLog {
   ModbusRig(Wire wire, const RegisterMap& map, const LinkConfig& link, std::uint64_t fault_seed = 1)
       : model(rig_params()) {
     ModbusServerConfig cfg;
@@ -112,7 +93,7 @@ struct ModbusRig {
     if (wire == Wire::tcp) {
       cfg.endpoint = ModbusEndpoint::tcp("127.0.0.1", 0, map.default_unit_id);
     } else {
-      const Status st = pty.open(dir.path);
+      const Status st = pty.open(dir.path().string());
       if (!st) throw std::runtime_error(st.error().message);
       cfg.endpoint = ModbusEndpoint::rtu(pty.a_path(), 19200, map.default_unit_id);
     }
@@ -145,17 +126,6 @@ struct ModbusRig {
       return server->with_model([](SimulatedController& m) { return m.product_temp_c(); });
     };
   }
-  EventFn recorder() {
-    return [this](const ThermalEvent& e) { events.push_back(e); };
-  }
-  int count(const std::string& kind) const {
-    return static_cast<int>(std::count_if(events.begin(), events.end(), [&](const auto& e) { return e.kind == kind; }));
-  }
-  const ThermalEvent* first(const std::string& kind) const {
-    for (const auto& e : events)
-      if (e.kind == kind) return &e;
-    return nullptr;
-  }
   bool any_fatal_event() const {
     return std::any_of(events.begin(), events.end(),
                        [](const auto& e) { return e.message.find("fatal") != std::string::npos; });
@@ -163,14 +133,13 @@ struct ModbusRig {
   const ModbusChamber& driver() const { return static_cast<const ModbusChamber&>(*chamber); }
 
   ChamberModel model;
-  TempDir dir;
+  test::TempDir dir{"ats-e2e-modbus"};
   PtyPair pty;
   std::unique_ptr<ChamberModbusServer> server;
   std::unique_ptr<Chamber> chamber;
   std::unique_ptr<ModbusLink> control;
   SteppedClock clock{0.0};
   std::function<void(double now_s)> after_advance;
-  std::vector<ThermalEvent> events;
 };
 
 using ::ats::thermal::testing::ramp_20_to_70;

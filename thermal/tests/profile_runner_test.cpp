@@ -2,6 +2,7 @@
 // ramp uniformity (cascade vs air following), dropped replies, outages,
 // bad readings, safe state, preconditioning, ETA.
 #include "ramp_scenario.hpp"
+#include "runner_rig.hpp"
 #include "ats/thermal/chamber_model.hpp"
 #include "ats/thermal/chamber_model_adapter.hpp"
 #include "ats/thermal/chamber_params.hpp"
@@ -18,44 +19,24 @@
 namespace ats::thermal {
 namespace {
 
-const std::string kChamberToml = std::string(ATS_SOURCE_DIR) + "/fixtures/rig/chamber.toml";
-
-// Figure of merit (docs/thermal-control.md): least-squares slope of each
-// device's noise-free temperature over 5-min windows (stride 30 s), from 5 min
-// after the ramp starts until the reference reaches the target.
-constexpr double kSettleS = 300.0;
+using ::ats::thermal::testing::kRateTolerance;
+using ::ats::thermal::testing::kSettleS;
+using ::ats::thermal::testing::kStrideS;
+using ::ats::thermal::testing::kWindowS;
 // Requirement: after the ramp the devices pass the target by at most this much (issue #13).
 constexpr double kOvershootC = 0.3;
-constexpr double kWindowS = 300.0;
-constexpr double kStrideS = 30.0;
-// Requirement: the devices' rate stays within 3 % of nominal in cascade mode.
-constexpr double kRateTolerance = 0.03;
 
-ChamberParams rig_params() {
-  auto p = load_chamber_params(kChamberToml);
-  if (!p) throw std::runtime_error(p.error().message);
-  return p.value();
-}
+using ::ats::thermal::testing::EventLog;
+using ::ats::thermal::testing::ForwardingChamber;
+using ::ats::thermal::testing::rig_params;
 
 /// Model + in-process chamber + stepped clock that advances the model.
-struct SimRig {
+struct SimRig : EventLog {
   explicit SimRig(ChamberFaults faults = {})
       : model(rig_params()), chamber(model, std::move(faults)), clock(0.0, [this](double dt_s) { model.advance_s(dt_s); }) {}
   ChamberModel model;
   InProcessChamber chamber;
   SteppedClock clock;
-  std::vector<ThermalEvent> events;
-  EventFn recorder() {
-    return [this](const ThermalEvent& e) { events.push_back(e); };
-  }
-  int count(const std::string& kind) const {
-    return static_cast<int>(std::count_if(events.begin(), events.end(), [&](const auto& e) { return e.kind == kind; }));
-  }
-  const ThermalEvent* first(const std::string& kind) const {
-    for (const auto& e : events)
-      if (e.kind == kind) return &e;
-    return nullptr;
-  }
 };
 
 using ::ats::thermal::testing::ramp_20_to_70;
@@ -291,23 +272,16 @@ TEST(ProfileRunner, AChamberAlarmSendsItToTheSafeStateUntilItClears) {
 }
 
 /// Delegates to the in-process chamber but refuses setpoint writes after a time (fatal).
-class FailingWrites final : public Chamber {
+class FailingWrites final : public ForwardingChamber {
  public:
   FailingWrites(InProcessChamber& inner, const Clock& clock, double from_s)
-      : inner_(inner), clock_(clock), from_s_(from_s) {}
-  Result<ChamberReading> read() override { return inner_.read(); }
+      : ForwardingChamber(inner), clock_(clock), from_s_(from_s) {}
   Status write_setpoint_c(double sp) override {
     if (clock_.now_s() >= from_s_) return fatal("illegal data address 300");
     return inner_.write_setpoint_c(sp);
   }
-  bool has_ramp_rate() const override { return inner_.has_ramp_rate(); }
-  Status write_ramp_rate_c_per_min(double r) override { return inner_.write_ramp_rate_c_per_min(r); }
-  Status start() override { return inner_.start(); }
-  Status stop() override { return inner_.stop(); }
-  std::string endpoint() const override { return inner_.endpoint(); }
 
  private:
-  InProcessChamber& inner_;
   const Clock& clock_;
   double from_s_;
 };

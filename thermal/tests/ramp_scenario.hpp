@@ -10,6 +10,15 @@
 
 namespace ats::thermal::testing {
 
+// Figure of merit (docs/thermal-control.md): least-squares slope of each
+// device's noise-free temperature over 5-min windows (stride 30 s), from 5 min
+// after the ramp starts until the reference reaches the target.
+inline constexpr double kSettleS = 300.0;
+inline constexpr double kWindowS = 300.0;
+inline constexpr double kStrideS = 30.0;
+// Requirement: the devices' rate stays within 3 % of nominal in cascade mode.
+inline constexpr double kRateTolerance = 0.03;
+
 /// Limits with room for the air lead: the air must lead the devices by R·τ ≈ 13 °C
 /// at the top of a 1 °C/min ramp to +70 °C; with the default +75 °C air limit
 /// the last minutes of the ramp would slow down. The setpoint may move at

@@ -6,6 +6,7 @@
 #include "modbus_test_support.hpp"
 #include "logged_model.hpp"
 #include "ramp_scenario.hpp"
+#include "runner_rig.hpp"
 #include "ats/thermal/chamber_model.hpp"
 #include "ats/thermal/chamber_model_adapter.hpp"
 #include "ats/thermal/chamber_params.hpp"
@@ -27,26 +28,9 @@ using ::ats::thermal::testing::ramp_limits;
 
 constexpr double kEpsC = 1e-9;  // rounding slack of exact arithmetic
 
-ChamberParams rig_params() {
-  auto p = load_chamber_params(std::string(ATS_SOURCE_DIR) + "/fixtures/rig/chamber.toml");
-  if (!p) throw std::runtime_error(p.error().message);
-  return p.value();
-}
-
-struct Events {
-  std::vector<ThermalEvent> list;
-  EventFn fn() {
-    return [this](const ThermalEvent& e) { list.push_back(e); };
-  }
-  const ThermalEvent* first(const std::string& kind) const {
-    for (const auto& e : list)
-      if (e.kind == kind) return &e;
-    return nullptr;
-  }
-  int count(const std::string& kind) const {
-    return static_cast<int>(std::count_if(list.begin(), list.end(), [&](const auto& e) { return e.kind == kind; }));
-  }
-};
+using ::ats::thermal::testing::EventLog;
+using ::ats::thermal::testing::ForwardingChamber;
+using ::ats::thermal::testing::rig_params;
 
 Timeline hold_timeline(double temp_c, double duration_s, const ThermalLimits& lim) {
   ProfileSpec p;
@@ -88,8 +72,8 @@ TEST(RunnerSafety, TheExitHoldRampsToItsTargetAtTheRateLimitAndStaysThere) {
   InProcessChamber chamber(model);
   SteppedClock clock(0.0, [&](double dt) { model.advance_s(dt); });
   const ThermalLimits lim = ramp_limits();
-  Events ev;
-  ProfileRunner runner(chamber, clock, build_timeline(ramp_20_to_70(), lim).value(), lim, RunnerConfig{}, {}, ev.fn());
+  EventLog ev;
+  ProfileRunner runner(chamber, clock, build_timeline(ramp_20_to_70(), lim).value(), lim, RunnerConfig{}, {}, ev.recorder());
   while (runner.state().time_s < 1800.0) runner.step();  // mid-ramp: the air leads the devices by ~13 °C
   const double device_c = runner.state().device_temp_c;
   ASSERT_GT(runner.state().air_setpoint_c - device_c, 5.0);
@@ -109,10 +93,10 @@ TEST(RunnerSafety, TheExitHoldRampsToItsTargetAtTheRateLimitAndStaysThere) {
 
 /// The in-process chamber, with reads failing (timeouts costing `read_cost_s` of
 /// clock time each) from `fail_from_s` until `fail_to_s`; every other call gets through.
-class ReadsFail final : public Chamber {
+class ReadsFail final : public ForwardingChamber {
  public:
   ReadsFail(InProcessChamber& inner, SteppedClock& clock, double from_s, double to_s, double read_cost_s = 0.0)
-      : inner_(inner), clock_(clock), from_s_(from_s), to_s_(to_s), cost_s_(read_cost_s) {}
+      : ForwardingChamber(inner), clock_(clock), from_s_(from_s), to_s_(to_s), cost_s_(read_cost_s) {}
   Result<ChamberReading> read() override {
     const double t = clock_.now_s();
     if (t >= from_s_ && t < to_s_) {
@@ -122,15 +106,8 @@ class ReadsFail final : public Chamber {
     return inner_.read();
   }
   Result<double> read_setpoint_c() override { return inner_.read_setpoint_c(); }
-  Status write_setpoint_c(double sp) override { return inner_.write_setpoint_c(sp); }
-  bool has_ramp_rate() const override { return inner_.has_ramp_rate(); }
-  Status write_ramp_rate_c_per_min(double r) override { return inner_.write_ramp_rate_c_per_min(r); }
-  Status start() override { return inner_.start(); }
-  Status stop() override { return inner_.stop(); }
-  std::string endpoint() const override { return inner_.endpoint(); }
 
  private:
-  InProcessChamber& inner_;
   SteppedClock& clock_;
   double from_s_, to_s_, cost_s_;
 };
@@ -144,8 +121,8 @@ TEST(RunnerSafety, TheSafeHoldStopTimerRunsWhileReadsFailAndTheStopGoesOutAtItsT
   RunnerConfig cfg;
   cfg.safe.safe_hold_s = 300.0;
   cfg.safe.resume_when_clear = false;
-  Events ev;
-  ProfileRunner runner(chamber, clock, build_timeline(ramp_20_to_70(), lim).value(), lim, cfg, {}, ev.fn());
+  EventLog ev;
+  ProfileRunner runner(chamber, clock, build_timeline(ramp_20_to_70(), lim).value(), lim, cfg, {}, ev.recorder());
   EXPECT_EQ(runner.run_until_done(4 * 3600.0), RunPhase::stopped);
   ASSERT_NE(ev.first("safe_state"), nullptr);
   ASSERT_NE(ev.first("stopped"), nullptr);
@@ -163,8 +140,8 @@ TEST(RunnerSafety, OutageToSafeIsHonouredWithinOneControlPeriodWhenTheFailingCal
   const ThermalLimits lim = ramp_limits();
   RunnerConfig cfg;
   cfg.max_outage_s = 10.0;
-  Events ev;
-  ProfileRunner runner(chamber, clock, build_timeline(ramp_20_to_70(), lim).value(), lim, cfg, {}, ev.fn());
+  EventLog ev;
+  ProfileRunner runner(chamber, clock, build_timeline(ramp_20_to_70(), lim).value(), lim, cfg, {}, ev.recorder());
   runner.run_until_done(kOutageStartS + 120.0);
   ASSERT_NE(ev.first("safe_state"), nullptr);
   const double late_s = ev.first("safe_state")->time_s - kOutageStartS;
@@ -184,7 +161,7 @@ struct ServedRun {
                                              [this]() -> std::optional<double> {
                                                return served.fake([](testing::FakeController& m) { return m.product_temp_c(); }) ;
                                              },
-                                             ev.fn());
+                                             ev.recorder());
   }
   void run_until(double t_s) {
     while (clock.now_s() < t_s && runner->step()) {
@@ -193,7 +170,7 @@ struct ServedRun {
   testing::ServedChamber served;
   SteppedClock clock;
   std::unique_ptr<Chamber> chamber;
-  Events ev;
+  EventLog ev;
   std::unique_ptr<ProfileRunner> runner;
 };
 
