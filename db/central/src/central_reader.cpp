@@ -5,6 +5,9 @@
 #include "ats/db/central/migrations.hpp"
 #include "ats/db/names.hpp"
 
+#include <utility>
+#include <vector>
+
 namespace ats::db::central {
 namespace {
 
@@ -27,6 +30,17 @@ db::FitRecord fit_from(const Rows& r, int i) {
 }
 
 std::string id_text(db::RowId id) { return std::to_string(id); }
+
+/// Each row of a query's result made a T by `row(rows, i)`, in the result's order; the
+/// query's error as it is.
+template <class T, class Row>
+db::Result<std::vector<T>> rows_as(db::Result<Rows> r, Row&& row) {
+  if (!r) return std::unexpected(r.error());
+  std::vector<T> out;
+  const Rows& x = r.value();
+  for (int i = 0; i < x.size(); ++i) out.push_back(row(x, i));
+  return out;
+}
 
 }  // namespace
 
@@ -65,10 +79,7 @@ db::Result<std::vector<db::RunRecord>> CentralStoreReader::runs_for_device(db::R
   auto r = run(std::string(kRunSelect) + "JOIN run_devices rd ON rd.run_id = r.id WHERE rd.device_id = $1 "
                                          "ORDER BY r.started_at, r.id",
                {id_text(device_id)});
-  if (!r) return std::unexpected(r.error());
-  std::vector<db::RunRecord> out;
-  const Rows& x = r.value();
-  for (int i = 0; i < x.size(); ++i) {
+  return rows_as<db::RunRecord>(std::move(r), [](const Rows& x, int i) {
     db::RunRecord rec;
     rec.id = x.integer(i, 0);
     rec.guid = x.text(i, 1);
@@ -82,32 +93,25 @@ db::Result<std::vector<db::RunRecord>> CentralStoreReader::runs_for_device(db::R
     rec.started_at_utc = x.text(i, 9);
     rec.ended_at_utc = x.opt_text(i, 10);
     rec.notes = x.text(i, 11);
-    out.push_back(std::move(rec));
-  }
-  return out;
+    return rec;
+  });
 }
 
 db::Result<std::vector<db::EventRecord>> CentralStoreReader::events_for_run(db::RowId run_id) {
   auto r = run("SELECT id, run_id, time_s, kind, message, coalesce(detail_json, ''), ats_iso(created_at) "
                "FROM events WHERE run_id = $1 ORDER BY time_s, id",
                {id_text(run_id)});
-  if (!r) return std::unexpected(r.error());
-  std::vector<db::EventRecord> out;
-  const Rows& x = r.value();
-  for (int i = 0; i < x.size(); ++i)
-    out.push_back(db::EventRecord{x.integer(i, 0), x.integer(i, 1), x.real(i, 2),
-                                  db::parse_event_kind(x.text(i, 3)).value_or(db::EventKind::info), x.text(i, 4),
-                                  x.text(i, 5), x.text(i, 6)});
-  return out;
+  return rows_as<db::EventRecord>(std::move(r), [](const Rows& x, int i) {
+    return db::EventRecord{x.integer(i, 0), x.integer(i, 1), x.real(i, 2),
+                           db::parse_event_kind(x.text(i, 3)).value_or(db::EventKind::info), x.text(i, 4),
+                           x.text(i, 5), x.text(i, 6)};
+  });
 }
 
 db::Result<std::vector<std::string>> CentralStoreReader::parameter_names(db::RowId device_id) {
   auto r = run("SELECT DISTINCT name COLLATE \"C\" AS name FROM run_parameters WHERE device_id = $1 ORDER BY 1",
                {id_text(device_id)});
-  if (!r) return std::unexpected(r.error());
-  std::vector<std::string> out;
-  for (int i = 0; i < r.value().size(); ++i) out.push_back(r.value().text(i, 0));
-  return out;
+  return rows_as<std::string>(std::move(r), [](const Rows& x, int i) { return x.text(i, 0); });
 }
 
 db::Result<std::vector<db::RunParameter>> CentralStoreReader::parameter_history(db::RowId device_id,
@@ -115,21 +119,15 @@ db::Result<std::vector<db::RunParameter>> CentralStoreReader::parameter_history(
   auto r = run("SELECT p.run_id, p.device_id, p.name, p.value, p.sigma, p.unit, p.fit_id FROM run_parameters p "
                "JOIN runs r ON r.id = p.run_id WHERE p.device_id = $1 AND p.name = $2 ORDER BY r.started_at, r.id",
                {id_text(device_id), std::string(param)});
-  if (!r) return std::unexpected(r.error());
-  std::vector<db::RunParameter> out;
-  const Rows& x = r.value();
-  for (int i = 0; i < x.size(); ++i)
-    out.push_back(db::RunParameter{x.integer(i, 0), x.integer(i, 1), x.text(i, 2), x.real(i, 3), x.opt_real(i, 4),
-                                   x.text(i, 5), x.opt_integer(i, 6)});
-  return out;
+  return rows_as<db::RunParameter>(std::move(r), [](const Rows& x, int i) {
+    return db::RunParameter{x.integer(i, 0), x.integer(i, 1), x.text(i, 2), x.real(i, 3), x.opt_real(i, 4),
+                            x.text(i, 5), x.opt_integer(i, 6)};
+  });
 }
 
 db::Result<std::vector<db::FitRecord>> CentralStoreReader::fits_for_device(db::RowId device_id) {
-  auto r = run(std::string(kFitSelect) + "WHERE device_id = $1 ORDER BY created_at, id", {id_text(device_id)});
-  if (!r) return std::unexpected(r.error());
-  std::vector<db::FitRecord> out;
-  for (int i = 0; i < r.value().size(); ++i) out.push_back(fit_from(r.value(), i));
-  return out;
+  return rows_as<db::FitRecord>(
+      run(std::string(kFitSelect) + "WHERE device_id = $1 ORDER BY created_at, id", {id_text(device_id)}), fit_from);
 }
 
 db::Result<db::FitRecord> CentralStoreReader::find_fit(db::RowId fit_id) {
@@ -141,27 +139,20 @@ db::Result<db::FitRecord> CentralStoreReader::find_fit(db::RowId fit_id) {
 }
 
 db::Result<std::vector<db::RowId>> CentralStoreReader::fit_run_ids(db::RowId fit_id) {
-  auto r = run("SELECT run_id FROM fit_runs WHERE fit_id = $1 ORDER BY run_id", {id_text(fit_id)});
-  if (!r) return std::unexpected(r.error());
-  std::vector<db::RowId> out;
-  for (int i = 0; i < r.value().size(); ++i) out.push_back(r.value().integer(i, 0));
-  return out;
+  return rows_as<db::RowId>(run("SELECT run_id FROM fit_runs WHERE fit_id = $1 ORDER BY run_id", {id_text(fit_id)}),
+                            [](const Rows& x, int i) { return x.integer(i, 0); });
 }
 
 db::Result<std::vector<db::CoefficientSetRecord>> CentralStoreReader::coefficient_sets_for_device(db::RowId device_id) {
   auto r = run("SELECT id, fit_id, device_id, format, blob, exported_by, ats_iso(exported_at), crc32, output_path "
                "FROM coefficient_sets WHERE device_id = $1 ORDER BY exported_at, id",
                {id_text(device_id)});
-  if (!r) return std::unexpected(r.error());
-  std::vector<db::CoefficientSetRecord> out;
-  const Rows& x = r.value();
-  for (int i = 0; i < x.size(); ++i) {
+  return rows_as<db::CoefficientSetRecord>(std::move(r), [](const Rows& x, int i) {
     std::optional<std::uint32_t> crc;
     if (auto v = x.opt_integer(i, 7)) crc = static_cast<std::uint32_t>(*v);
-    out.push_back(db::CoefficientSetRecord{x.integer(i, 0), x.integer(i, 1), x.integer(i, 2), x.text(i, 3), x.bytes(i, 4),
-                                           x.text(i, 5), x.text(i, 6), crc, x.text(i, 8)});
-  }
-  return out;
+    return db::CoefficientSetRecord{x.integer(i, 0), x.integer(i, 1), x.integer(i, 2), x.text(i, 3), x.bytes(i, 4),
+                                    x.text(i, 5), x.text(i, 6), crc, x.text(i, 8)};
+  });
 }
 
 db::Result<std::vector<db::RecordedExport>> CentralStoreReader::exports_with_blob(std::span<const std::uint8_t> blob) {
@@ -170,12 +161,9 @@ db::Result<std::vector<db::RecordedExport>> CentralStoreReader::exports_with_blo
   auto r = run("SELECT c.id, d.serial, c.fit_id, ats_iso(c.exported_at), c.exported_by, c.output_path "
                "FROM coefficient_sets c JOIN devices d ON d.id = c.device_id WHERE c.blob = $1::bytea ORDER BY c.id",
                {hex.substr(1)});
-  if (!r) return std::unexpected(r.error());
-  std::vector<db::RecordedExport> out;
-  const Rows& x = r.value();
-  for (int i = 0; i < x.size(); ++i)
-    out.push_back({x.integer(i, 0), x.text(i, 1), x.integer(i, 2), x.text(i, 3), x.text(i, 4), x.text(i, 5)});
-  return out;
+  return rows_as<db::RecordedExport>(std::move(r), [](const Rows& x, int i) {
+    return db::RecordedExport{x.integer(i, 0), x.text(i, 1), x.integer(i, 2), x.text(i, 3), x.text(i, 4), x.text(i, 5)};
+  });
 }
 
 db::Status CentralStoreReader::begin() {
