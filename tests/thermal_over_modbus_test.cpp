@@ -48,6 +48,7 @@ using ::ats::thermal::testing::kRateTolerance;
 using ::ats::thermal::testing::kSettleS;
 using ::ats::thermal::testing::kStrideS;
 using ::ats::thermal::testing::kWindowS;
+using ::ats::thermal::testing::outage_runner_config;
 // Response timeouts (wall ms). The simulator answers in well under a millisecond.
 // Fault cases: every dropped reply / silent period costs one timeout of wall
 // time, so it is short; a spurious one on a loaded machine is only one more
@@ -272,9 +273,7 @@ TEST(ThermalOverModbus, AThirtySecondOutageReachesTheSafeStateSaysWhyAndResumes)
   const RegisterMap map = builtin_map("watlow-f4t");
   ModbusRig rig(Wire::tcp, map, link_config(kFaultTimeoutMs, 0));
   schedule_outage(rig);
-  RunnerConfig cfg;
-  cfg.max_outage_s = 20.0;
-  cfg.safe.resume_when_clear = true;
+  RunnerConfig cfg = outage_runner_config(true);
 
   // WHEN the ramp profile runs
   const RampRun run = run_ramp(rig, cfg);
@@ -300,9 +299,7 @@ TEST(ThermalOverModbus, WithoutResumeTheOutageEndsWithTheChamberStoppedOverModbu
   const RegisterMap map = builtin_map("watlow-f4t");
   ModbusRig rig(Wire::tcp, map, link_config(kFaultTimeoutMs, 0));
   schedule_outage(rig);
-  RunnerConfig cfg;
-  cfg.max_outage_s = 20.0;
-  cfg.safe.resume_when_clear = false;
+  RunnerConfig cfg = outage_runner_config(false);
   cfg.safe.action = SafeAction::go_to_safe_temp;
   cfg.safe.safe_temp_c = 25.0;
   cfg.safe.safe_hold_s = 900.0;

@@ -23,6 +23,7 @@ using ::ats::thermal::testing::kRateTolerance;
 using ::ats::thermal::testing::kSettleS;
 using ::ats::thermal::testing::kStrideS;
 using ::ats::thermal::testing::kWindowS;
+using ::ats::thermal::testing::outage_runner_config;
 // Requirement: after the ramp the devices pass the target by at most this much (issue #13).
 constexpr double kOvershootC = 0.3;
 
@@ -41,6 +42,13 @@ struct SimRig : EventLog {
 
 using ::ats::thermal::testing::ramp_20_to_70;
 using ::ats::thermal::testing::ramp_limits;
+
+/// The link silent from 1200 s to 1260 s (the ramp is under way; longer than max_outage_s).
+ChamberFaults sixty_second_outage() {
+  ChamberFaults faults;
+  faults.outages = {{1200.0, 1260.0}};
+  return faults;
+}
 
 struct RampRun {
   RunPhase final_phase = RunPhase::not_started;
@@ -127,9 +135,7 @@ TEST(ProfileRunner, AThirtySecondOutageReachesTheSafeStateSaysWhyAndResumes) {
   ChamberFaults faults;
   faults.outages = {{1200.0, 1230.0}};
   SimRig rig(faults);
-  RunnerConfig cfg;
-  cfg.max_outage_s = 20.0;
-  cfg.safe.resume_when_clear = true;
+  RunnerConfig cfg = outage_runner_config(true);
   const RampRun run = run_ramp(rig, cfg);
   ASSERT_EQ(rig.count("safe_state"), 1);
   const ThermalEvent* safe = rig.first("safe_state");
@@ -144,12 +150,8 @@ TEST(ProfileRunner, AThirtySecondOutageReachesTheSafeStateSaysWhyAndResumes) {
 }
 
 TEST(ProfileRunner, WithoutResumeTheSafeStateGoesToTheSafeTemperatureThenStops) {
-  ChamberFaults faults;
-  faults.outages = {{1200.0, 1260.0}};
-  SimRig rig(faults);
-  RunnerConfig cfg;
-  cfg.max_outage_s = 20.0;
-  cfg.safe.resume_when_clear = false;
+  SimRig rig(sixty_second_outage());
+  RunnerConfig cfg = outage_runner_config(false);
   cfg.safe.action = SafeAction::go_to_safe_temp;
   cfg.safe.safe_temp_c = 25.0;
   cfg.safe.safe_hold_s = 900.0;
@@ -233,12 +235,8 @@ TEST(ProfileRunner, EtaTracksTheActualCompletionTime) {
 }
 
 TEST(ProfileRunner, HoldActionKeepsTheLastSetpointUntilTheChamberIsStopped) {
-  ChamberFaults faults;
-  faults.outages = {{1200.0, 1260.0}};
-  SimRig rig(faults);
-  RunnerConfig cfg;
-  cfg.max_outage_s = 20.0;
-  cfg.safe.resume_when_clear = false;
+  SimRig rig(sixty_second_outage());
+  RunnerConfig cfg = outage_runner_config(false);
   cfg.safe.action = SafeAction::hold;
   cfg.safe.safe_hold_s = 600.0;
   const double before_outage_c = [&] {

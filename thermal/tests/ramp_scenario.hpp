@@ -6,6 +6,7 @@
 // |dT/dt| < 0.05 °C/min for 10 min (at most 3 h).
 #pragma once
 
+#include "ats/thermal/profile_runner.hpp"
 #include "ats/thermal/profile_spec.hpp"
 
 namespace ats::thermal::testing {
@@ -31,6 +32,16 @@ inline ThermalLimits ramp_limits() {
   l.max_dut_temp_c = 80.0;
   l.max_rate_c_per_min = 5.0;
   return l;
+}
+
+/// The runner of the outage scenarios (the link silent for 30 or 60 s from 1200 s into
+/// the ramp): the safe state after 20 s without answers, resuming when the link is clear
+/// or not; everything else the defaults.
+inline RunnerConfig outage_runner_config(bool resume_when_clear) {
+  RunnerConfig cfg;
+  cfg.max_outage_s = 20.0;
+  cfg.safe.resume_when_clear = resume_when_clear;
+  return cfg;
 }
 
 /// +20 → +70 °C at 1 °C/min, then a soak at +70 °C.
