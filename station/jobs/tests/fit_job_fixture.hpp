@@ -120,6 +120,14 @@ inline db::RowId write_run(const fs::path& path, Rig& rig, int run_number, bool 
   return run;
 }
 
+/// The first run of write_run() in a fresh store, and the store open on it.
+struct OneStoredRun {
+  TempDb tmp;
+  Rig rig;
+  db::RowId run = write_run(tmp.path(), rig, 0);
+  db::Database db = db::Database::open(tmp.path()).value();
+};
+
 inline void expect_within_sigma(const fit::Coefficient& c, double truth) {
   ASSERT_EQ(c.status, fit::TermStatus::estimated) << c.name << ": " << c.reason;
   ASSERT_TRUE(c.value && c.sigma) << c.name;

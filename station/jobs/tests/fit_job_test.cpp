@@ -8,20 +8,17 @@ namespace {
 using namespace fit_job_fixture;
 
 TEST(FitJob, FittingARunRecoversTheSimulatedCoefficientsWithinTheirSigma) {
-  TempDb tmp;
-  Rig rig;
-  const db::RowId run = write_run(tmp.path(), rig, 0);
-  auto db = db::Database::open(tmp.path()).value();
+  OneStoredRun s;
   FitJobRequest req;
-  req.run_id = run;
+  req.run_id = s.run;
   req.model = FitModel::bias_sf;
   req.bias_order = 1;
   req.sf_order = 1;
-  const auto res = run_fit_job(db, req);
+  const auto res = run_fit_job(s.db, req);
   ASSERT_EQ(res.failure, FitJobFailure::none) << res.message;
   const DeviceFit& d = by_serial(res, "SIM-FJ-1");
   ASSERT_TRUE(d.ok) << d.error;
-  const AccelTruth& tr = rig.truth.at(rig.two_pos);
+  const AccelTruth& tr = s.rig.truth.at(s.rig.two_pos);
   expect_within_sigma(d.result.bias[0], tr.bias_g[0]);
   expect_within_sigma(d.result.bias[1], tr.bias_g[1]);
   expect_within_sigma(d.result.k1_ref, tr.k1_ref_ma_per_g);
@@ -32,26 +29,23 @@ TEST(FitJob, FittingARunRecoversTheSimulatedCoefficientsWithinTheirSigma) {
 }
 
 TEST(FitJob, StoresOneFitPerDeviceWithItsRunsAndTheRunParameters) {
-  TempDb tmp;
-  Rig rig;
-  const db::RowId run = write_run(tmp.path(), rig, 0);
-  auto db = db::Database::open(tmp.path()).value();
+  OneStoredRun s;
   FitJobRequest req;
-  req.run_id = run;
-  const auto res = run_fit_job(db, req);
+  req.run_id = s.run;
+  const auto res = run_fit_job(s.db, req);
   ASSERT_TRUE(res.all_ok()) << res.message;
   ASSERT_EQ(res.devices.size(), 2u);
   for (const auto& d : res.devices) {
     ASSERT_TRUE(d.fit_id) << d.serial;
-    const auto rec = db::find_fit(db, *d.fit_id).value();
+    const auto rec = db::find_fit(s.db, *d.fit_id).value();
     EXPECT_EQ(rec.device_id, std::optional<db::RowId>(d.device_id));
     EXPECT_EQ(rec.model, "bias_sf_lag_hyst");
-    EXPECT_EQ(db::fit_run_ids(db, *d.fit_id).value(), std::vector<db::RowId>{run});
+    EXPECT_EQ(db::fit_run_ids(s.db, *d.fit_id).value(), std::vector<db::RowId>{s.run});
     const auto j = nlohmann::json::parse(rec.result_json);
     EXPECT_EQ(j["device_serial"], d.serial);
-    EXPECT_EQ(j["runs"][0]["run_id"], run);
+    EXPECT_EQ(j["runs"][0]["run_id"], s.run);
   }
-  const auto two = params_of(db, run, rig.two_pos);
+  const auto two = params_of(s.db, s.run, s.rig.two_pos);
   for (const char* name : {"bias_tref_g", "bias_b1_g_per_c", "sf_tref", "sf_s1_per_c", "residual_rms_ug",
                            "bias_instability_ug"})
     ASSERT_TRUE(two.count(name)) << name;
@@ -64,19 +58,16 @@ TEST(FitJob, StoresOneFitPerDeviceWithItsRunsAndTheRunParameters) {
 }
 
 TEST(FitJob, ADeviceReadAtOneOrientationGetsABiasOnlyFitAndNoScaleFactorRow) {
-  TempDb tmp;
-  Rig rig;
-  const db::RowId run = write_run(tmp.path(), rig, 0);
-  auto db = db::Database::open(tmp.path()).value();
+  OneStoredRun s;
   FitJobRequest req;
-  req.run_id = run;
-  const auto res = run_fit_job(db, req);
+  req.run_id = s.run;
+  const auto res = run_fit_job(s.db, req);
   const DeviceFit& d = by_serial(res, "SIM-FJ-2");
   ASSERT_TRUE(d.ok) << d.error;
   EXPECT_FALSE(d.result.scale_factor_determined);
   EXPECT_NE(d.result.k1_ref.reason.find("one orientation"), std::string::npos) << d.result.k1_ref.reason;
   EXPECT_EQ(d.json["nominal_k1_source"], "default");
-  const auto p = params_of(db, run, rig.one_pos);
+  const auto p = params_of(s.db, s.run, s.rig.one_pos);
   EXPECT_EQ(p.count("sf_tref"), 0u);
   EXPECT_EQ(p.count("bias_tref_g"), 1u);
 }
