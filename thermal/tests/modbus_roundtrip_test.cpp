@@ -53,8 +53,9 @@ TEST_P(ChamberOverModbus, ReadReturnsTheSimulatorsProcessValueAndSetpoint) {
   EXPECT_NEAR(r.value().setpoint_c, 45.6, quantum_c(map.setpoint));
   EXPECT_FALSE(r.value().running);
   EXPECT_EQ(r.value().has_product_temp, map.product_temp.has_value());
-  if (map.product_temp)
+  if (map.product_temp) {
     EXPECT_NEAR(r.value().product_temp_c, -12.3 - FakeController::kProductOffsetC, quantum_c(*map.product_temp));
+  }
 }
 
 TEST_P(ChamberOverModbus, WrittenSetpointReachesTheSimulator) {
