@@ -65,7 +65,9 @@ void give_to_server_user(const fs::path& p) {
 
 void copy_tree(const fs::path& from, const fs::path& to) {
   // cp -a keeps the owner (nobody) and the 0700 mode PostgreSQL insists on.
-  Child c = Child::spawn("/bin/cp", {"-a", from.string(), to.string()}, SpawnOptions{.merge_stderr = true});
+  SpawnOptions o;  // not a designated initializer: g++ 12 warns of each member it leaves out
+  o.merge_stderr = true;
+  Child c = Child::spawn("/bin/cp", {"-a", from.string(), to.string()}, o);
   if (c.wait(kCommandLimit) != 0) throw std::runtime_error("PgCluster: cp -a " + from.string() + ": " + c.stdout_text());
 }
 
