@@ -22,7 +22,7 @@ using ats::station::load_plan;
 using ats::station::PlanError;
 using ats::station::PlanLoadOptions;
 
-namespace {
+namespace plan_broken_test {
 
 struct Expected {
   int line;              ///< 1-based line the error must point at
@@ -95,8 +95,6 @@ std::string all_errors(const std::vector<PlanError>& errors) {
   return s;
 }
 
-}  // namespace
-
 TEST_F(BrokenPlans, EveryBrokenFileHasAnExpectationAndEveryExpectationHasAFile) {
   const auto files = broken_files();
   for (const auto& f : files) EXPECT_TRUE(kExpected.count(f)) << f << " has no entry in kExpected";
@@ -144,3 +142,5 @@ TEST_F(BrokenPlans, ErrorsAreReportedInFileOrder) {
   for (std::size_t i = 1; i < result.errors.size(); ++i)
     EXPECT_LE(result.errors[i - 1].line, result.errors[i].line);
 }
+
+}  // namespace plan_broken_test

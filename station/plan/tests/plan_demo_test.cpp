@@ -14,7 +14,7 @@
 namespace fs = std::filesystem;
 using namespace ats::station;
 
-namespace {
+namespace plan_demo_test {
 
 const fs::path kPlansDir = fs::path(ATS_SOURCE_DIR) / "fixtures" / "plans";
 
@@ -36,8 +36,6 @@ std::string errors_text(const PlanLoadResult& r) {
   for (const auto& e : r.errors) s += format_plan_error(e) + "\n";
   return s;
 }
-
-}  // namespace
 
 TEST_F(ShippedPlans, DemoPlanPassesValidation) {
   const auto r = load_plan(kPlansDir / "demo.toml", options());
@@ -169,3 +167,5 @@ TEST(PlanFile, AnUnreadableFileIsOneErrorNamingTheFile) {
   ASSERT_EQ(r.errors.size(), 1u);
   EXPECT_EQ(format_plan_error(r.errors[0]), "/nonexistent/dir/plan.toml: cannot read the plan: no such file");
 }
+
+}  // namespace plan_demo_test
