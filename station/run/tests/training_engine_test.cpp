@@ -97,10 +97,10 @@ class UnitScanner final : public Scanner {
       auto& u = units_[i];
       const double case_c = model_.device_temp_c(static_cast<int>(i));
       s.readings.push_back({u.params().output_channel, ChannelKind::volts_dc,
-                            u.output_volts(t, case_c, g.a_i_g, g.a_p_g, g.a_o_g)});
-      s.readings.push_back({u.params().temp_channel, ChannelKind::temp_c, u.internal_temp_c(t, case_c)});
+                            u.output_volts(t, case_c, g.a_i_g, g.a_p_g, g.a_o_g), ""});
+      s.readings.push_back({u.params().temp_channel, ChannelKind::temp_c, u.internal_temp_c(t, case_c), ""});
     }
-    s.readings.push_back({fixture_channel_, ChannelKind::temp_c, model_.product_temp_c()});
+    s.readings.push_back({fixture_channel_, ChannelKind::temp_c, model_.product_temp_c(), ""});
     std::sort(s.readings.begin(), s.readings.end(), [](auto& a, auto& b) { return a.channel < b.channel; });
     return s;
   }
