@@ -16,10 +16,11 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 add_compile_options(-Wall -Wextra)
 
-# Sanitizer builds, each in a build directory of its own (docs/fuzzing.md):
-#   ATS_SANITIZE=ON (scripts/test --sanitize): everything with AddressSanitizer +
+# Sanitizer builds (docs/fuzzing.md):
+#   ATS_SANITIZE=ON (by hand, any compiler): everything with AddressSanitizer +
 #     UndefinedBehaviorSanitizer, any undefined behaviour aborts the test.
-#   ATS_FUZZ=ON (scripts/fuzz, clang only): the same sanitizers plus libFuzzer's
+#   ATS_FUZZ=ON (scripts/test --sanitize and scripts/fuzz, clang-15, build-asan/: see
+#     scripts/lib/sanitize.sh): the same sanitizers plus libFuzzer's
 #     coverage instrumentation; the target `fuzz` builds tests/fuzz/fuzz_<name>.
 option(ATS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(ATS_FUZZ "Build the libFuzzer targets (clang; implies the sanitizers)" OFF)

@@ -2,8 +2,8 @@
 #
 # Normal build: ats_fuzz_regression_tests runs every seed and every reproducer in
 # findings/ through the targets' property checks (part of ctest).
-# Fuzz build (scripts/fuzz: clang-15, -DATS_FUZZ=ON, its own build directory):
-# one libFuzzer executable fuzz_<name> per target, built by the target `fuzz`.
+# Sanitizer build (scripts/test --sanitize and scripts/fuzz: clang-15, -DATS_FUZZ=ON,
+# build-asan/): also one libFuzzer executable fuzz_<name> per target, built by `fuzz`.
 set(ATS_FUZZ_NAMES csv plan register_map scpi modbus_reply blob blob_c)
 set(ATS_FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
@@ -12,17 +12,19 @@ set(ATS_FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(ATS_FUZZ_BLOB_SOURCES ${ATS_SOURCE_DIR}/reports/src/coeff_blob.cpp
     ${ATS_SOURCE_DIR}/reports/src/coefficient_set.cpp ${ATS_SOURCE_DIR}/reports/src/coeff_json.cpp)
 
+# Built in both trees: in the sanitizer tree (ATS_FUZZ) every seed and finding also runs
+# under ASan + UBSan in `scripts/test --sanitize`.
+set(sources fuzz_regression_test.cpp harness.cpp)
+foreach(n ${ATS_FUZZ_NAMES})
+  list(APPEND sources fuzz_${n}.cpp)
+endforeach()
+add_executable(ats_fuzz_regression_tests ${sources})
+target_link_libraries(ats_fuzz_regression_tests PRIVATE ats_db ats_station_plan ats_station_instruments
+                      ats_thermal ats_reports ats_coeff_c ats_input ats_test_support GTest::gtest_main)
+target_compile_definitions(ats_fuzz_regression_tests PRIVATE ATS_SOURCE_DIR="${ATS_SOURCE_DIR}"
+                           ATS_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+gtest_discover_tests(ats_fuzz_regression_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fuzz TIMEOUT 300)
 if(NOT ATS_FUZZ)
-  set(sources fuzz_regression_test.cpp harness.cpp)
-  foreach(n ${ATS_FUZZ_NAMES})
-    list(APPEND sources fuzz_${n}.cpp)
-  endforeach()
-  add_executable(ats_fuzz_regression_tests ${sources})
-  target_link_libraries(ats_fuzz_regression_tests PRIVATE ats_db ats_station_plan ats_station_instruments
-                        ats_thermal ats_reports ats_coeff_c ats_input ats_test_support GTest::gtest_main)
-  target_compile_definitions(ats_fuzz_regression_tests PRIVATE ATS_SOURCE_DIR="${ATS_SOURCE_DIR}"
-                             ATS_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-  gtest_discover_tests(ats_fuzz_regression_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fuzz TIMEOUT 300)
   return()
 endif()
 
