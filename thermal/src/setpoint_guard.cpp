@@ -8,7 +8,8 @@
 namespace ats::thermal {
 
 namespace {
-std::unexpected<Error> bad(const std::string& msg) { return fatal("limits: " + msg); }
+// Named apart from timeline.cpp's bad(): both files can land in one unity batch.
+std::unexpected<Error> bad_limits(const std::string& msg) { return fatal("limits: " + msg); }
 }  // namespace
 
 Status validate_limits(const ThermalLimits& l) {
@@ -19,13 +20,13 @@ Status validate_limits(const ThermalLimits& l) {
                 {"min_dut_temp_c", l.min_dut_temp_c}, {"max_dut_temp_c", l.max_dut_temp_c},
                 {"max_rate_c_per_min", l.max_rate_c_per_min}, {"max_air_dut_diff_c", l.max_air_dut_diff_c}};
   for (const auto& f : fields)
-    if (!std::isfinite(f.v)) return bad(std::string(f.name) + " must be finite");
-  if (!(l.min_air_temp_c < l.max_air_temp_c)) return bad("min_air_temp_c must be below max_air_temp_c");
-  if (!(l.min_dut_temp_c < l.max_dut_temp_c)) return bad("min_dut_temp_c must be below max_dut_temp_c");
+    if (!std::isfinite(f.v)) return bad_limits(std::string(f.name) + " must be finite");
+  if (!(l.min_air_temp_c < l.max_air_temp_c)) return bad_limits("min_air_temp_c must be below max_air_temp_c");
+  if (!(l.min_dut_temp_c < l.max_dut_temp_c)) return bad_limits("min_dut_temp_c must be below max_dut_temp_c");
   if (l.min_dut_temp_c < l.min_air_temp_c || l.max_dut_temp_c > l.max_air_temp_c)
-    return bad("DUT range [min_dut_temp_c, max_dut_temp_c] must lie inside the air range");
-  if (!(l.max_rate_c_per_min > 0.0)) return bad("max_rate_c_per_min must be > 0");
-  if (!(l.max_air_dut_diff_c > 0.0)) return bad("max_air_dut_diff_c must be > 0");
+    return bad_limits("DUT range [min_dut_temp_c, max_dut_temp_c] must lie inside the air range");
+  if (!(l.max_rate_c_per_min > 0.0)) return bad_limits("max_rate_c_per_min must be > 0");
+  if (!(l.max_air_dut_diff_c > 0.0)) return bad_limits("max_air_dut_diff_c must be > 0");
   return {};
 }
 
