@@ -1,7 +1,9 @@
 // cmd_rig.cpp — `ats rig [--params DIR] [--time-scale N | --stepped] [--plan PLAN] [--port N] [--state FILE]`.
 //
 // Starts the virtual rig (station/include/ats/station/rig/rig.hpp) in this
-// process: chamber simulator on Modbus TCP 127.0.0.1, simulated scanner and
+// process: chamber simulator on Modbus TCP 127.0.0.1 (or, with an ESPEC
+// chamber — the plan's [chamber] protocol or --chamber-protocol — its ESPEC
+// command set on a pty, the Modbus server keeping only the clock), simulated scanner and
 // positioner on pseudo-terminals, simulated accelerometers in the chamber.
 // When every server is up it prints ONE JSON line on stdout:
 //   {"type":"rig_ready","chamber":"tcp://127.0.0.1:15020 unit 1","chamber_port":15020,
@@ -35,6 +37,7 @@ struct RigArgs {
   int port = -1;
   std::string state_file;
   std::optional<std::uint64_t> run_seed;
+  std::string chamber_protocol;
 };
 
 int run_rig(const RigArgs& a) {
@@ -46,6 +49,7 @@ int run_rig(const RigArgs& a) {
   if (a.port >= 0) o.port = a.port;
   o.state_file = a.state_file;
   o.run_seed = a.run_seed;
+  o.chamber_protocol = a.chamber_protocol;
   if (!a.plan_path.empty()) {
     auto loaded = load_plan(a.plan_path);
     if (!loaded.ok()) {
@@ -92,5 +96,8 @@ ATS_REGISTER_COMMAND("rig", 40, [](CLI::App& app) {
   sub->add_option("--run-seed", args->run_seed,
                   "draw every run's run-to-run state from this seed instead of the run's GUID (0 = the devices' own "
                   "seeds): reproducible runs");
+  sub->add_option("--chamber-protocol", args->chamber_protocol,
+                  "serve an ESPEC chamber with this protocol file (name in thermal/protocols, e.g. espec-p300, or a "
+                  "path) on a pty instead of Modbus TCP (default: the plan's [chamber], else Modbus)");
   ats::app::set_run(sub, [args] { return run_rig(*args); });
 });

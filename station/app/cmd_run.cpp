@@ -251,8 +251,8 @@ int run_command(const RunArgs& a) {
     if (!ep) return fail(app::kExitUsage, "--chamber: " + ep.error().message);
     chamber_override = ep.value();
     chamber_source = "given with --chamber";
-  } else if (resumed) {
-    // Resume where the run was: the endpoint its last session used.
+  } else if (resumed && !plan.chamber.is_espec()) {
+    // Resume where the run was: the endpoint its last session used (a Modbus chamber's).
     auto stored = station::stored_chamber_endpoint(dbh, resumed->id);
     if (!stored) return fail(app::kExitRuntime, stored.error().message);
     if (!stored.value().empty()) {
@@ -263,7 +263,9 @@ int run_command(const RunArgs& a) {
       }
     }
   }
-  const std::string chamber_used = chamber_override.value_or(station::chamber_endpoint(plan)).to_string();
+  const std::string chamber_used = plan.chamber.is_espec()
+                                       ? "espec:" + station::espec_endpoint(plan)
+                                       : chamber_override.value_or(station::chamber_endpoint(plan)).to_string();
   station::StationLinks links;
   if (auto st = station::open_station_links(plan, clock, chamber_override, links); !st) {
     if (lease) (void)lease->end(dbh, "links not opened: " + st.error().message);

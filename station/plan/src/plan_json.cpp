@@ -24,18 +24,23 @@ json chamber_json(const ChamberLink& c) {
     j["port"] = tcp->port;
   } else {
     const auto& rtu = std::get<RtuEndpoint>(c.transport);
-    j["transport"] = "rtu";
+    j["transport"] = c.is_espec() ? "serial" : "rtu";
     j["device"] = rtu.device;
     j["baud"] = rtu.baud;
     j["parity"] = std::string(1, rtu.parity);
     j["data_bits"] = rtu.data_bits;
     j["stop_bits"] = rtu.stop_bits;
   }
-  j["unit_id"] = c.unit_id;
-  j["register_map"] = c.register_map_name;
-  j["register_map_path"] = c.register_map.string();
+  if (c.is_espec()) {
+    j["protocol"] = c.protocol_name;
+    j["protocol_path"] = c.protocol_file.string();
+  } else {
+    j["unit_id"] = c.unit_id;
+    j["register_map"] = c.register_map_name;
+    j["register_map_path"] = c.register_map.string();
+    j["byte_timeout_ms"] = c.byte_timeout_ms;
+  }
   j["response_timeout_ms"] = c.response_timeout_ms;
-  j["byte_timeout_ms"] = c.byte_timeout_ms;
   j["retries"] = c.retries;
   j["backoff_ms"] = c.backoff_ms;
   j["outage_to_safe_s"] = c.outage_to_safe_s;

@@ -133,6 +133,7 @@ void VirtualRig::stop() {
     state_saver_.join();
     save_state();
   }
+  if (espec_) espec_->stop();
   if (scanner_) scanner_->stop();
   if (positioner_) positioner_->stop();
   if (server_) server_->stop();
@@ -223,7 +224,13 @@ thermal::Result<std::unique_ptr<VirtualRig>> VirtualRig::start(const RigOptions&
   // ---- chamber server ---------------------------------------------------------
   std::string map_path;
   int port = 0, unit = 1;
-  if (o.plan) {
+  auto espec = rig_espec_chamber(o);
+  if (!espec) return std::unexpected(espec.error());
+  if (espec.value()) {  // ESPEC chamber: the Modbus server keeps the clock (control block) on a free port
+    auto found = thermal::find_register_map("watlow-f4t", "");
+    if (!found) return std::unexpected(found.error());
+    map_path = found.value();
+  } else if (o.plan) {
     map_path = o.plan->chamber.register_map.string();
     unit = o.plan->chamber.unit_id;
     if (const auto* tcp = std::get_if<TcpEndpoint>(&o.plan->chamber.transport)) port = tcp->port;
@@ -243,6 +250,10 @@ thermal::Result<std::unique_ptr<VirtualRig>> VirtualRig::start(const RigOptions&
   rig->server_ = std::make_unique<thermal::ChamberModbusServer>(*p.model, map.value(), sc);
   if (auto st = rig->server_->start(); !st) return std::unexpected(st.error());
   p.server = rig->server_.get();
+  if (espec.value()) {
+    rig->espec_ = std::make_unique<SimEspecServer>(*rig->server_, o.time_scale, espec.value()->protocol);
+    if (auto st = rig->espec_->start(espec.value()->link_path); !st) return std::unexpected(st.error());
+  }
 
   // ---- instruments ------------------------------------------------------------
   const std::string scanner_link = o.plan ? o.plan->scanner.device : o.link_dir + "/scanner";
@@ -275,7 +286,8 @@ thermal::Result<std::unique_ptr<VirtualRig>> VirtualRig::start(const RigOptions&
   if (auto st = rig->scanner_->start(); !st) return std::unexpected(st.error());
 
   RigEndpoints& e = rig->endpoints_;
-  e.chamber = rig->server_->endpoint().to_string();
+  e.chamber = rig->espec_ ? rig->espec_->client_path() : rig->server_->endpoint().to_string();
+  if (espec.value()) e.chamber_protocol = espec.value()->protocol.name;
   e.chamber_port = rig->server_->endpoint().port;
   e.scanner = rig->scanner_->client_path();
   e.positioner = rig->positioner_ ? rig->positioner_->client_path() : "";
@@ -303,6 +315,7 @@ std::string VirtualRig::endpoints_json() const {
   nlohmann::json j{{"type", "rig_ready"},
                    {"chamber", e.chamber},
                    {"chamber_port", e.chamber_port},
+                   {"chamber_protocol", e.chamber_protocol},
                    {"scanner", e.scanner},
                    {"positioner", e.positioner},
                    {"time_mode", e.stepped ? "stepped" : "scaled"},

@@ -40,11 +40,18 @@ struct RtuEndpoint {
 };
 
 /// How the station talks to the chamber controller, and how hard it tries.
+/// A Modbus chamber names a register map (transport "tcp" or "rtu"); an ESPEC
+/// chamber names a protocol file instead (transport "tcp" or "serial", the
+/// serial line kept in RtuEndpoint's device/baud/parity/bits; no unit id).
 struct ChamberLink {
   std::variant<TcpEndpoint, RtuEndpoint> transport;
   int unit_id = 1;                        ///< Modbus unit (slave) id, 1..247
-  std::string register_map_name;          ///< as written in the plan ("watlow-f4t" or a path)
+  std::string register_map_name;          ///< as written in the plan ("watlow-f4t" or a path); "" for ESPEC
   std::filesystem::path register_map;     ///< resolved, existing register-map file
+  std::string protocol_name;              ///< [chamber] protocol as written ("espec-p300" or a path); "" = Modbus
+  std::filesystem::path protocol_file;    ///< resolved, existing protocol file (ESPEC)
+  /// True when the chamber speaks the ESPEC ASCII protocol (a protocol file, no register map).
+  bool is_espec() const { return !protocol_name.empty(); }
   // Same meaning and defaults as ats::thermal::LinkConfig (thermal/link_config.hpp).
   int response_timeout_ms = 500;          ///< wait for the first byte of a reply, ms
   int byte_timeout_ms = 100;              ///< wait between two bytes of one reply, ms
@@ -191,6 +198,10 @@ struct PlanLoadOptions {
 /// <repo>/thermal/register-maps (from the ATS_SOURCE_DIR build definition),
 /// or the ATS_REGISTER_MAP_DIR environment variable when set.
 std::filesystem::path default_register_map_dir();
+
+/// Where a bare chamber protocol name ("espec-p300") is looked up as
+/// <dir>/<name>.toml: <repo>/thermal/protocols, or ATS_PROTOCOL_DIR when set.
+std::filesystem::path default_protocol_dir();
 
 /// Read and validate the plan at `path`. Never throws for bad input: a file that
 /// is not a regular file of at most 1 MiB (input::kMaxConfigFileBytes; a directory,

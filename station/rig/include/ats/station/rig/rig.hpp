@@ -4,6 +4,11 @@
 //   chamber      ChamberModel (fixtures/rig/chamber.toml) behind a
 //                ChamberModbusServer on 127.0.0.1 (port from the plan, or free),
 //                using the plan's register map (default watlow-f4t).
+//                With an ESPEC chamber (the plan's [chamber] protocol, or
+//                RigOptions::chamber_protocol) the same model also answers the
+//                ESPEC command set on a pty (SimEspecServer, at the plan's
+//                chamber device, default /tmp/ats-rig/chamber); the Modbus
+//                server then serves only its time (control block, free port).
 //   devices      one SimAccelerometer per device (fixtures/rig/devices.toml),
 //                mounted on the simulated fixture: case temperature of device i
 //                = ChamberModel::device_temp_c(i); input axis a_i = cos θ,
@@ -31,6 +36,7 @@
 #include "ats/station/plan/plan.hpp"
 #include "ats/station/instruments/positioner.hpp"
 #include "ats/station/sim/sim_accelerometer.hpp"
+#include "ats/station/rig/sim_espec_server.hpp"
 #include "ats/station/rig/sim_positioner_server.hpp"
 #include "ats/station/rig/sim_scanner_server.hpp"
 #include "ats/thermal/chamber_model.hpp"
@@ -64,11 +70,16 @@ struct RigOptions {
   /// draws the same (reproducible tests and demonstrations). 0 = the devices'
   /// own seeds alone. None (default): from the announced GUID.
   std::optional<std::uint64_t> run_seed;
+  /// Without a plan: the chamber speaks this protocol file's ESPEC command set
+  /// (a name in thermal/protocols, e.g. "espec-p300", or a path); "" = Modbus.
+  /// With a plan the plan's [chamber] decides (giving both must agree).
+  std::string chamber_protocol;
 };
 
 struct RigEndpoints {
-  std::string chamber;        ///< "tcp://127.0.0.1:PORT unit 1"
-  int chamber_port = 0;
+  std::string chamber;        ///< "tcp://127.0.0.1:PORT unit 1", or the ESPEC chamber's pty path
+  int chamber_port = 0;       ///< the Modbus server's port (with ESPEC: its control block only)
+  std::string chamber_protocol = "modbus";  ///< "modbus" or the ESPEC protocol file's name
   std::string scanner;        ///< path the station opens
   std::string positioner;     ///< "" when none
   bool stepped = true;
@@ -76,6 +87,16 @@ struct RigEndpoints {
   int devices = 0;
   bool restored = false;      ///< started from its state file
 };
+
+/// The ESPEC chamber the rig serves for `options`: its protocol and the pty
+/// link path; nullopt for a Modbus chamber. Fatal when the protocol file does
+/// not load, the plan's ESPEC chamber is on TCP (the rig serves a pty), or
+/// chamber_protocol and the plan disagree. (sim_espec_server.cpp)
+struct RigEspecChamber {
+  thermal::EspecProtocol protocol;
+  std::string link_path;
+};
+[[nodiscard]] thermal::Result<std::optional<RigEspecChamber>> rig_espec_chamber(const RigOptions& options);
 
 /// Default parameter directory: <repo>/fixtures/rig.
 std::filesystem::path default_rig_params_dir();
@@ -97,6 +118,8 @@ class VirtualRig {
   thermal::ChamberModbusServer& chamber_server() { return *server_; }
   SimScannerServer& scanner_server() { return *scanner_; }
   SimPositionerServer* positioner_server() { return positioner_.get(); }
+  /// The ESPEC face of the chamber; null for a Modbus chamber.
+  SimEspecServer* espec_server() { return espec_.get(); }
   /// Simulated time, s.
   double sim_time_s() const { return server_->sim_time_s(); }
   /// Stop every server (idempotent); saves the state file one last time.
@@ -111,6 +134,7 @@ class VirtualRig {
   std::unique_ptr<thermal::ChamberModbusServer> server_;
   std::unique_ptr<SimScannerServer> scanner_;
   std::unique_ptr<SimPositionerServer> positioner_;
+  std::unique_ptr<SimEspecServer> espec_;
   RigEndpoints endpoints_;
   std::filesystem::path state_file_;
   std::thread state_saver_;

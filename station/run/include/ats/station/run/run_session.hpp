@@ -38,9 +38,15 @@ struct StationLinks {
 /// The plan's chamber endpoint (TCP or RTU) and link settings.
 thermal::ModbusEndpoint chamber_endpoint(const Plan& plan);
 thermal::LinkConfig chamber_link_config(const Plan& plan);
+/// An ESPEC chamber's LineLink endpoint: its serial device, or "tcp://host:port".
+std::string espec_endpoint(const Plan& plan);
 
 /// Connect chamber, scanner (*IDN?), positioner and pick the clock.
-/// `chamber_override` replaces the plan's chamber endpoint (tests, rigs on a free port).
+/// The chamber is Modbus (register map) or ESPEC (protocol file), as the
+/// plan's [chamber] says; a rig is found by its simulator control block
+/// (Modbus) or its answer to SIM? (ESPEC, sim_espec_server.hpp).
+/// `chamber_override` replaces the plan's Modbus chamber endpoint (tests, rigs
+/// on a free port); fatal with an ESPEC chamber.
 /// Fails (message naming the device / endpoint) without leaving anything open.
 [[nodiscard]] thermal::Status open_station_links(const Plan& plan, ClockChoice clock, const std::optional<thermal::ModbusEndpoint>& chamber_override,
                                                  StationLinks& out);
