@@ -1,0 +1,73 @@
+// plan_espec_test.cpp — an ESPEC chamber in a plan: [chamber] protocol names a
+// protocol file (read with the driver's reader), transport "serial" or "tcp";
+// the Modbus keys are refused with the field and why.
+#include "ats/station/plan/plan.hpp"
+#include "ats/station/plan/plan_json.hpp"
+
+#include "ats/test/files.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+namespace plan_espec_test {
+
+using namespace ats::station;
+using ::testing::HasSubstr;
+
+std::string espec_plan() { return ats::test::read_file(ats::test::fixture("fixtures/plans/espec-short.toml")); }
+
+std::string edited(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  if (at == std::string::npos) throw std::runtime_error("plan has no '" + from + "'");
+  return text.replace(at, from.size(), to);
+}
+
+std::string errors_of(const std::string& text) {
+  const auto r = load_plan_text(text, ats::test::fixture("fixtures/plans/p.toml"));
+  std::string out;
+  for (const auto& e : r.errors) out += format_plan_error(e) + "\n";
+  return r.ok() ? "(accepted)" : out;
+}
+
+TEST(PlanEspec, TheShippedEspecPlanNamesTheProtocolFileAndASerialLine) {
+  const auto r = load_plan_text(espec_plan(), ats::test::fixture("fixtures/plans/espec-short.toml"));
+  ASSERT_TRUE(r.ok()) << errors_of(espec_plan());
+  const ChamberLink& c = r.plan->chamber;
+  EXPECT_TRUE(c.is_espec());
+  EXPECT_EQ(c.protocol_name, "espec-p300");
+  EXPECT_EQ(c.protocol_file.filename(), "espec-p300.toml");
+  ASSERT_TRUE(std::holds_alternative<RtuEndpoint>(c.transport));
+  EXPECT_EQ(std::get<RtuEndpoint>(c.transport).baud, 9600);
+  EXPECT_TRUE(c.register_map_name.empty());
+  const auto j = plan_to_json(*r.plan);
+  EXPECT_EQ(j.at("chamber").at("protocol"), "espec-p300");
+  EXPECT_EQ(j.at("chamber").at("transport"), "serial");
+  EXPECT_FALSE(j.at("chamber").contains("register_map"));
+}
+
+TEST(PlanEspec, ModbusKeysAndTransportsAreRefusedWithTheFieldAndWhy) {
+  const std::string t = espec_plan();
+  EXPECT_THAT(errors_of(edited(t, "transport = \"serial\"", "transport = \"rtu\"")),
+              HasSubstr("chamber.transport: expected one of \"tcp\", \"serial\", got \"rtu\""));
+  EXPECT_THAT(errors_of(edited(t, "baud = 9600", "baud = 9600\nunit_id = 1")),
+              HasSubstr("chamber.unit_id: applies only to Modbus chambers (a register_map)"));
+  EXPECT_THAT(errors_of(edited(t, "baud = 9600", "baud = 9600\nregister_map = \"watlow-f4t\"")),
+              HasSubstr("chamber.register_map: applies only to Modbus chambers"));
+  EXPECT_THAT(errors_of(edited(t, "protocol = \"espec-p300\"", "protocol = \"espec-p999\"")),
+              HasSubstr("chamber.protocol: protocol file not found:"));
+  const std::string tcp = edited(edited(t, "transport = \"serial\"", "transport = \"tcp\"\nhost = \"10.0.0.7\"\nport = 5000"),
+                                 "device = \"/tmp/ats-rig-espec/chamber\"\nbaud = 9600\n", "");
+  EXPECT_EQ(errors_of(tcp), "(accepted)");
+  EXPECT_THAT(errors_of(edited(tcp, "port = 5000", "port = 5000\nbaud = 9600")),
+              HasSubstr("chamber.baud: applies only to transport = \"serial\""));
+}
+
+TEST(PlanEspec, AnInvalidProtocolFileIsReportedAtTheProtocolKey) {
+  const auto r = load_plan_text(edited(espec_plan(), "protocol = \"espec-p300\"", "protocol = \"../rig/chamber.toml\""),
+                                ats::test::fixture("fixtures/plans/p.toml"));
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.errors[0].key, "chamber.protocol");
+  EXPECT_THAT(r.errors[0].message, HasSubstr("protocol file is not valid:"));
+}
+
+}  // namespace plan_espec_test
