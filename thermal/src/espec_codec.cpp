@@ -132,11 +132,15 @@ Result<EspecMonitor> parse_mon_reply(std::string_view reply) {
   return m;
 }
 
+std::string espec_decimal_text(double v, int decimals) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
 std::string temp_set_command(double setpoint_c, int decimals) {
   if (!std::isfinite(setpoint_c)) throw std::invalid_argument("temp_set_command: non-finite setpoint");
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "TEMP, S%.*f", decimals, setpoint_c);
-  return buf;
+  return "TEMP, S" + espec_decimal_text(setpoint_c, decimals);
 }
 
 std::string mode_set_command(std::string_view mode) { return "MODE, " + std::string(mode); }

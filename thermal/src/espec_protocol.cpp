@@ -204,13 +204,4 @@ Result<EspecProtocol> load_espec_protocol(const std::string& path) {
 
 std::string builtin_protocol_dir() { return std::string(ATS_SOURCE_DIR) + "/thermal/protocols"; }
 
-std::vector<std::string> builtin_protocol_names() {
-  std::vector<std::string> names;
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator(builtin_protocol_dir(), ec))
-    if (e.path().extension() == ".toml") names.push_back(e.path().stem().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
-
 }  // namespace ats::thermal

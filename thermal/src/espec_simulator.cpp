@@ -4,17 +4,12 @@
 #include "ats/thermal/espec_codec.hpp"
 
 #include <bit>
-#include <cstdio>
 
 namespace ats::thermal {
 
 namespace espec_simulator_text {
 
-std::string one_decimal(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f", v);
-  return buf;
-}
+std::string one_decimal(double v) { return espec_decimal_text(v, 1); }
 
 /// "TEMP, S23.0" / "TEMP,S23.0" → the argument after the comma; nullopt when no comma.
 std::optional<std::string_view> argument_of(std::string_view line, std::string_view head) {

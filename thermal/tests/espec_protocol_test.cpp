@@ -7,6 +7,7 @@
 #include "ats/thermal/espec_simulator.hpp"
 
 #include "ats/test/files.hpp"
+#include "ats/test/text_edit.hpp"
 #include "ats/test/temp_dir.hpp"
 
 #include <gmock/gmock.h>
@@ -21,11 +22,7 @@ using namespace ats::thermal;
 
 std::string p300_text() { return ats::test::read_file(builtin_protocol_dir() + "/espec-p300.toml"); }
 
-std::string edited(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  if (at == std::string::npos) throw std::runtime_error("protocol file has no '" + from + "'");
-  return text.replace(at, from.size(), to);
-}
+using ats::test::replace_once;
 
 std::string error_of(const std::string& text) {
   const auto r = parse_espec_protocol(text, "p.toml");
@@ -45,29 +42,28 @@ TEST(EspecProtocol, TheShippedP300FileLoadsUnverified) {
   EXPECT_EQ(p->identity_query, "ROM?");
   EXPECT_EQ(p->setpoint_decimals, 1);
   EXPECT_LT(p->range_min_c, p->range_max_c);
-  EXPECT_THAT(builtin_protocol_names(), ::testing::Contains("espec-p300"));
 }
 
 TEST(EspecProtocol, ABadFileIsRefusedWithFileLineTableKeyAndWhatWasExpected) {
   const std::string t = p300_text();
   EXPECT_EQ(error_of(t), "(accepted)");
-  EXPECT_THAT(error_of(edited(t, "stop = \"STANDBY\"", "stop = \"PAUSE\"")),
+  EXPECT_THAT(error_of(replace_once(t, "stop = \"STANDBY\"", "stop = \"PAUSE\"")),
               ::testing::MatchesRegex("p\\.toml:[0-9]+: modes\\.stop: expected \"STANDBY\" \\| \"OFF\", got \"PAUSE\""));
-  EXPECT_THAT(error_of(edited(t, "range_max_c = 180.0", "range_max_c = -80.0")),
+  EXPECT_THAT(error_of(replace_once(t, "range_max_c = 180.0", "range_max_c = -80.0")),
               HasSubstr("temperature.range_max_c: must be above range_min_c (-70 °C)"));
-  EXPECT_THAT(error_of(edited(t, "range_max_c = 180.0", "range_max_c = 356.0")),
+  EXPECT_THAT(error_of(replace_once(t, "range_max_c = 180.0", "range_max_c = 356.0")),
               HasSubstr("temperature.range_max_c: expected a temperature in °C in -100..200, got 356"));
-  EXPECT_THAT(error_of(edited(t, "setpoint_decimals = 1", "setpoint_decimals = 4")),
+  EXPECT_THAT(error_of(replace_once(t, "setpoint_decimals = 1", "setpoint_decimals = 4")),
               HasSubstr("temperature.setpoint_decimals: expected an integer in 0..3, got 4"));
-  EXPECT_THAT(error_of(edited(t, "protocol = \"espec\"", "protocol = \"modbus\"")),
+  EXPECT_THAT(error_of(replace_once(t, "protocol = \"espec\"", "protocol = \"modbus\"")),
               HasSubstr("controller.protocol: expected \"espec\", got \"modbus\""));
-  EXPECT_THAT(error_of(edited(t, "\nverified = false", "\n")), HasSubstr("controller.verified: missing"));
-  EXPECT_THAT(error_of(edited(t, "query = \"ROM?\"", "query = \"ROM\"")), HasSubstr("identity.query: expected a query"));
-  EXPECT_THAT(error_of(edited(t, "[modes]", "[modes]\nramp = true")), HasSubstr("modes.ramp: unknown key"));
-  EXPECT_THAT(error_of(edited(t, "[identity]", "[identityy]")), HasSubstr("identityy: unknown key"));
-  EXPECT_THAT(error_of(edited(t, "model = \"ESPEC P-300\"", "model = \"ESPEC\xff\"")), HasSubstr("p.toml:"));
+  EXPECT_THAT(error_of(replace_once(t, "\nverified = false", "\n")), HasSubstr("controller.verified: missing"));
+  EXPECT_THAT(error_of(replace_once(t, "query = \"ROM?\"", "query = \"ROM\"")), HasSubstr("identity.query: expected a query"));
+  EXPECT_THAT(error_of(replace_once(t, "[modes]", "[modes]\nramp = true")), HasSubstr("modes.ramp: unknown key"));
+  EXPECT_THAT(error_of(replace_once(t, "[identity]", "[identityy]")), HasSubstr("identityy: unknown key"));
+  EXPECT_THAT(error_of(replace_once(t, "model = \"ESPEC P-300\"", "model = \"ESPEC\xff\"")), HasSubstr("p.toml:"));
   // The line is the key's line in the file.
-  const std::string bad = edited(t, "setpoint_decimals = 1", "setpoint_decimals = \"one\"");
+  const std::string bad = replace_once(t, "setpoint_decimals = 1", "setpoint_decimals = \"one\"");
   const auto line = 1 + std::count(bad.begin(), bad.begin() + static_cast<long>(bad.find("setpoint_decimals =")), '\n');
   EXPECT_EQ(error_of(bad), "p.toml:" + std::to_string(line) + ": temperature.setpoint_decimals: expected an integer");
 }

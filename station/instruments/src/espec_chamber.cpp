@@ -6,18 +6,13 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <thread>
 
 namespace ats::station {
 
 namespace espec_chamber_text {
 
-std::string temp_text(double v) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.2f", v);
-  return buf;
-}
+std::string temp_text(double v) { return thermal::espec_decimal_text(v, 2); }
 
 /// °F → °C, for the message that names a controller set to °F.
 double f_to_c(double f) { return (f - 32.0) * 5.0 / 9.0; }

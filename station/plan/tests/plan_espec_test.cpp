@@ -5,6 +5,7 @@
 #include "ats/station/plan/plan_json.hpp"
 
 #include "ats/test/files.hpp"
+#include "ats/test/text_edit.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -16,11 +17,7 @@ using ::testing::HasSubstr;
 
 std::string espec_plan() { return ats::test::read_file(ats::test::fixture("fixtures/plans/espec-short.toml")); }
 
-std::string edited(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  if (at == std::string::npos) throw std::runtime_error("plan has no '" + from + "'");
-  return text.replace(at, from.size(), to);
-}
+using ats::test::replace_once;
 
 std::string errors_of(const std::string& text) {
   const auto r = load_plan_text(text, ats::test::fixture("fixtures/plans/p.toml"));
@@ -47,23 +44,23 @@ TEST(PlanEspec, TheShippedEspecPlanNamesTheProtocolFileAndASerialLine) {
 
 TEST(PlanEspec, ModbusKeysAndTransportsAreRefusedWithTheFieldAndWhy) {
   const std::string t = espec_plan();
-  EXPECT_THAT(errors_of(edited(t, "transport = \"serial\"", "transport = \"rtu\"")),
+  EXPECT_THAT(errors_of(replace_once(t, "transport = \"serial\"", "transport = \"rtu\"")),
               HasSubstr("chamber.transport: expected one of \"tcp\", \"serial\", got \"rtu\""));
-  EXPECT_THAT(errors_of(edited(t, "baud = 9600", "baud = 9600\nunit_id = 1")),
+  EXPECT_THAT(errors_of(replace_once(t, "baud = 9600", "baud = 9600\nunit_id = 1")),
               HasSubstr("chamber.unit_id: applies only to Modbus chambers (a register_map)"));
-  EXPECT_THAT(errors_of(edited(t, "baud = 9600", "baud = 9600\nregister_map = \"watlow-f4t\"")),
+  EXPECT_THAT(errors_of(replace_once(t, "baud = 9600", "baud = 9600\nregister_map = \"watlow-f4t\"")),
               HasSubstr("chamber.register_map: applies only to Modbus chambers"));
-  EXPECT_THAT(errors_of(edited(t, "protocol = \"espec-p300\"", "protocol = \"espec-p999\"")),
+  EXPECT_THAT(errors_of(replace_once(t, "protocol = \"espec-p300\"", "protocol = \"espec-p999\"")),
               HasSubstr("chamber.protocol: protocol file not found:"));
-  const std::string tcp = edited(edited(t, "transport = \"serial\"", "transport = \"tcp\"\nhost = \"10.0.0.7\"\nport = 5000"),
+  const std::string tcp = replace_once(replace_once(t, "transport = \"serial\"", "transport = \"tcp\"\nhost = \"10.0.0.7\"\nport = 5000"),
                                  "device = \"/tmp/ats-rig-espec/chamber\"\nbaud = 9600\n", "");
   EXPECT_EQ(errors_of(tcp), "(accepted)");
-  EXPECT_THAT(errors_of(edited(tcp, "port = 5000", "port = 5000\nbaud = 9600")),
+  EXPECT_THAT(errors_of(replace_once(tcp, "port = 5000", "port = 5000\nbaud = 9600")),
               HasSubstr("chamber.baud: applies only to transport = \"serial\""));
 }
 
 TEST(PlanEspec, AnInvalidProtocolFileIsReportedAtTheProtocolKey) {
-  const auto r = load_plan_text(edited(espec_plan(), "protocol = \"espec-p300\"", "protocol = \"../rig/chamber.toml\""),
+  const auto r = load_plan_text(replace_once(espec_plan(), "protocol = \"espec-p300\"", "protocol = \"../rig/chamber.toml\""),
                                 ats::test::fixture("fixtures/plans/p.toml"));
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.errors[0].key, "chamber.protocol");

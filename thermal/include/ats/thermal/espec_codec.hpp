@@ -68,6 +68,9 @@ std::optional<Error> espec_refusal(std::string_view reply, std::string_view comm
 /// the guard never gives one).
 std::string temp_set_command(double setpoint_c, int decimals);
 
+/// `v` with `decimals` decimals ("%.*f"), as the wire and ATS's messages write it.
+std::string espec_decimal_text(double v, int decimals);
+
 /// "MODE, CONSTANT".
 std::string mode_set_command(std::string_view mode);
 

@@ -55,7 +55,4 @@ struct EspecProtocol {
 /// Directory of the protocol files shipped with ATS: <ATS_SOURCE_DIR>/thermal/protocols.
 std::string builtin_protocol_dir();
 
-/// Names (file stems) of the shipped protocol files, sorted.
-std::vector<std::string> builtin_protocol_names();
-
 }  // namespace ats::thermal
