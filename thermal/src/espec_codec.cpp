@@ -1,12 +1,14 @@
 // espec_codec.cpp — ESPEC command text and reply parsing (espec_codec.hpp).
 #include "ats/thermal/espec_codec.hpp"
 
+#include "ats/input/number_text.hpp"
 #include "ats/input/text.hpp"
+
+#include <algorithm>
 
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
 #include <vector>
 
@@ -133,9 +135,8 @@ Result<EspecMonitor> parse_mon_reply(std::string_view reply) {
 }
 
 std::string espec_decimal_text(double v, int decimals) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
+  static constexpr const char* kFormats[] = {"%.0f", "%.1f", "%.2f", "%.3f"};  // the protocol file's 0..3 decimals
+  return input::number_text(kFormats[std::clamp(decimals, 0, 3)], v);
 }
 
 std::string temp_set_command(double setpoint_c, int decimals) {

@@ -2,6 +2,7 @@
 #include "ats/thermal/espec_protocol.hpp"
 
 #include "ats/input/file.hpp"
+#include "ats/input/number_text.hpp"
 #include "ats/input/text.hpp"
 
 #include <toml++/toml.h>
@@ -96,11 +97,7 @@ class Fields {
     return static_cast<int>(v);
   }
 
-  static std::string fmt(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", v);
-    return buf;
-  }
+  static std::string fmt(double v) { return input::number_text("%g", v); }
 
  private:
   const std::string& file_;
