@@ -33,6 +33,10 @@ constexpr std::string_view kSchemaV5 =
 #include "schema_v5.sql.inc"
     ;
 
+constexpr std::string_view kSchemaV6 =
+#include "schema_v6.sql.inc"
+    ;
+
 constexpr std::array kMigrations{
     Migration{1, "initial schema: stations, lots, devices, runs, samples, events, fits, views",
               kSchemaV1},
@@ -44,6 +48,8 @@ constexpr std::array kMigrations{
               kSchemaV4},
     Migration{5, "fit lineage: request key, incomplete mark, calibrated range, pins",
               kSchemaV5},
+    Migration{6, "traceability: run instruments (identity, endpoint, asset, calibration), firmware loads",
+              kSchemaV6},
 };
 static_assert(kMigrations.size() == static_cast<std::size_t>(kSchemaVersion),
               "one migration per schema version");

@@ -50,7 +50,7 @@ int run_info(const std::string& db_option, bool json) {
   out["schema_version"] = db.value().schema_version();
   out["supported_schema_version"] = ats::db::kSchemaVersion;
   for (const char* table : {"stations", "lots", "devices", "runs", "samples", "chamber_log", "events",
-                            "fits", "coefficient_sets", "run_parameters"}) {
+                            "fits", "coefficient_sets", "run_parameters", "run_instruments", "firmware_loads"}) {
     auto n = db.value().query_int(std::string("SELECT count(*) FROM ") + table);
     if (!n) {
       std::cerr << "ats db info: " << n.error().message << "\n";

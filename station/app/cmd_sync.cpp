@@ -47,9 +47,9 @@ void print_text(const central::SyncReport& r, bool copy) {
     std::printf("samples: %lld rows by %s in %.3f s (%.0f rows/s)\n", static_cast<long long>(r.sample_rows),
                 copy ? "COPY" : "multi-row INSERT", r.sample_seconds, per_s(r.sample_rows, r.sample_seconds));
   std::printf("fits: %d new, %d already central, %d waiting for their runs; parameters: %d run(s) new, %d replaced "
-              "by a refit; exports: %d new, %d already central\n",
+              "by a refit; exports: %d new, %d already central; firmware loads: %d new, %d already central\n",
               r.fits_new, r.fits_present, r.fits_waiting, r.parameter_runs_new, r.parameter_runs_replaced,
-              r.exports_new, r.exports_present);
+              r.exports_new, r.exports_present, r.loads_new, r.loads_present);
   std::printf("done: %lld rows in %.3f s (%.0f rows/s)\n", static_cast<long long>(r.rows), r.seconds,
               per_s(r.rows, r.seconds));
   for (const auto& x : r.refusals)
@@ -72,6 +72,8 @@ json summary_json(const central::SyncReport& r, bool copy) {
           {"parameter_runs_replaced", r.parameter_runs_replaced},
           {"exports_new", r.exports_new},
           {"exports_present", r.exports_present},
+          {"loads_new", r.loads_new},
+          {"loads_present", r.loads_present},
           {"devices_new", r.devices_new},
           {"rows", r.rows},
           {"sample_rows", r.sample_rows},

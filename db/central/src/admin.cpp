@@ -64,7 +64,7 @@ Result<CentralSummary> summarize(Connection& c) {
   out.schema_version = v.value();
   if (out.schema_version == 0) return out;
   for (const char* t : {"stations", "lots", "devices", "runs", "run_devices", "samples", "chamber_log", "events", "fits",
-                        "fit_runs", "coefficient_sets", "run_parameters"}) {
+                        "fit_runs", "coefficient_sets", "run_parameters", "run_instruments", "firmware_loads"}) {
     auto n = c.query(std::string("SELECT count(*) FROM ") + t);
     if (!n) return std::unexpected(n.error());
     out.counts.emplace_back(t, n.value().integer(0, 0));

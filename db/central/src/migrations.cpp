@@ -13,10 +13,16 @@ constexpr std::string_view kCentralV1 =
 #include "central_v1.sql.inc"
     ;
 
+constexpr std::string_view kCentralV2 =
+#include "central_v2.sql.inc"
+    ;
+
 constexpr std::array kMigrations{
     CentralMigration{1, "central store: stations, lots, devices, runs, samples by month, events, fits, "
                         "exports, parameters, logins, roles, the station views",
                      kCentralV1},
+    CentralMigration{2, "traceability: run instruments (identity, endpoint, asset, calibration), firmware loads",
+                     kCentralV2},
 };
 static_assert(kMigrations.size() == static_cast<std::size_t>(kCentralSchemaVersion),
               "one migration per central schema version");

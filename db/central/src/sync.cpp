@@ -96,6 +96,7 @@ Result<SyncReport> sync_store(db::Database& local, Connection& central, const Sy
   if (s) s = detail::sync_fits(cx);
   if (s) s = detail::sync_parameters(cx);
   if (s) s = detail::sync_exports(cx);
+  if (s) s = detail::sync_firmware_loads(cx);
   (void)local.exec("COMMIT");
   if (!s) return std::unexpected(s.error());
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -69,5 +69,6 @@ Status sync_runs(Context& cx);          ///< finished runs with their rows
 Status sync_fits(Context& cx);          ///< fits and fit_runs
 Status sync_parameters(Context& cx);    ///< run_parameters
 Status sync_exports(Context& cx);       ///< coefficient_sets
+Status sync_firmware_loads(Context& cx);  ///< firmware_loads (by guid)
 
 }  // namespace ats::db::central::detail

@@ -1,5 +1,5 @@
 // sync_runs.cpp — phase 2 of a sync: finished runs with their devices, samples, chamber
-// log and events, each run wholly inside one transaction (small runs share one).
+// log, events and instruments, each run wholly inside one transaction (small runs share one).
 #include "sync_context.hpp"
 
 #include <chrono>
@@ -258,6 +258,10 @@ Status write_run_children(Context& cx, const LocalRun& r, Written& w) {
     if (!n) return std::unexpected(n.error());
     w.rows += n.value();
   }
+  // The run's instruments (station schema v6): few rows, always with the run.
+  auto n = copy_run_rows(cx, sync_table("run_instruments"), r.id, "id", "", "");
+  if (!n) return std::unexpected(n.error());
+  w.rows += n.value();
   return {};
 }
 

@@ -108,6 +108,34 @@ constexpr std::array kRunParameters{
     SyncColumn{"fit_id", T::integer, "fits"},
 };
 
+constexpr std::array kRunInstruments{
+    SyncColumn{"run_id", T::integer, "runs"},
+    SyncColumn{"role", T::text},
+    SyncColumn{"endpoint", T::text},
+    SyncColumn{"identity", T::text},
+    SyncColumn{"serial", T::text},
+    SyncColumn{"asset", T::text},
+    SyncColumn{"asset_serial", T::text},
+    SyncColumn{"calibration_due", T::text},
+    SyncColumn{"provides", T::text},
+    SyncColumn{"matched_by", T::text},
+    SyncColumn{"calibration", T::text},
+    SyncColumn{"expired_allowed", T::integer},
+    SyncColumn{"time_s", T::real},
+    SyncColumn{"recorded_at", T::timestamp},
+};
+constexpr std::array kFirmwareLoads{
+    SyncColumn{"guid", T::uuid},
+    SyncColumn{"device_serial", T::text},
+    SyncColumn{"crc32", T::integer},
+    SyncColumn{"result", T::text},
+    SyncColumn{"detail", T::text},
+    SyncColumn{"port", T::text},
+    SyncColumn{"blob_path", T::text},
+    SyncColumn{"loaded_by", T::text},
+    SyncColumn{"loaded_at", T::timestamp},
+};
+
 const std::array kTables{
     SyncTable{"stations", kStations},
     SyncTable{"lots", kLots},
@@ -121,6 +149,8 @@ const std::array kTables{
     SyncTable{"fit_runs", kFitRuns},
     SyncTable{"coefficient_sets", kCoefficientSets},
     SyncTable{"run_parameters", kRunParameters},
+    SyncTable{"run_instruments", kRunInstruments},
+    SyncTable{"firmware_loads", kFirmwareLoads},
 };
 
 constexpr std::string_view kOwnId = "a station's own row id; the central store numbers its rows";
@@ -149,6 +179,8 @@ constexpr std::array kNotCarried{
     NotCarried{"fit_pins", "*", "a station's hand choice of a current fit (`ats fit --pin`); the central store applies "
                                 "the rule to the fits it holds (docs/central-store.md)"},
     NotCarried{"coefficient_sets", "id", kOwnId},
+    NotCarried{"run_instruments", "id", kOwnId},
+    NotCarried{"firmware_loads", "id", kOwnId},
 };
 
 }  // namespace

@@ -28,7 +28,7 @@ struct sqlite3;
 namespace ats::db {
 
 /// Schema version this build reads and writes (PRAGMA user_version).
-inline constexpr int kSchemaVersion = 5;
+inline constexpr int kSchemaVersion = 6;
 
 struct OpenOptions {
   /// Apply missing migrations. When false, a file older than kSchemaVersion is

@@ -21,7 +21,7 @@
 namespace ats::db::central {
 
 /// Central schema version this build reads and writes.
-inline constexpr int kCentralSchemaVersion = 1;
+inline constexpr int kCentralSchemaVersion = 2;
 
 struct CentralMigration {
   int version;                   ///< schema version after this migration

@@ -12,7 +12,9 @@
 //      server stopped, network gone) leaves each run either wholly there or absent;
 //   3. fits whose runs are all central (fit + fit_runs, one transaction each);
 //   4. each central run's parameters (run_parameters), a run's set in one transaction;
-//   5. exported coefficient sets whose fit is central.
+//   5. exported coefficient sets whose fit is central;
+//   6. every firmware load (firmware_loads, by its guid; one transaction).
+// A run carries its instruments (run_instruments) with its events in step 2.
 // Idempotent: a run is recognised by its GUID, a fit by (device, created_at, model), an
 // export by (fit, device, format, exported_at); a second sync writes nothing.
 // Refusals (never an overwrite): a run whose GUID is central with other content (any
@@ -81,6 +83,7 @@ struct SyncReport {
   int fits_new = 0, fits_present = 0, fits_waiting = 0;
   int parameter_runs_new = 0, parameter_runs_replaced = 0;
   int exports_new = 0, exports_present = 0;
+  int loads_new = 0, loads_present = 0;  ///< firmware_loads
   int devices_new = 0;
   std::int64_t rows = 0;          ///< every row written
   std::int64_t sample_rows = 0;   ///< of which samples
