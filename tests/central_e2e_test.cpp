@@ -12,6 +12,7 @@
 #include "ats/db/database.hpp"
 #include "ats/db/repository.hpp"
 #include "ats/db/statement.hpp"
+#include "ats/station/rig/sim_scanner_server.hpp"
 #include "ats/test/child.hpp"
 #include "ats/test/files.hpp"
 #include "ats/test/json_lines.hpp"
@@ -158,6 +159,11 @@ TEST(CentralEndToEnd, ThreeStationsOnThreeRigsSyncAndAnEngineerComparesThemOnThe
   EXPECT_EQ(f.text("SELECT string_agg(name, ',' ORDER BY name) FROM stations"), "ST-1,ST-2,ST-3");
   EXPECT_EQ(f.text("SELECT count(*) FROM runs"), "3");
   EXPECT_EQ(partial_runs(f), "0");
+  // Each run carried its instruments (chamber, scanner, positioner), synced by the station logins.
+  EXPECT_EQ(f.text("SELECT count(*) FROM run_instruments"), "9");
+  EXPECT_EQ(f.text("SELECT count(DISTINCT run_id) FROM run_instruments WHERE role = 'scanner' AND identity = '" +
+                   station::SimScannerOptions{}.identity + "'"),
+            "3");
 
   // A quality engineer, read-only, across the stations.
   const test::Ran cmp = f.ats({"trend", "--compare", "station", "--param", "bias_tref_g", "--db", f.url("eng"), "--json"});

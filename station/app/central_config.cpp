@@ -2,6 +2,7 @@
 #include "central_config.hpp"
 
 #include "ats/input/file.hpp"
+#include "ats/station/plan/station_file.hpp"
 #include "ats/input/text.hpp"
 
 #include <toml++/toml.h>
@@ -17,12 +18,7 @@ std::string at(const std::filesystem::path& p, const toml::node& n) {
 
 }  // namespace
 
-std::filesystem::path station_config_path(const std::string& given) {
-  if (!given.empty()) return given;
-  if (const char* env = std::getenv("ATS_STATION_CONFIG"); env != nullptr && *env != '\0') return env;
-  std::error_code ec;
-  return std::filesystem::exists("station.toml", ec) ? std::filesystem::path("station.toml") : std::filesystem::path();
-}
+std::filesystem::path station_config_path(const std::string& given) { return station::find_station_file(given); }
 
 std::optional<CentralTarget> read_central_config(const std::filesystem::path& path, std::string& error) {
   error.clear();

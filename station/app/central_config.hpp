@@ -6,7 +6,8 @@
 //   sync_after_run = true                               # `ats run` syncs when a run ends
 //
 // The station config is the file given (--station-config FILE), else $ATS_STATION_CONFIG,
-// else ./station.toml when it exists. Other sections of that file belong to other
+// else ./station.toml, else /etc/ats/station.toml when it exists (station::find_station_file).
+// Other sections of that file ([station], [[instrument]]: station_file.hpp) belong to other
 // commands and are not read here.
 #pragma once
 
@@ -23,7 +24,7 @@ struct CentralTarget {
 };
 
 /// The station config file to read ("" = none): `given`, else $ATS_STATION_CONFIG, else
-/// ./station.toml if it exists.
+/// ./station.toml, else /etc/ats/station.toml if it exists.
 std::filesystem::path station_config_path(const std::string& given);
 
 /// The [central] section of `path`. nullopt with `error` = "FILE:LINE: key 'url': …" when

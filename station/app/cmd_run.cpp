@@ -1,6 +1,13 @@
 // cmd_run.cpp — `ats run PLAN [--db FILE] [--json] [--clock auto|real|rig] [--chamber ENDPOINT]`
 //               `ats run --resume RUN [--db FILE] [--json] ...`
-//               [--sync [--sync-to URL] [--station-config FILE]]: then `ats sync` (cmd_sync.hpp)
+//               [--sync [--sync-to URL]] [--station FILE] [--allow-expired-calibration] [--operator NAME]
+//
+// The station file (--station FILE, alias --station-config; station_file.hpp) names the
+// station's instruments with asset numbers and calibration due dates: once the links are
+// open (identified, nothing driven) each instrument is matched to it by the serial of its
+// identity and recorded in run_instruments; one past its due date refuses the run (stored
+// as aborted with the reason, exit 1) unless --allow-expired-calibration (then recorded).
+// --sync: then `ats sync` (cmd_sync.hpp) to the [central] of the same file.
 //
 // Validates the plan (every error, then exit 1, before anything moves),
 // checks the sampling interval against one sample's duration, connects the
@@ -39,9 +46,11 @@
 // sampling / a device failed its verdict; 3 connection or store failure,
 // aborted or interrupted run.
 #include "central_config.hpp"
+#include "cli_common.hpp"
 #include "cmd_sync.hpp"
 #include "command_registry.hpp"
 #include "json_output.hpp"
+#include "text_argument.hpp"
 
 #include "ats/db/database.hpp"
 #include "ats/db/repository.hpp"
@@ -55,6 +64,7 @@
 #include "ats/db/leases.hpp"
 #include "ats/station/run/run_db.hpp"
 #include "ats/station/run/run_lease.hpp"
+#include "ats/station/run/run_instruments.hpp"
 #include "ats/station/run/run_session.hpp"
 #include "ats/station/run/version.hpp"
 
@@ -67,6 +77,7 @@
 #include <iterator>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <memory>
 
 namespace {
@@ -83,7 +94,9 @@ struct RunArgs {
   bool json = false;
   bool sync = false;            ///< --sync: push the finished run to the central store
   std::string sync_to;          ///< --sync-to URL (default: [central] of the station config)
-  std::string station_config;   ///< --station-config FILE
+  std::string station_config;   ///< --station FILE (also --station-config): assets, calibration, [central]
+  bool allow_expired = false;   ///< --allow-expired-calibration
+  std::string operator_name;    ///< --operator NAME (the plan's [station] operator when not given)
 };
 
 /// After the run: sync the store when asked (--sync, --sync-to, or [central] sync_after_run).
@@ -177,6 +190,42 @@ double wall_s() {
   return duration<double>(steady_clock::now().time_since_epoch()).count();
 }
 
+/// A run refused before anything was driven (an instrument past its calibration): the
+/// run is stored as aborted with its instruments and the reason, nothing else.
+/// The run record of a new run of `plan`: the operator from --operator, else the plan's.
+db::NewRun new_run(const station::Plan& plan, const RunArgs& a) {
+  db::NewRun nr;
+  nr.station = plan.station_id;
+  nr.operator_name = a.operator_name.empty() ? plan.operator_name : a.operator_name;
+  nr.plan_path = plan.path.string();
+  nr.plan_toml = plan.source_text;
+  nr.software_version = station::software_version();
+  return nr;
+}
+
+int refuse_run(db::Database& dbh, const std::filesystem::path& db_path, const station::Plan& plan, const RunArgs& a,
+               const station::InstrumentCheck& instruments, const std::string& why) {
+  auto ref = db::create_run(dbh, new_run(plan, a));
+  if (!ref) return fail(app::kExitRuntime, ref.error().message);
+  if (auto st = station::record_run_instruments(dbh, ref.value().id, 0.0, instruments); !st)
+    return fail(app::kExitRuntime, st.error().message);
+  db::NewEvent ev;
+  ev.run_id = ref.value().id;
+  ev.kind = db::EventKind::fault;
+  ev.message = "refused: " + why;
+  ev.detail_json = ats::app::json_text(nlohmann::json{{"refused", "calibration_expired"}, {"expired", instruments.expired}}, -1);
+  if (auto e = db::add_event(dbh, ev); !e) return fail(app::kExitRuntime, e.error().message);
+  if (auto st = db::set_run_status(dbh, ref.value().id, db::RunStatus::aborted); !st)
+    return fail(app::kExitRuntime, st.error().message);
+  if (a.json)
+    std::cout << ats::app::json_text(nlohmann::json{{"type", "summary"}, {"run_id", ref.value().id},
+                                                    {"guid", ref.value().guid}, {"status", "aborted"},
+                                                    {"reason", "refused: " + why}, {"samples", 0}},
+                                     -1)
+              << std::endl;
+  return fail(app::kExitBadInput, "run " + ref.value().guid + " refused (" + db_path.string() + "): " + why);
+}
+
 int run_command(const RunArgs& a) {
   install_signals();
   const auto db_path = a.db_path.empty() ? db::default_database_path() : std::filesystem::path(a.db_path);
@@ -191,6 +240,16 @@ int run_command(const RunArgs& a) {
       for (const auto& e : loaded.errors) std::cerr << station::format_plan_error(e) << "\n";
       return app::kExitBadInput;
     }
+  }
+  // ---- the station file: assets and calibration dates (station_file.hpp) ------
+  std::optional<station::StationFile> station_file;
+  if (const auto sf_path = station::find_station_file(a.station_config); !sf_path.empty()) {
+    auto sf = station::load_station_file(sf_path);
+    if (!sf.ok()) {
+      for (const auto& e : sf.errors) std::cerr << station::format_plan_error(e) << "\n";
+      return app::kExitBadInput;
+    }
+    station_file = std::move(sf.station);
   }
   auto database = db::Database::open(db_path);
   if (!database) return fail(app::kExitRuntime, database.error().message);
@@ -272,6 +331,21 @@ int run_command(const RunArgs& a) {
     const bool chamber_failed = st.error().message.find(chamber_used) != std::string::npos;
     return fail(app::kExitRuntime, st.error().message + (chamber_failed ? " (" + chamber_source + ")" : ""));
   }
+  // Connected and identified, nothing driven: which instruments these are, and their calibration.
+  const std::chrono::year_month_day today = station::local_today();
+  const station::StationFile* sf = station_file ? &*station_file : nullptr;
+  const station::InstrumentCheck instruments =
+      station::check_instruments(station::link_identities(links), sf, today, a.allow_expired);
+  if (instruments.refused()) {
+    std::string why = "calibration expired: ";
+    for (std::size_t i = 0; i < instruments.expired.size(); ++i) why += (i ? "; " : "") + instruments.expired[i];
+    why += "; nothing was driven (recalibrate, or give --allow-expired-calibration to run anyway)";
+    if (resumed) {
+      if (lease) (void)lease->end(dbh, "refused: " + why);
+      return fail(app::kExitBadInput, "--resume " + resumed->guid + ": " + why);
+    }
+    return refuse_run(dbh, db_path, plan, a, instruments, why);
+  }
 
   // ---- the run record ---------------------------------------------------------
   db::RowId run_id = 0;
@@ -283,13 +357,7 @@ int run_command(const RunArgs& a) {
     if (auto st = db::set_run_status(dbh, run_id, db::RunStatus::running); !st) return fail(app::kExitRuntime, st.error().message);
   } else {
     (void)db::mark_interrupted_runs(dbh, plan.station_id);
-    db::NewRun nr;
-    nr.station = plan.station_id;
-    nr.operator_name = plan.operator_name;
-    nr.plan_path = plan.path.string();
-    nr.plan_toml = plan.source_text;
-    nr.software_version = station::software_version();
-    auto ref = db::create_run(dbh, nr);
+    auto ref = db::create_run(dbh, new_run(plan, a));
     if (!ref) return fail(app::kExitRuntime, ref.error().message);
     run_id = ref.value().id;
     guid = ref.value().guid;
@@ -388,6 +456,38 @@ int run_command(const RunArgs& a) {
                                      : ""),
                         ats::app::json_text(start_detail, -1));
   if (!a.json) printer.message("run " + guid + (resumed ? " (resumed)" : "") + ", clock " + links.clock_name);
+  if (auto st = station::record_run_instruments(dbh, run_id, t_now_s, instruments); !st)
+    return fail(app::kExitRuntime, st.error().message);
+  for (const auto& line : instruments.notes) {
+    recorder.record_event(t_now_s, db::EventKind::warning, "instruments: " + line);
+    printer.message("instruments: " + line);
+  }
+  for (const auto& line : instruments.expired) {
+    const std::string text = "calibration expired, run allowed by --allow-expired-calibration: " + line;
+    recorder.record_event(t_now_s, db::EventKind::warning, text,
+                          ats::app::json_text(nlohmann::json{{"allow_expired_calibration", true}}, -1));
+    printer.message(text);
+  }
+  // A reconnect that finds another instrument at the endpoint adds its row (run_instruments.hpp).
+  std::map<std::string, std::string> recorded_identity;
+  for (const auto& row : instruments.rows) recorded_identity[row.role] = row.identity;
+  eo.on_link_restored = [&](const station::LinkChange& c) {
+    const std::string role = station::instrument_name(c.which);
+    const std::string now_id = station::current_identity(links, role);
+    if (now_id == recorded_identity[role]) return;
+    const std::string was = recorded_identity[role];
+    recorded_identity[role] = now_id;
+    std::vector<station::InstrumentIdentity> ids;
+    for (const auto& id : station::link_identities(links))
+      if (id.role == role) ids.push_back(id);
+    const auto again = station::check_instruments(ids, sf, today, a.allow_expired);
+    const std::string text = "the " + role + " reconnected as another instrument: \"" + now_id + "\" (was \"" + was +
+                             "\"); recorded" + (again.expired.empty() ? "" : "; " + again.expired.front());
+    recorder.record_event(c.time_s, db::EventKind::warning, text);
+    printer.message(text);
+    if (auto st = station::record_run_instruments(dbh, run_id, c.time_s, again); !st)
+      printer.message("store: " + st.error().message);
+  };
 
   station::EngineInstruments io{links.chamber.get(), links.scanner.get(), links.positioner.get()};
   station::RunEngine engine(plan, io, *links.clock, recorder, eo);
@@ -474,7 +574,12 @@ ATS_REGISTER_COMMAND("run", 30, [](CLI::App& app) {
   sub->add_option("--chamber", args->chamber, "override the plan's chamber endpoint, e.g. tcp://127.0.0.1:15020");
   sub->add_flag("--sync", args->sync, "when the run ends, sync the store to the central store (ats sync)");
   sub->add_option("--sync-to", args->sync_to, "central store for --sync (default: [central] url of the station config)");
-  sub->add_option("--station-config", args->station_config,
-                  "station config with a [central] section (default $ATS_STATION_CONFIG, else ./station.toml)");
+  sub->add_option("--station,--station-config", args->station_config,
+                  "station file: instruments, asset numbers, calibration dates, [central] (default "
+                  "$ATS_STATION_CONFIG, else ./station.toml, else /etc/ats/station.toml)");
+  sub->add_flag("--allow-expired-calibration", args->allow_expired,
+                "run even when an instrument is past its calibration due date (recorded with the run)");
+  sub->add_option("--operator", args->operator_name, "who runs it (default: the plan's [station] operator)")
+      ->check(ats::app::text_argument());
   ats::app::set_run(sub, [args] { return run_command(*args); });
 });

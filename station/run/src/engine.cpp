@@ -485,6 +485,7 @@ struct RunEngine::Impl {
             nlohmann::json{{"instrument", instrument_name(c.which)}, {"down_for_s", c.down_for_s},
                            {"attempts", c.attempts}, {"restored_at_s", c.time_s}}.dump());
       message(c.message);
+      if (e.options_.on_link_restored) e.options_.on_link_restored(c);
     }
   }
 

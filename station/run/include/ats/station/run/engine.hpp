@@ -55,6 +55,7 @@
 #pragma once
 
 #include "ats/station/run/deadline.hpp"
+#include "ats/station/run/link_supervisor.hpp"
 #include "ats/station/plan/plan.hpp"
 #include "ats/station/instruments/positioner.hpp"
 #include "ats/station/run/progress.hpp"
@@ -113,6 +114,9 @@ struct EngineOptions {
   std::function<void(const Transition&)> on_state;
   /// Called after every sample with the run time, s (tests inject faults here).
   std::function<void(double run_time_s, std::uint64_t k)> after_sample;
+  /// A lost link came back (after its event): `ats run` reads the identity again
+  /// (run_instruments.hpp) and records an instrument that changed.
+  std::function<void(const LinkChange&)> on_link_restored;
 };
 
 struct RunSummary {
