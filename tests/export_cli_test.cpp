@@ -12,6 +12,9 @@
 
 #include <gtest/gtest.h>
 
+#include <pwd.h>
+#include <unistd.h>
+
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -215,7 +218,7 @@ TEST_F(ExportCli, EachFormatIsWrittenAndRecordedWithTheBlobItCarriesItsCrcPathAn
   }
 }
 
-TEST_F(ExportCli, DefaultIsTheCurrentFitWrittenUnderOutExportBySerialAndFitAndExportedByUser) {
+TEST_F(ExportCli, DefaultIsTheCurrentFitWrittenUnderOutExportBySerialAndFitAndExportedByTheLoginName) {
   db::RowId first = 0, latest = 0;
   const db::RowId dev = add_device(kSerial, good_fit(), &first);
   add_device(kSerial, good_fit(), &latest);
@@ -227,7 +230,14 @@ TEST_F(ExportCli, DefaultIsTheCurrentFitWrittenUnderOutExportBySerialAndFitAndEx
   EXPECT_EQ(decode(slurp(expected)).fit_id, static_cast<std::uint64_t>(latest));
   const auto rows = exports(dev);
   ASSERT_EQ(rows.size(), 1u);
-  EXPECT_EQ(rows[0].exported_by, "tester");
+  // The login name, not $USER (the child runs with USER=tester): anyone can set $USER.
+  char login[256] = {};
+  const passwd* pw = getpwuid(geteuid());
+  const std::string expected_by = getlogin_r(login, sizeof login) == 0 && login[0] != '\0' ? login
+                                  : pw != nullptr                                          ? pw->pw_name
+                                                                                           : "unknown";
+  ASSERT_NE(expected_by, "tester");
+  EXPECT_EQ(rows[0].exported_by, expected_by);
   EXPECT_NE(r.out.find("recorded as coefficient set"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("not compensated by firmware: K2 undetermined"), std::string::npos) << r.out;
   // nothing else left in the directory (no temporary file)

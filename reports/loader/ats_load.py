@@ -12,15 +12,27 @@ Steps (docs/coefficients.md, "Loading a unit"):
   5. verify: `CRC?` equals the blob's CRC, `READ` returns the same bytes, which parse, and
      carry the expected serial. Only then report success.
 
+With --db FILE (an ATS store, schema 6 or later: `ats db init --db FILE`), every attempt that
+reached the unit is recorded in its firmware_loads table (docs/schema.md): unit serial, the
+blob's CRC-32, the result (loaded / refused / failed) and its message, port, blob path, who
+(--by, default the login name) and when (UTC). The store is checked before anything is sent.
+
 Exit codes: 0 loaded and verified; 1 bad blob, wrong serial or verification failed;
-2 usage; 3 port or protocol failure (cannot open, timeout, garbled reply).
+2 usage; 3 port or protocol failure (cannot open, timeout, garbled reply), or the store
+given with --db cannot be opened or written.
 Only the standard library and pyserial (Debian python3-serial) are used.
 """
 import argparse
+import datetime
 import json
 import math
+import os
+import pwd
+import sqlite3
 import struct
 import sys
+import urllib.parse
+import uuid
 import zlib
 
 FORMAT_VERSIONS = (1, 2)  # 1: K0, K1; 2: + lag, hysteresis, rate term, rate estimate
@@ -228,6 +240,55 @@ def load(unit, blob, serial):
             "fit_guid": fields["fit_guid"]}
 
 
+class StoreError(Exception):
+    """The store given with --db cannot be used."""
+
+
+def login_name():
+    """Who runs the loader: the session's login name, else the process's account (not $USER)."""
+    try:
+        return os.getlogin()
+    except OSError:
+        try:
+            return pwd.getpwuid(os.geteuid()).pw_name
+        except KeyError:
+            return "unknown"
+
+
+def open_store(path):
+    """An existing ATS store holding firmware_loads (created by `ats`, never here)."""
+    if not os.path.isfile(path):
+        raise StoreError(f"{path}: no such database file (create it with `ats db init --db {path}`)")
+    try:
+        con = sqlite3.connect(f"file:{urllib.parse.quote(os.path.abspath(path))}?mode=rw", uri=True,
+                              timeout=5.0)
+        found = con.execute("SELECT count(*) FROM sqlite_master WHERE type = 'table' "
+                            "AND name = 'firmware_loads'").fetchone()[0]
+    except sqlite3.Error as e:
+        raise StoreError(f"{path}: not an ATS store: {e}") from e
+    if found != 1:
+        con.close()
+        raise StoreError(f"{path}: the store has no firmware_loads table (an older schema): "
+                         f"`ats db init --db {path}` migrates it")
+    return con
+
+
+def record_load(con, serial, crc32, result, detail, port, blob_path, by):
+    """One firmware_loads row (schema v6, docs/schema.md); returns its guid."""
+    guid = str(uuid.uuid4())
+    now = datetime.datetime.now(datetime.timezone.utc)
+    loaded_at = now.strftime("%Y-%m-%dT%H:%M:%S.") + f"{now.microsecond // 1000:03d}Z"
+    try:
+        with con:
+            con.execute("INSERT INTO firmware_loads(guid, device_serial, crc32, result, detail, port, "
+                        "blob_path, loaded_by, loaded_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                        (guid, serial, crc32, result, detail, port, os.path.abspath(blob_path), by,
+                         loaded_at))
+    except sqlite3.Error as e:
+        raise StoreError(f"cannot record the load: {e}") from e
+    return guid
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(
         prog="ats_load", description="Write an ATS coefficient blob to a unit and verify it "
@@ -238,7 +299,10 @@ def main(argv=None):
     ap.add_argument("--baud", type=int, default=115200, help="baud rate (default 115200)")
     ap.add_argument("--timeout-s", type=float, default=3.0, help="per-reply timeout, s")
     ap.add_argument("--json", action="store_true", help="print the report as JSON on stdout")
+    ap.add_argument("--db", help="ATS store (SQLite) in which every load is recorded (firmware_loads)")
+    ap.add_argument("--by", help="who loads (default: the login name)")
     args = ap.parse_args(argv)
+    by = args.by if args.by else login_name()
 
     def fail(code, message):
         print(f"ats_load: {message}", file=sys.stderr)
@@ -256,15 +320,36 @@ def main(argv=None):
     if fields["device_serial"] != args.serial:
         return fail(EXIT_BAD_INPUT, f"{args.blob}: blob is for serial "
                     f"{fields['device_serial']!r}, not {args.serial!r}; refusing to write")
+    store = None
+    if args.db:
+        try:
+            store = open_store(args.db)
+        except StoreError as e:
+            return fail(EXIT_RUNTIME, f"--db {e}; nothing sent")
+
+    def outcome(code, result, message):
+        """Record the attempt (with --db), then print `message` when it failed."""
+        if store is not None:
+            try:
+                record_load(store, args.serial, fields["crc32"], result,
+                            "" if result == "loaded" else message, args.port, args.blob, by)
+            except StoreError as e:
+                return fail(EXIT_RUNTIME, f"--db {args.db}: {e}" +
+                            ("; the unit IS loaded and verified" if result == "loaded" else ""))
+        return code if result == "loaded" else fail(code, message)
+
     try:
         with Unit(args.port, args.baud, args.timeout_s) as unit:
             report = load(unit, blob, args.serial)
     except UnitError as e:
-        return fail(EXIT_BAD_INPUT, f"{args.port}: unit refused the blob: {e.name}: {e.text}")
+        return outcome(EXIT_BAD_INPUT, "refused", f"{args.port}: unit refused the blob: {e.name}: {e.text}")
     except VerifyError as e:
-        return fail(EXIT_BAD_INPUT, f"{args.port}: verification failed: {e}")
+        return outcome(EXIT_BAD_INPUT, "failed", f"{args.port}: verification failed: {e}")
     except LinkError as e:
-        return fail(EXIT_RUNTIME, str(e))
+        return outcome(EXIT_RUNTIME, "failed", str(e))
+    report["by"] = by
+    if outcome(EXIT_OK, "loaded", "") != EXIT_OK:
+        return EXIT_RUNTIME
     if args.json:
         print(json.dumps(report))
     else:

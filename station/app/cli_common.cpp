@@ -3,6 +3,9 @@
 
 #include "command_registry.hpp"
 
+#include <pwd.h>
+#include <unistd.h>
+
 #include <charconv>
 #include <cstdio>
 #include <iostream>
@@ -98,6 +101,14 @@ CLI::Validator row_id(std::string what) {
         return "expected a " + what + " id, a positive integer such as 12, got '" + text + "'";
       },
       "ID");
+}
+
+std::string person_or_login(const std::string& given) {
+  if (!given.empty()) return given;
+  char name[256] = {};
+  if (getlogin_r(name, sizeof name) == 0 && name[0] != '\0') return name;
+  if (const passwd* pw = getpwuid(geteuid()); pw != nullptr && pw->pw_name != nullptr) return pw->pw_name;
+  return "unknown";
 }
 
 }  // namespace ats::app

@@ -33,6 +33,11 @@ std::expected<db::Database, int> open_existing_store(std::string_view command, c
 /// invalid_argument are the user's input (1), everything else a store failure (3).
 int exit_code_for(const db::Error& e);
 
+/// Who does it: `given` (--by, --operator) when not empty, else the login name — the
+/// name the session was logged in as (getlogin), else the account of the process
+/// (getpwuid(geteuid())), else "unknown". $USER is not read: anyone can set it.
+std::string person_or_login(const std::string& given);
+
 /// Print "ats <command>: <message>" on stderr and return `code`.
 int fail(std::string_view command, int code, std::string_view message);
 

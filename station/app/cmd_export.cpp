@@ -32,7 +32,6 @@
 #include "ats/station/jobs/fit_lineage.hpp"
 
 #include <nlohmann/json.hpp>
-#include <pwd.h>
 #include <unistd.h>
 
 #include <cctype>
@@ -79,15 +78,6 @@ std::string hex32(std::uint32_t v) {
 }
 
 std::string num(double v) { return nlohmann::json(v).dump(); }  // shortest round-trip form
-
-/// Who exports: --by, else $USER / $LOGNAME, else the account name.
-std::string exporter(const std::string& by) {
-  if (!by.empty()) return by;
-  for (const char* var : {"USER", "LOGNAME"})
-    if (const char* v = std::getenv(var); v != nullptr && *v != '\0') return v;
-  if (const passwd* pw = getpwuid(geteuid()); pw != nullptr && pw->pw_name != nullptr) return pw->pw_name;
-  return "unknown";
-}
 
 /// A serial number as a file-name part: anything but [A-Za-z0-9._-] becomes '_'.
 std::string file_safe(std::string s) {
@@ -236,7 +226,7 @@ int run_export(const ExportArgs& a) {
   row.device_id = dev.value().id;
   row.format = "ats-coef-v" + std::to_string(set.value().format_version) + "-" + a.format;
   row.blob.assign(bin.begin(), bin.end());
-  row.exported_by = exporter(a.by);
+  row.exported_by = ats::app::person_or_login(a.by);
   row.crc32 = crc;
   row.output_path = to_stdout ? "" : out.string();
 
@@ -435,7 +425,7 @@ ATS_REGISTER_COMMAND("export", 60, [](CLI::App& app) {
   auto* output = sub->add_option("-o,--output", a->output,
                                  "file to write, or a folder (ending in /) for the default name "
                                  "(default out/export/<SN>-fit<ID>.<json|h|bin>; - = stdout)");
-  auto* by = sub->add_option("--by", a->by, "who exports (default: $USER)")->check(ats::app::text_argument());
+  auto* by = sub->add_option("--by", a->by, "who exports (default: the login name)")->check(ats::app::text_argument());
   auto* list = sub->add_flag("--list", a->list, "list the device's recorded exports (with --device)");
   auto* check = sub->add_option("--check", a->check, "decode and check a blob file; exit 1 with the reason if bad");
   auto* serial = sub->add_option("--serial", a->serial, "with --check: the serial the blob must carry")

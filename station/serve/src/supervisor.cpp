@@ -253,6 +253,8 @@ thermal::Status Supervisor::launch_locked(Watch& w, const Plan& plan, const std:
                  {"run", rec.plan_file.string(), "--db", fs::absolute(options_.db_path).string(), "--json"},
                  rec.log_file,
                  rec.err_file};
+  // The start form's operator is the run's (`ats run --operator`), whatever the plan says.
+  if (!by.empty()) spec.args.insert(spec.args.end(), {"--operator", by});
   auto pid = spawn_detached(spec);
   if (!pid) return std::unexpected(pid.error());
   rec.pid = pid.value();
