@@ -123,6 +123,9 @@ db::Result<RunReport> build_run_report(db::Database& db, db::RowId run_id, const
   auto events = db::events_for_run(db, run_id);
   if (!events) return std::unexpected(events.error());
   view.events = std::move(events.value());
+  auto instruments = db::run_instruments_for_run(db, run_id);
+  if (!instruments) return std::unexpected(instruments.error());
+  view.instruments = std::move(instruments.value());
   view.limits = plan_limits_from_toml(view.run.plan_toml);
   const db::RunRecord& run = view.run;
 
@@ -157,6 +160,7 @@ db::Result<RunReport> build_run_report(db::Database& db, db::RowId run_id, const
                              : d.fit_record ? "unreadable fit " + std::to_string(d.fit_record->id) : "none"});
   }
   page.add_table(std::move(dt));
+  detail::add_instruments_table(page, view);
   if (out.devices_with_fit == 0)
     page.add_note("No fit stored for this run \u2014 run `ats fit --run " + std::to_string(run.id) +
                   "`. The profile, raw outputs and events are shown.");

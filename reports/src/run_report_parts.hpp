@@ -2,6 +2,7 @@
 #pragma once
 
 #include "ats/db/records.hpp"
+#include "ats/db/run_instruments.hpp"
 #include "ats/fit/fit_types.hpp"
 #include "ats/reports/html_page.hpp"
 #include "ats/reports/run_report.hpp"
@@ -38,6 +39,7 @@ struct RunView {
   std::vector<RunDeviceView> devices;
   std::vector<db::ChamberLogEntry> chamber_log;
   std::vector<db::EventRecord> events;
+  std::vector<db::RunInstrument> instruments;  ///< run_instruments, in the order recorded
   PlanLimits limits;
 };
 
@@ -78,6 +80,10 @@ void add_verdict_section(HtmlPage& page, const RunView& view);
 void add_fit_section(HtmlPage& page, const RunView& view);
 /// Every event: time since start, kind, message (run_report_sections.cpp).
 void add_events_section(HtmlPage& page, const RunView& view);
+/// The instruments table (run_instruments): role, identity as reported, endpoint, asset,
+/// calibration due and state (expired red, allowed expired amber), how it was matched;
+/// a line saying so when the run recorded none (runs before schema v6, imports).
+void add_instruments_table(HtmlPage& page, const RunView& view);
 
 /// j[key] when j is an object that has it, else a null JSON value.
 const nlohmann::json& member_of(const nlohmann::json& j, const char* key);

@@ -2,7 +2,8 @@
 //
 // Sections (each built from the database through ats::db public headers):
 //  1. Run: id, GUID, station, operator, status, start/end, software, plan path; devices
-//     (serial, model, lot, slot, channel, load resistor, samples, fit).
+//     (serial, model, lot, slot, channel, load resistor, samples, fit); instruments
+//     (run_instruments: identity as reported, endpoint, asset, calibration).
 //  2. Thermal profile: chamber setpoint, air and product temperature (chamber_log) and
 //     each device's DUT sensor (or fixture) temperature against time since start (h).
 //  3. Per device: output against temperature, one chart per positioner angle, readings
