@@ -45,8 +45,9 @@ bool is_tcp_endpoint(std::string_view endpoint) { return endpoint.starts_with("t
 thermal::Result<std::unique_ptr<LineLink>> make_line_link(const std::string& endpoint, const SerialSettings& serial,
                                                            LineEnding ending) {
   if (is_tcp_endpoint(endpoint)) {
-    // The TCP transport lands with issue #19's SCPI-over-LAN work; until then say so.
-    return thermal::fatal("endpoint \"" + endpoint + "\": TCP line links are not available in this build");
+    auto address = parse_tcp_endpoint(endpoint);
+    if (!address) return std::unexpected(address.error());
+    return make_tcp_link(std::move(address).value(), ending);
   }
   return make_serial_link(endpoint, serial, ending);
 }

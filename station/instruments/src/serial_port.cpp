@@ -1,11 +1,10 @@
-// serial_port.cpp — termios setup and poll()-based line I/O.
+// serial_port.cpp — termios setup, the device lock; line I/O in fd_line_io.cpp.
 #include "ats/station/instruments/serial_port.hpp"
 
 #include "ats/station/instruments/instrument_settings.hpp"
-#include "ats/station/instruments/scpi.hpp"
+#include "fd_line_io.hpp"
 
 #include <cerrno>
-#include <chrono>
 #include <cstring>
 #include <stdexcept>
 
@@ -13,7 +12,6 @@
 #include <sstream>
 
 #include <fcntl.h>
-#include <poll.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
@@ -27,9 +25,11 @@ using thermal::OutcomeKind;
 using thermal::Result;
 using thermal::Status;
 using thermal::fatal;
-using thermal::retryable;
 
 namespace {
+
+constexpr detail::FdKind kSerial{.socket = false, .hung_up = "device hung up"};
+static_assert(SerialPort::kMaxLineBytes == detail::kMaxLineBytes);
 
 /// The termios constant of each rate of kSerialBaudRates (the table decides what is supported).
 bool baud_to_speed(int baud, speed_t& speed) {
@@ -46,11 +46,6 @@ bool baud_to_speed(int baud, speed_t& speed) {
     case 230400: speed = B230400; return true;
     default: return false;
   }
-}
-
-int remaining_ms(std::chrono::steady_clock::time_point deadline) {
-  auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-  return left.count() < 0 ? 0 : static_cast<int>(left.count());
 }
 
 /// "pid 1234 (ats run plan.toml)" of the process holding a flock on `fd`'s
@@ -181,76 +176,21 @@ Status SerialPort::write_line(std::string_view line, int timeout_ms) {
   if (fd_ < 0) return fatal("serial " + device_ + ": write on a closed port");
   std::string out(line);
   out += '\n';
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
-  std::size_t sent = 0;
-  while (sent < out.size()) {
-    const ssize_t n = ::write(fd_, out.data() + sent, out.size() - sent);
-    if (n > 0) {
-      sent += static_cast<std::size_t>(n);
-      continue;
-    }
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0 && errno != EAGAIN) return std::unexpected(sys_error(OutcomeKind::fatal, "write failed", errno));
-    pollfd p{fd_, POLLOUT, 0};
-    const int left = remaining_ms(deadline);
-    if (left == 0 || ::poll(&p, 1, left) == 0) {
-      return retryable("serial " + device_ + ": write of \"" + scpi::printable(line) + "\" timed out after " +
-                           std::to_string(timeout_ms) + " ms");
-    }
-  }
+  if (auto s = detail::write_all(fd_, kSerial, out, timeout_ms, "serial " + device_, line); !s) return s;
   ::tcdrain(fd_);
   return {};
 }
 
 Result<std::string> SerialPort::read_line(int timeout_ms) {
   if (fd_ < 0) return fatal("serial " + device_ + ": read on a closed port");
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
-  for (;;) {
-    const auto eol = buffer_.find('\n');
-    if (eol != std::string::npos) {
-      std::string line = buffer_.substr(0, eol);
-      buffer_.erase(0, eol + 1);
-      if (!line.empty() && line.back() == '\r') line.pop_back();
-      return line;
-    }
-    if (buffer_.size() > kMaxLineBytes) {
-      buffer_.clear();
-      return retryable("serial " + device_ + ": line longer than " +
-                           std::to_string(kMaxLineBytes) + " bytes without '\\n'");
-    }
-    pollfd p{fd_, POLLIN, 0};
-    const int left = remaining_ms(deadline);
-    const int ready = left == 0 ? 0 : ::poll(&p, 1, left);
-    if (ready < 0 && errno == EINTR) continue;
-    if (ready < 0) return std::unexpected(sys_error(OutcomeKind::fatal, "poll failed", errno));
-    if (ready == 0) {
-      std::string msg = "serial " + device_ + ": no reply line within " + std::to_string(timeout_ms) + " ms";
-      if (!buffer_.empty()) msg += " (partial text \"" + scpi::printable(buffer_) + "\")";
-      return retryable(msg);
-    }
-    if (p.revents & (POLLERR | POLLNVAL)) {
-      return fatal("serial " + device_ + ": device error (poll revents " +
-                       std::to_string(p.revents) + ")");
-    }
-    char chunk[512];
-    const ssize_t n = ::read(fd_, chunk, sizeof chunk);
-    if (n > 0) {
-      buffer_.append(chunk, static_cast<std::size_t>(n));
-    } else if (n == 0 || (n < 0 && errno == EIO)) {
-      return fatal("serial " + device_ + ": device hung up");
-    } else if (errno != EAGAIN && errno != EINTR) {
-      return std::unexpected(sys_error(OutcomeKind::fatal, "read failed", errno));
-    }
-  }
+  return detail::read_line(fd_, kSerial, buffer_, timeout_ms, "serial " + device_);
 }
 
 void SerialPort::discard_input() {
   buffer_.clear();
   if (fd_ < 0) return;
   ::tcflush(fd_, TCIFLUSH);
-  char chunk[512];
-  while (::read(fd_, chunk, sizeof chunk) > 0) {
-  }
+  detail::drain_input(fd_, buffer_);
 }
 
 }  // namespace ats::station

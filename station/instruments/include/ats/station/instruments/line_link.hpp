@@ -66,6 +66,42 @@ enum class LineEnding { lf, crlf };
 std::unique_ptr<LineLink> make_serial_link(std::string device, SerialSettings settings,
                                            LineEnding ending = LineEnding::lf);
 
+/// Host and port of a "tcp://host:port" endpoint.
+struct TcpAddress {
+  std::string host;  ///< name, IPv4 dotted quad or IPv6 address (without the brackets)
+  int port = 0;      ///< 1 … 65535
+};
+
+/// Parse "tcp://host:port" or "tcp://[ipv6]:port". Fails fatal quoting the
+/// text and saying what was expected when the host is missing or the port is
+/// not a number 1…65535.
+[[nodiscard]] thermal::Result<TcpAddress> parse_tcp_endpoint(std::string_view endpoint);
+
+/// "tcp://10.0.0.5:5025", "tcp://[::1]:5025".
+std::string tcp_endpoint_text(const TcpAddress& address);
+
+/// How a TCP link connects and notices a peer that went away.
+struct TcpLinkOptions {
+  int connect_timeout_ms = 3000;  ///< open() gives up (fatal) when not connected by then
+  /// TCP keep-alive: a silent peer is probed after keepalive_idle_s, every
+  /// keepalive_interval_s, and the connection fails after keepalive_probes
+  /// unanswered probes (the next read or write then fails fatal). The station's
+  /// scans are a heartbeat too: a reply that does not come times out.
+  int keepalive_idle_s = 5;
+  int keepalive_interval_s = 2;
+  int keepalive_probes = 3;
+};
+
+/// A LineLink over a TCP socket (a LAN instrument's raw socket, e.g. SCPI on
+/// port 5025): non-blocking connect within options.connect_timeout_ms,
+/// TCP_NODELAY (each command line leaves at once), keep-alive. Lines are
+/// framed as on a serial line (same limits and messages, prefixed with the
+/// endpoint). A peer that closes the connection or resets it is fatal; open()
+/// again to reconnect. No device lock: a TCP instrument's one owner is the
+/// run's lease.
+std::unique_ptr<LineLink> make_tcp_link(TcpAddress address, LineEnding ending = LineEnding::lf,
+                                        TcpLinkOptions options = {});
+
 /// True when `endpoint` is written "tcp://…".
 bool is_tcp_endpoint(std::string_view endpoint);
 
