@@ -1,4 +1,4 @@
-// positioner.cpp — serial positioner driver and the settle-wait policy.
+// positioner.cpp — SCPI positioner driver (over a LineLink) and the settle-wait policy.
 #include "ats/station/instruments/positioner.hpp"
 
 #include "ats/station/instruments/scpi.hpp"
@@ -45,20 +45,28 @@ Status wait_until_settled(Positioner& positioner, thermal::Clock& clock, double 
   return {};
 }
 
-SerialPositioner::SerialPositioner(SerialPositionerOptions options) : options_(std::move(options)) {}
+ScpiPositioner::ScpiPositioner(ScpiPositionerOptions options) : options_(std::move(options)) {}
 
-std::string SerialPositioner::endpoint() const { return "scpi:" + options_.device + "@" + describe(options_.serial); }
+std::string ScpiPositioner::endpoint() const {
+  if (is_tcp_endpoint(options_.device)) return "scpi:" + options_.device;
+  return "scpi:" + options_.device + "@" + describe(options_.serial);
+}
 
-Status SerialPositioner::connect() {
-  if (auto s = port_.open(options_.device, options_.serial); !s) return s;
+Status ScpiPositioner::connect() {
+  if (!link_) {
+    auto made = make_line_link(options_.device, options_.serial);
+    if (!made) return std::unexpected(Error{made.error().kind, "positioner: " + made.error().message});
+    link_ = std::move(made).value();
+  }
+  if (auto s = link_->open(); !s) return s;
   auto id = query("*IDN?");
   if (!id) {
-    port_.close();
+    link_->close();
     return std::unexpected(id.error());
   }
   const auto& r = id.value();
   if (std::count(r.begin(), r.end(), ',') != 3) {
-    port_.close();
+    link_->close();
     return fatal("positioner " + endpoint() + ": *IDN? reply \"" + scpi::printable(r) +
                      "\" is not \"maker,model,serial,firmware\"");
   }
@@ -66,20 +74,27 @@ Status SerialPositioner::connect() {
   return {};
 }
 
-Result<std::string> SerialPositioner::query(const std::string& command) {
-  port_.discard_input();
-  if (auto s = port_.write_line(command, options_.reply_timeout_ms); !s) {
-    return std::unexpected(Error{s.error().kind, "positioner " + endpoint() + ": " + command + ": " + s.error().message});
-  }
-  auto line = port_.read_line(options_.reply_timeout_ms);
+void ScpiPositioner::disconnect() {
+  if (link_) link_->close();
+}
+
+Status ScpiPositioner::send(const std::string& command) {
+  if (!link_) return fatal("positioner " + endpoint() + ": " + command + ": not connected");
+  auto s = link_->write_line(command, options_.reply_timeout_ms);
+  if (!s) return std::unexpected(Error{s.error().kind, "positioner " + endpoint() + ": " + command + ": " + s.error().message});
+  return s;
+}
+
+Result<std::string> ScpiPositioner::query(const std::string& command) {
+  if (link_) link_->discard_input();
+  if (auto s = send(command); !s) return std::unexpected(s.error());
+  auto line = link_->read_line(options_.reply_timeout_ms);
   if (!line) return std::unexpected(Error{line.error().kind, "positioner " + endpoint() + ": " + command + ": " + line.error().message});
   return line;
 }
 
-Status SerialPositioner::send_checked(const std::string& command) {
-  if (auto s = port_.write_line(command, options_.reply_timeout_ms); !s) {
-    return std::unexpected(Error{s.error().kind, "positioner " + endpoint() + ": " + command + ": " + s.error().message});
-  }
+Status ScpiPositioner::send_checked(const std::string& command) {
+  if (auto s = send(command); !s) return s;
   auto reply = query("SYST:ERR?");
   if (!reply) return std::unexpected(reply.error());
   const auto e = scpi::parse_queue_error(reply.value());
@@ -93,7 +108,7 @@ Status SerialPositioner::send_checked(const std::string& command) {
   return {};
 }
 
-Status SerialPositioner::move_to_deg(double angle_deg) {
+Status ScpiPositioner::move_to_deg(double angle_deg) {
   if (!(angle_deg >= options_.min_angle_deg && angle_deg <= options_.max_angle_deg)) {
     return fatal("positioner " + endpoint() + ": angle " + std::to_string(angle_deg) +
                      " deg outside travel " + std::to_string(options_.min_angle_deg) + " to " +
@@ -104,7 +119,7 @@ Status SerialPositioner::move_to_deg(double angle_deg) {
   return send_checked(cmd);
 }
 
-Result<double> SerialPositioner::angle_deg() {
+Result<double> ScpiPositioner::angle_deg() {
   auto reply = query("POS:ANGL?");
   if (!reply) return std::unexpected(reply.error());
   const auto v = scpi::parse_number(reply.value());
@@ -115,7 +130,7 @@ Result<double> SerialPositioner::angle_deg() {
   return *v;
 }
 
-Result<bool> SerialPositioner::settled() {
+Result<bool> ScpiPositioner::settled() {
   auto reply = query("POS:SETT?");
   if (!reply) return std::unexpected(reply.error());
   if (reply.value() == "1") return true;
@@ -124,10 +139,10 @@ Result<bool> SerialPositioner::settled() {
                        scpi::printable(reply.value()) + "\" is not 0 or 1");
 }
 
-Status SerialPositioner::stop() { return send_checked("POS:STOP"); }
+Status ScpiPositioner::stop() { return send_checked("POS:STOP"); }
 
-Status SerialPositioner::reconnect() {
-  port_.close();
+Status ScpiPositioner::reconnect() {
+  disconnect();
   return connect();
 }
 

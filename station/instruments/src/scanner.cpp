@@ -1,4 +1,4 @@
-// scanner.cpp — SCPI scanner driver over a serial line.
+// scanner.cpp — SCPI scanner driver over a LineLink (serial line or TCP).
 #include "ats/station/instruments/scanner.hpp"
 
 #include "ats/station/instruments/instrument_settings.hpp"
@@ -83,36 +83,53 @@ Status validate(const ScanConfig& c) {
 
 ScpiScanner::ScpiScanner(ScpiScannerOptions options) : options_(std::move(options)) {}
 
-std::string ScpiScanner::endpoint() const { return "scpi:" + options_.device + "@" + describe(options_.serial); }
+std::string ScpiScanner::endpoint() const {
+  if (is_tcp_endpoint(options_.device)) return "scpi:" + options_.device;
+  return "scpi:" + options_.device + "@" + describe(options_.serial);
+}
 
 Status ScpiScanner::connect() {
-  if (auto s = port_.open(options_.device, options_.serial); !s) return s;
+  if (!link_) {
+    auto made = make_line_link(options_.device, options_.serial);
+    if (!made) return std::unexpected(Error{made.error().kind, "scanner: " + made.error().message});
+    link_ = std::move(made).value();
+  }
+  if (auto s = link_->open(); !s) return s;
   auto id = identify();
   if (!id) {
-    port_.close();
+    link_->close();
     return std::unexpected(id.error());
   }
   identity_ = id.value();
   return {};
 }
 
+void ScpiScanner::disconnect() {
+  if (link_) link_->close();
+}
+
 Status ScpiScanner::reconnect() {
-  port_.close();
+  disconnect();
   config_.reset();
   layout_.clear();
   return connect();
 }
 
 Status ScpiScanner::send(const std::string& command) {
-  auto s = port_.write_line(command, options_.reply_timeout_ms);
+  if (!link_) return fatal("scanner " + endpoint() + ": " + command + ": not connected");
+  auto s = link_->write_line(command, options_.reply_timeout_ms);
   if (!s) return std::unexpected(Error{s.error().kind, "scanner " + endpoint() + ": " + command + ": " + s.error().message});
   return s;
 }
 
+Status ScpiScanner::send_fresh(const std::string& command) {
+  if (link_) link_->discard_input();  // a late reply to an earlier query must not be taken for this one
+  return send(command);
+}
+
 Result<std::string> ScpiScanner::query(const std::string& command, int timeout_ms) {
-  port_.discard_input();  // a late reply to an earlier query must not be taken for this one
-  if (auto s = send(command); !s) return std::unexpected(s.error());
-  auto line = port_.read_line(timeout_ms);
+  if (auto s = send_fresh(command); !s) return std::unexpected(s.error());
+  auto line = link_->read_line(timeout_ms);
   if (!line) return std::unexpected(Error{line.error().kind, "scanner " + endpoint() + ": " + command + ": " + line.error().message});
   last_raw_ = line.value();
   return line;
@@ -151,8 +168,7 @@ Status ScpiScanner::check_error_queue(const std::string& context) {
 }
 
 Status ScpiScanner::announce_rig_run(const std::string& guid) {
-  port_.discard_input();
-  if (auto s = send("SYSTem:RIG:RUN \"" + guid + "\""); !s) return s;
+  if (auto s = send_fresh("SYSTem:RIG:RUN \"" + guid + "\""); !s) return s;
   return check_error_queue("SYSTem:RIG:RUN");
 }
 
@@ -175,9 +191,8 @@ Status ScpiScanner::configure(const ScanConfig& config) {
   std::vector<int> all = config.volts_channels;
   all.insert(all.end(), config.temp_channels.begin(), config.temp_channels.end());
   commands.push_back("ROUT:SCAN " + scpi::format_channel_list(all));
-  port_.discard_input();
-  for (const auto& c : commands) {
-    if (auto s = send(c); !s) return s;
+  for (std::size_t i = 0; i < commands.size(); ++i) {
+    if (auto s = i == 0 ? send_fresh(commands[i]) : send(commands[i]); !s) return s;
   }
   if (auto s = check_error_queue("configuration"); !s) return s;
 

@@ -1,4 +1,4 @@
-// positioner_test.cpp — SerialPositioner ↔ SimPositionerServer over a pty, in stepped sim time.
+// positioner_test.cpp — ScpiPositioner ↔ SimPositionerServer over a pty, in stepped sim time.
 #include "ats/station/instruments/positioner.hpp"
 #include "ats/station/rig/sim_positioner_server.hpp"
 #include "ats/test/temp_dir.hpp"
@@ -33,18 +33,18 @@ class PositionerOverPty : public ::testing::Test {
   void start(SimPositionerOptions sim_options = {}, int timeout_ms = kReplyTimeoutMs) {
     sim_ = std::make_unique<SimPositionerServer>(clock_, sim_options);
     ASSERT_TRUE(sim_->start());
-    SerialPositionerOptions o;
+    ScpiPositionerOptions o;
     o.device = sim_->client_path();
     o.reply_timeout_ms = timeout_ms;
     o.min_angle_deg = -720;  // wider than the simulated table so the table's own refusal is tested
     o.max_angle_deg = 720;
-    positioner_ = std::make_unique<SerialPositioner>(o);
+    positioner_ = std::make_unique<ScpiPositioner>(o);
     auto s = positioner_->connect();
     ASSERT_TRUE(s) << s.error().message;
   }
   SteppedClock clock_;
   std::unique_ptr<SimPositionerServer> sim_;
-  std::unique_ptr<SerialPositioner> positioner_;
+  std::unique_ptr<ScpiPositioner> positioner_;
 };
 
 TEST_F(PositionerOverPty, APositionerWhoseServerWentAwayAndCameBackIsReopenedByReconnect) {
@@ -125,9 +125,9 @@ TEST_F(PositionerOverPty, MoveBeyondTheTableTravelIsRefusedByTheTable) {
 }
 
 TEST_F(PositionerOverPty, MoveBeyondTheConfiguredTravelIsRefusedBeforeSending) {
-  SerialPositionerOptions o;
+  ScpiPositionerOptions o;
   o.device = "/nonexistent/not-opened";
-  SerialPositioner p(o);
+  ScpiPositioner p(o);
   auto s = p.move_to_deg(400);
   ASSERT_FALSE(s);
   EXPECT_NE(s.error().message.find("outside travel"), std::string::npos) << s.error().message;

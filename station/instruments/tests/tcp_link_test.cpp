@@ -2,6 +2,8 @@
 // (tests/python/scpi_tcp_peer.py: Python's socketserver; replies end "\r\n" and
 // leave in several TCP segments, READ? answers late, unknown headers get none).
 #include "ats/station/instruments/line_link.hpp"
+#include "ats/station/instruments/positioner.hpp"
+#include "ats/station/instruments/scanner.hpp"
 #include "ats/test/child.hpp"
 #include "ats/test/files.hpp"
 #include "ats/test/json_lines.hpp"
@@ -165,6 +167,90 @@ TEST(TcpLink, APeerThatHangsUpIsFatalAndOpeningAgainReconnects) {
   auto id = link->read_line(kReplyTimeoutMs);
   ASSERT_TRUE(id) << id.error().message;
   EXPECT_EQ(id->rfind("KEYSIGHT-PEER,", 0), 0u) << *id;
+}
+
+ScpiScanner scanner_at(const Peer& peer) {
+  ScpiScannerOptions o;
+  o.device = peer.endpoint();
+  o.reply_timeout_ms = kReplyTimeoutMs;
+  return ScpiScanner(o);
+}
+
+ScanConfig peer_config() {
+  ScanConfig c;
+  c.volts_channels = {101, 102};
+  c.temp_channels = {103};
+  c.nplc = 1;
+  return c;
+}
+
+// The peer's own readings (scpi_tcp_peer.py): volts channel c reads c / 1000 V,
+// temperature channel c reads 20 + (c mod 100) / 10 °C; printed "%+.8E", so
+// parsing them back is exact to a part in 1e8 of the value.
+constexpr double kPrintedRelTol = 1e-8;
+
+void expect_peer_readings(const Scan& scan) {
+  ASSERT_EQ(scan.readings.size(), 3u) << scan.raw_reply;
+  EXPECT_NEAR(*scan.value(101), 0.101, 0.101 * kPrintedRelTol);
+  EXPECT_NEAR(*scan.value(102), 0.102, 0.102 * kPrintedRelTol);
+  EXPECT_NEAR(*scan.value(103), 20.3, 20.3 * kPrintedRelTol);
+  EXPECT_EQ(scan.readings[2].kind, ChannelKind::temp_c);
+}
+
+TEST(TcpLink, TheScpiScannerDriverRunsOverTcpAgainstTheForeignPeer) {
+  auto peer = start_peer();
+  ASSERT_TRUE(peer);
+  ScpiScanner scanner = scanner_at(*peer);
+  ASSERT_TRUE(scanner.connect()) << scanner.last_raw_reply();
+  EXPECT_EQ(scanner.identity(), "KEYSIGHT-PEER,DAQ970A,MY00000019,A.03.02-02.40-03.15-00.52-02-01");
+  EXPECT_EQ(scanner.endpoint(), "scpi:" + peer->endpoint());
+  auto configured = scanner.configure(peer_config());
+  ASSERT_TRUE(configured) << configured.error().message;
+  auto scan = scanner.scan();
+  ASSERT_TRUE(scan) << scan.error().message;
+  expect_peer_readings(*scan);
+  EXPECT_EQ(scan->raw_reply, "+1.01000000E-01,+1.02000000E-01,+2.03000000E+01") << "the line without its \\r";
+  auto one = scanner.read_channel(102);
+  ASSERT_TRUE(one) << one.error().message;
+  EXPECT_NEAR(one->value, 0.102, 0.102 * kPrintedRelTol);
+}
+
+TEST(TcpLink, AScannerWhosePeerHangsUpFailsFatalAndReconnectsToScanAgain) {
+  auto peer = start_peer({"--hangup-after-reads", "2"});
+  ASSERT_TRUE(peer);
+  ScpiScanner scanner = scanner_at(*peer);
+  ASSERT_TRUE(scanner.connect());
+  ASSERT_TRUE(scanner.configure(peer_config()));
+  ASSERT_TRUE(scanner.scan());
+  auto lost = scanner.scan();  // the peer closes the connection on this READ?
+  ASSERT_FALSE(lost);
+  EXPECT_EQ(lost.error().kind, thermal::OutcomeKind::fatal) << "the run engine takes the link for lost at once";
+  EXPECT_EQ(lost.error().message,
+            "scanner scpi:" + peer->endpoint() + ": READ?: " + peer->endpoint() + ": the instrument closed the connection");
+  auto back = scanner.reconnect();
+  ASSERT_TRUE(back) << back.error().message;
+  ASSERT_TRUE(scanner.configure(peer_config()));
+  auto scan = scanner.scan();
+  ASSERT_TRUE(scan) << scan.error().message;
+  expect_peer_readings(*scan);
+}
+
+TEST(TcpLink, DriversGivenABadOrDeadTcpEndpointFailFatalNamingIt) {
+  ScpiScannerOptions so;
+  so.device = "tcp://daq970a.lab";
+  ScpiScanner scanner(so);
+  auto bad = scanner.connect();
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().message, "scanner: endpoint \"tcp://daq970a.lab\": expected tcp://host:port (the port is missing)");
+
+  ScpiPositionerOptions po;
+  po.device = "tcp://127.0.0.1:" + std::to_string(closed_port());
+  ScpiPositioner positioner(po);
+  auto dead = positioner.connect();
+  ASSERT_FALSE(dead);
+  EXPECT_EQ(dead.error().kind, thermal::OutcomeKind::fatal);
+  EXPECT_EQ(dead.error().message, po.device + ": cannot connect: Connection refused");
+  EXPECT_EQ(positioner.endpoint(), "scpi:" + po.device);
 }
 
 }  // namespace tcp_link_test

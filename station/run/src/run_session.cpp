@@ -138,10 +138,10 @@ thermal::Status open_station_links(const Plan& plan, ClockChoice clock,
   links.scanner = std::move(scanner);
 
   if (plan.positioner) {
-    SerialPositionerOptions po;
+    ScpiPositionerOptions po;
     po.device = plan.positioner->device;
     po.serial.baud = plan.positioner->baud;
-    auto positioner = std::make_unique<SerialPositioner>(po);
+    auto positioner = std::make_unique<ScpiPositioner>(po);
     if (auto st = positioner->connect(); !st) return st;
     links.positioner = std::move(positioner);
   }

@@ -5,7 +5,8 @@
 //     a_i = cos θ,  a_p = sin θ,  a_o = 0      (g)
 // so 0° / 180° give ±1 g on the input axis and 0/90/180/270° a 4-point tumble.
 //
-// Command set (SCPI style, '\n' framing; docs/instruments.md "Positioner protocol"):
+// Command set (SCPI style, '\n' framing, over a serial line or TCP;
+// docs/instruments.md "Positioner protocol"):
 //     *IDN?            identity "maker,model,serial,firmware"
 //     POS:MOVE <deg>   start a move to an absolute angle (no reply)
 //     POS:ANGL?        current angle, deg, e.g. "+179.9990"
@@ -14,10 +15,11 @@
 //     SYST:ERR?        error queue, e.g. "-222,\"Data out of range\""
 #pragma once
 
-#include "ats/station/instruments/serial_port.hpp"
+#include "ats/station/instruments/line_link.hpp"
 #include "ats/thermal/clock.hpp"
 #include "ats/thermal/error.hpp"
 
+#include <memory>
 #include <string>
 
 namespace ats::station {
@@ -62,21 +64,24 @@ class Positioner {
 [[nodiscard]] thermal::Status wait_until_settled(Positioner& positioner, thermal::Clock& clock, double target_deg,
                                                  double tolerance_deg, double timeout_s, double poll_interval_s);
 
-struct SerialPositionerOptions {
-  std::string device;           ///< tty path, e.g. /tmp/ats-rig/positioner
-  SerialSettings serial;        ///< 9600 8N1 by default
+struct ScpiPositionerOptions {
+  /// Endpoint (line_link.hpp): a tty path (/tmp/ats-rig/positioner) or "tcp://host:port".
+  std::string device;
+  SerialSettings serial;        ///< serial devices only: 9600 8N1 by default
   int reply_timeout_ms = 1000;
   double min_angle_deg = -360;  ///< refused before sending when outside (fatal)
   double max_angle_deg = 360;
 };
 
-/// Positioner speaking the command set above over a serial line. Not thread-safe.
-class SerialPositioner final : public Positioner {
+/// Positioner speaking the command set above over a LineLink (serial line or
+/// TCP socket). Not thread-safe.
+class ScpiPositioner final : public Positioner {
  public:
-  explicit SerialPositioner(SerialPositionerOptions options);
-  /// Open the line and ask *IDN? (kept in identity()).
+  explicit ScpiPositioner(ScpiPositionerOptions options);
+  /// Open the link and ask *IDN? (kept in identity()). Fails like
+  /// make_line_link, LineLink::open, and fatal on a malformed identity.
   [[nodiscard]] thermal::Status connect();
-  void disconnect() { port_.close(); }
+  void disconnect();
   const std::string& identity() const { return identity_; }
 
   [[nodiscard]] thermal::Status move_to_deg(double angle_deg) override;
@@ -90,8 +95,10 @@ class SerialPositioner final : public Positioner {
   [[nodiscard]] thermal::Result<std::string> query(const std::string& command);
   [[nodiscard]] thermal::Status send_checked(const std::string& command);
 
-  SerialPositionerOptions options_;
-  SerialPort port_;
+  [[nodiscard]] thermal::Status send(const std::string& command);
+
+  ScpiPositionerOptions options_;
+  std::unique_ptr<LineLink> link_;  ///< made by the first connect()
   std::string identity_;
 };
 

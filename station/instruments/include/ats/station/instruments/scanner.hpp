@@ -17,9 +17,10 @@
 // value, so the other channels' readings are kept (partial scan).
 #pragma once
 
-#include "ats/station/instruments/serial_port.hpp"
+#include "ats/station/instruments/line_link.hpp"
 #include "ats/thermal/error.hpp"
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -103,29 +104,32 @@ class Scanner {
   /// whatever the link is (serial line, TCP), the caller only asks for this.
   [[nodiscard]] virtual thermal::Status reconnect() = 0;
 
-  /// Human-readable endpoint, e.g. "scpi:/dev/pts/7@9600 8N1".
+  /// Human-readable endpoint, e.g. "scpi:/dev/pts/7@9600 8N1", "scpi:tcp://10.0.0.5:5025".
   virtual std::string endpoint() const = 0;
 };
 
 struct ScpiScannerOptions {
-  std::string device;              ///< tty path, e.g. /dev/ttyUSB0 or /tmp/ats-rig/scanner
-  SerialSettings serial;           ///< 9600 8N1 by default
+  /// Endpoint (line_link.hpp): a tty path (/dev/ttyUSB0, /tmp/ats-rig/scanner)
+  /// or a LAN instrument's raw SCPI socket "tcp://host:5025".
+  std::string device;
+  SerialSettings serial;           ///< serial devices only: 9600 8N1 by default
   int reply_timeout_ms = 1000;     ///< for short queries (*IDN?, SYST:ERR?)
   double mains_hz = 50;            ///< for the READ? timeout: scan_duration_s + reply_timeout_ms
   double settle_s = 0.002;         ///< per-channel relay settling assumed by the READ? timeout
   int max_queue_errors = 20;       ///< SYST:ERR? reads after configure before giving up
 };
 
-/// SCPI scanner (Keysight 34970A / 34972A / DAQ970A style command set) on a serial line.
+/// SCPI scanner (Keysight 34970A / 34972A / DAQ970A style command set) on a
+/// serial line or a TCP socket (LineLink: the commands are the same).
 /// Commands sent: see docs/instruments.md. Not thread-safe.
 class ScpiScanner final : public Scanner {
  public:
   explicit ScpiScanner(ScpiScannerOptions options);
 
-  /// Open the serial line and ask `*IDN?`; keeps the identity. Fails like
-  /// SerialPort::open and identify().
+  /// Open the link (serial line or TCP connection) and ask `*IDN?`; keeps the
+  /// identity. Fails like make_line_link, LineLink::open and identify().
   [[nodiscard]] thermal::Status connect();
-  void disconnect() { port_.close(); }
+  void disconnect();
 
   [[nodiscard]] thermal::Result<std::string> identify() override;
   [[nodiscard]] thermal::Status configure(const ScanConfig& config) override;
@@ -146,13 +150,15 @@ class ScpiScanner final : public Scanner {
 
  private:
   [[nodiscard]] thermal::Status send(const std::string& command);
+  /// send() after dropping any input not read yet (a late reply to an earlier command).
+  [[nodiscard]] thermal::Status send_fresh(const std::string& command);
   [[nodiscard]] thermal::Result<std::string> query(const std::string& command, int timeout_ms);
   [[nodiscard]] thermal::Status check_error_queue(const std::string& context);
   /// Range check of one reading: "" when valid, else why not (with the raw reply).
   std::string range_fault(const ScanReading& r, const std::string& raw) const;
 
   ScpiScannerOptions options_;
-  SerialPort port_;
+  std::unique_ptr<LineLink> link_;  ///< made by the first connect()
   std::string identity_;
   std::string last_raw_;
   std::optional<ScanConfig> config_;
