@@ -1,13 +1,15 @@
-// cmd_rig.cpp — `ats rig [--params DIR] [--time-scale N | --stepped] [--plan PLAN] [--port N] [--state FILE]`.
+// cmd_rig.cpp — `ats rig [--params DIR] [--time-scale N | --stepped] [--plan PLAN] [--port N] [--state FILE]
+//                       [--scanner-tcp PORT]`.
 //
 // Starts the virtual rig (station/include/ats/station/rig/rig.hpp) in this
 // process: chamber simulator on Modbus TCP 127.0.0.1 (or, with an ESPEC
 // chamber — the plan's [chamber] protocol or --chamber-protocol — its ESPEC
 // command set on a pty, the Modbus server keeping only the clock), simulated scanner and
-// positioner on pseudo-terminals, simulated accelerometers in the chamber.
+// positioner on pseudo-terminals (the scanner on TCP 127.0.0.1 with
+// --scanner-tcp PORT, 0 = a free port), simulated accelerometers in the chamber.
 // When every server is up it prints ONE JSON line on stdout:
 //   {"type":"rig_ready","chamber":"tcp://127.0.0.1:15020 unit 1","chamber_port":15020,
-//    "scanner":"/tmp/ats-rig/scanner","positioner":"/tmp/ats-rig/positioner",
+//    "scanner":"/tmp/ats-rig/scanner","scanner_port":0,"positioner":"/tmp/ats-rig/positioner",
 //    "time_mode":"stepped","time_scale":1,"devices":4,"pid":1234}
 // then serves until SIGINT or SIGTERM (exit 0). Stepped time (default) moves
 // only when the station advances it (`ats run` does so by itself); with
@@ -35,6 +37,7 @@ struct RigArgs {
   bool stepped = false;
   std::string plan_path;
   int port = -1;
+  int scanner_tcp = -1;
   std::string state_file;
   std::optional<std::uint64_t> run_seed;
   std::string chamber_protocol;
@@ -47,6 +50,7 @@ int run_rig(const RigArgs& a) {
   o.stepped = a.time_scale <= 0.0;
   if (a.time_scale > 0.0) o.time_scale = a.time_scale;
   if (a.port >= 0) o.port = a.port;
+  if (a.scanner_tcp >= 0) o.scanner_tcp_port = a.scanner_tcp;
   o.state_file = a.state_file;
   o.run_seed = a.run_seed;
   o.chamber_protocol = a.chamber_protocol;
@@ -90,6 +94,10 @@ ATS_REGISTER_COMMAND("rig", 40, [](CLI::App& app) {
       ->excludes(scale);
   sub->add_option("--plan", args->plan_path, "plan whose devices, channels and endpoints the rig serves");
   sub->add_option("--port", args->port, "Modbus TCP port (0 = any free port; default: the plan's, else free)")
+      ->check(CLI::Range(0, 65535));
+  sub->add_option("--scanner-tcp", args->scanner_tcp,
+                  "serve the scanner on TCP 127.0.0.1:PORT (raw SCPI socket, as a LAN scanner) instead of a pty "
+                  "(0 = any free port)")
       ->check(CLI::Range(0, 65535));
   sub->add_option("--state", args->state_file,
                   "state file: saved while serving, restored at start when it exists (a rig killed and started again)");

@@ -109,6 +109,33 @@ TEST_F(ScannerOverPty, ScanReadsVoltsAndTemperaturesInAscendingOrderWithinDispla
   EXPECT_FALSE(scan.value().value(111).has_value());
 }
 
+TEST_F(ScannerOverPty, TheSimulatorServesTheSameOnATcpSocketAndTheNewestConnectionIsServed) {
+  SimScannerOptions o;
+  o.tcp_port = 0;  // a free port
+  start(kReplyTimeoutMs, o);
+  EXPECT_EQ(sim_->client_path().rfind("tcp://127.0.0.1:", 0), 0u) << sim_->client_path();
+  EXPECT_EQ(scanner_->endpoint(), "scpi:" + sim_->client_path());
+  configure(six_channels(1));
+  auto scan = scanner_->scan();
+  ASSERT_TRUE(scan) << scan.error().message;
+  expect_matches_source(*scan);
+
+  // A station reconnecting after a lost link is served at once: the older connection is closed.
+  ScpiScannerOptions second_options;
+  second_options.device = sim_->client_path();
+  second_options.reply_timeout_ms = kReplyTimeoutMs;
+  ScpiScanner second(second_options);
+  ASSERT_TRUE(second.connect());
+  auto old = scanner_->scan();
+  ASSERT_FALSE(old);
+  // Closed by the peer, or reset when the READ? reached a closed socket first: fatal either way.
+  EXPECT_EQ(old.error().kind, OutcomeKind::fatal) << old.error().message;
+  ASSERT_TRUE(second.configure(six_channels(1)));
+  auto again = second.scan();
+  ASSERT_TRUE(again) << again.error().message;
+  expect_matches_source(*again);
+}
+
 TEST_F(ScannerOverPty, SimulatedIntegrationTimeFollowsNplcInSimTimeWithoutSleeping) {
   start();
   constexpr double kNplc = 200;  // 4 s per channel at 50 Hz: 24 s of sim time per scan

@@ -3,6 +3,7 @@
 
 #include "ats/station/instruments/instrument_settings.hpp"
 #include "ats/input/number_text.hpp"
+#include "ats/station/instruments/line_link.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -24,6 +25,25 @@ int read_baud(TableReader& r, int fallback) {
   return baud;
 }
 
+namespace {
+
+/// `device` of an instrument table: a serial path (with its `baud`) or
+/// "tcp://host:port" (checked here; no `baud`). Errors go to the keys.
+std::string read_instrument_endpoint(TableReader& r, int& baud, int fallback_baud) {
+  std::string device = r.required_string("device", "a serial device path or tcp://host:port").value_or("");
+  if (!is_tcp_endpoint(device)) {
+    baud = read_baud(r, fallback_baud);
+    return device;
+  }
+  if (auto a = parse_tcp_endpoint(device); !a) r.error_at("device", a.error().message);
+  if (r.has("baud")) r.error_at("baud", "a tcp:// device has no bit rate; give baud for a serial device only");
+  r.allow("baud");
+  baud = fallback_baud;
+  return device;
+}
+
+}  // namespace
+
 NumberRule temperature_rule() { return in_range("a temperature in °C", -100.0, 200.0); }
 NumberRule channel_rule() {
   return int_in_range("a scanner channel number", kScannerFirstSlot * 100 + 1,
@@ -37,8 +57,7 @@ bool read_scanner(TableReader& root, Plan& plan, PlanErrorSink& sink) {
   if (!t) return false;
   TableReader r(*t, "scanner", sink);
   ScannerConfig& s = plan.scanner;
-  s.device = r.required_string("device", "a serial device path").value_or("");
-  s.baud = read_baud(r, 115200);
+  s.device = read_instrument_endpoint(r, s.baud, 115200);
   // The driver's own tables (instrument_settings.hpp): what passes here configures at connect.
   s.nplc = r.number_or("nplc", 10.0, positive("an integration time in power-line cycles"));
   if (r.has("nplc") && !scanner_nplc_allowed(s.nplc))
@@ -60,8 +79,7 @@ bool read_positioner(TableReader& root, Plan& plan, PlanErrorSink& sink) {
   if (!t) return sink.clean_since(before);
   TableReader r(*t, "positioner", sink);
   PositionerConfig p;
-  p.device = r.required_string("device", "a serial device path").value_or("");
-  p.baud = read_baud(r, 9600);
+  p.device = read_instrument_endpoint(r, p.baud, 9600);
   p.settle_s = r.number_or("settle_s", 2.0, in_range("a move-and-settle time in s", 0.0, 600.0));
   if (!r.has("positions_deg")) {
     r.allow("positions_deg");

@@ -78,3 +78,35 @@ TEST_F(PlanFeasibility, AnIntervalShorterThanOneSampleSaysBothNumbers) {
   EXPECT_NE(r.errors[0].message.find("interval 0.43 s"), std::string::npos) << r.errors[0].message;
   EXPECT_NE(r.errors[0].message.find("takes 0.44 s"), std::string::npos) << r.errors[0].message;
 }
+
+namespace plan_scan_test {
+
+// The scanner's endpoint: a serial path with its baud, or a LAN instrument's tcp://host:port.
+class PlanScannerEndpoint : public PlanFeasibility {
+ protected:
+  PlanLoadResult with_scanner(const std::string& lines) {
+    std::string t = minimal_;
+    const std::string from = "device = \"/tmp/ats-rig/scanner\"";
+    t.replace(t.find(from), from.size(), lines);
+    return load_plan_text(t, "mem.toml", PlanLoadOptions{maps_dir_});
+  }
+};
+
+TEST_F(PlanScannerEndpoint, ATcpEndpointIsTakenAsWritten) {
+  const auto r = with_scanner("device = \"tcp://10.0.0.5:5025\"");
+  ASSERT_TRUE(r.ok()) << (r.errors.empty() ? "" : format_plan_error(r.errors[0]));
+  EXPECT_EQ(r.plan->scanner.device, "tcp://10.0.0.5:5025");
+}
+
+TEST_F(PlanScannerEndpoint, ABadTcpEndpointOrABaudWithItIsAnErrorAtItsKey) {
+  const auto port = with_scanner("device = \"tcp://10.0.0.5:99999\"");
+  ASSERT_EQ(port.errors.size(), 1u);
+  EXPECT_EQ(port.errors[0].key, "scanner.device");
+  EXPECT_EQ(port.errors[0].message, "endpoint \"tcp://10.0.0.5:99999\": expected a TCP port 1 to 65535, got \"99999\"");
+  const auto baud = with_scanner("device = \"tcp://10.0.0.5:5025\"\nbaud = 9600");
+  ASSERT_EQ(baud.errors.size(), 1u);
+  EXPECT_EQ(baud.errors[0].key, "scanner.baud");
+  EXPECT_EQ(baud.errors[0].message, "a tcp:// device has no bit rate; give baud for a serial device only");
+}
+
+}  // namespace plan_scan_test

@@ -256,7 +256,10 @@ thermal::Result<std::unique_ptr<VirtualRig>> VirtualRig::start(const RigOptions&
   }
 
   // ---- instruments ------------------------------------------------------------
-  const std::string scanner_link = o.plan ? o.plan->scanner.device : o.link_dir + "/scanner";
+  std::optional<int> scanner_tcp = o.scanner_tcp_port;
+  if (!scanner_tcp && o.plan && is_tcp_endpoint(o.plan->scanner.device))
+    if (auto a = parse_tcp_endpoint(o.plan->scanner.device)) scanner_tcp = a->port;
+  const std::string scanner_link = scanner_tcp ? "" : o.plan ? o.plan->scanner.device : o.link_dir + "/scanner";
   const bool with_positioner = o.plan ? o.plan->positioner.has_value() : true;
   const std::string positioner_link =
       with_positioner ? (o.plan ? o.plan->positioner->device : o.link_dir + "/positioner") : "";
@@ -277,6 +280,7 @@ thermal::Result<std::unique_ptr<VirtualRig>> VirtualRig::start(const RigOptions&
   }
   SimScannerOptions so;
   so.link_path = scanner_link;
+  so.tcp_port = scanner_tcp;
   so.time_scale = o.stepped ? 0.0 : o.time_scale;
   if (o.plan) {
     so.mains_hz = o.plan->scanner.mains_hz;
@@ -290,6 +294,7 @@ thermal::Result<std::unique_ptr<VirtualRig>> VirtualRig::start(const RigOptions&
   if (espec.value()) e.chamber_protocol = espec.value()->protocol.name;
   e.chamber_port = rig->server_->endpoint().port;
   e.scanner = rig->scanner_->client_path();
+  if (scanner_tcp) e.scanner_port = parse_tcp_endpoint(e.scanner).value().port;
   e.positioner = rig->positioner_ ? rig->positioner_->client_path() : "";
   e.stepped = o.stepped;
   e.time_scale = o.stepped ? 1.0 : o.time_scale;
@@ -317,6 +322,7 @@ std::string VirtualRig::endpoints_json() const {
                    {"chamber_port", e.chamber_port},
                    {"chamber_protocol", e.chamber_protocol},
                    {"scanner", e.scanner},
+                   {"scanner_port", e.scanner_port},
                    {"positioner", e.positioner},
                    {"time_mode", e.stepped ? "stepped" : "scaled"},
                    {"time_scale", e.time_scale},

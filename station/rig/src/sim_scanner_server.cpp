@@ -2,6 +2,8 @@
 #include "ats/station/rig/sim_scanner_server.hpp"
 
 #include "ats/station/instruments/instrument_settings.hpp"
+#include "ats/station/rig/pty_line_server.hpp"
+#include "ats/station/rig/tcp_line_server.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -24,10 +26,28 @@ SimScannerServer::SimScannerServer(ScanSource& source, const thermal::Clock& clo
     : source_(source), clock_(clock), options_(std::move(options)) {}
 
 Status SimScannerServer::start() {
-  return server_.start(options_.link_path, [this](const std::string& line) { handle(line); });
+  if (server_ && server_->running()) return thermal::fatal("scanner simulator: already serving on " + client_path());
+  auto handler = [this](const std::string& line) { handle(line); };
+  if (options_.tcp_port) {
+    auto tcp = std::make_unique<TcpLineServer>();
+    if (auto st = tcp->start(*options_.tcp_port, handler); !st) return st;
+    server_ = std::move(tcp);
+  } else {
+    auto pty = std::make_unique<PtyLineServer>();
+    if (auto st = pty->start(options_.link_path, handler); !st) return st;
+    server_ = std::move(pty);
+  }
+  return {};
 }
 
-void SimScannerServer::stop() { server_.stop(); }
+void SimScannerServer::stop() {
+  if (server_) server_->stop();
+}
+
+const std::string& SimScannerServer::client_path() const {
+  static const std::string none;
+  return server_ ? server_->client_path() : none;
+}
 
 void SimScannerServer::inject_fault(ScannerFault fault, int channel) {
   std::lock_guard lock(mutex_);
@@ -86,7 +106,7 @@ void SimScannerServer::handle(const std::string& line) {
   }
   using scpi::header_matches;
   if (c.query && header_matches(c.header, "*IDN")) {
-    server_.reply(options_.identity);
+    server_->reply(options_.identity);
   } else if (c.query && header_matches(c.header, "SYSTem:ERRor[:NEXT]")) {
     std::string reply;
     {
@@ -98,7 +118,7 @@ void SimScannerServer::handle(const std::string& line) {
       }
       reply = scpi::format_queue_error(e);
     }
-    server_.reply(reply);
+    server_->reply(reply);
   } else if (!c.query && header_matches(c.header, "*CLS")) {
     std::lock_guard lock(mutex_);
     errors_.clear();
@@ -121,7 +141,7 @@ void SimScannerServer::handle(const std::string& line) {
         std::lock_guard lock(mutex_);
         reply = scpi::format_channel_list(scan_list_);
       }
-      server_.reply(reply);
+      server_->reply(reply);
     } else {
       handle_scan(c);
     }
@@ -257,7 +277,7 @@ void SimScannerServer::handle_read() {
   }
   if (!send) return;
   if (wall_delay_s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(wall_delay_s));
-  server_.reply(reply);
+  server_->reply(reply);
 }
 
 }  // namespace ats::station

@@ -62,8 +62,8 @@ struct ChamberLink {
 
 /// The DMM / scanner that reads every channel (SCPI over a serial line).
 struct ScannerConfig {
-  std::string device;          ///< serial device path (not checked until connect)
-  int baud = 115200;           ///< bit rate, one of kSerialBaudRates
+  std::string device;          ///< serial device path, or "tcp://host:port" (LAN SCPI socket); not checked until connect
+  int baud = 115200;           ///< bit rate, one of kSerialBaudRates (serial devices only)
   double nplc = 10.0;          ///< integration time in power-line cycles, one of kScannerNplcChoices
   double mains_hz = 50.0;      ///< mains frequency, Hz (50 or 60)
   double settle_ms = 20.0;     ///< relay settling per channel, ms
@@ -72,8 +72,8 @@ struct ScannerConfig {
 
 /// Optional positioner (turntable) that sets the input-axis angle of all fixtures.
 struct PositionerConfig {
-  std::string device;                 ///< serial device path (not checked until connect)
-  int baud = 9600;                    ///< bit rate, one of kSerialBaudRates
+  std::string device;                 ///< serial device path or "tcp://host:port"; not checked until connect
+  int baud = 9600;                    ///< bit rate, one of kSerialBaudRates (serial devices only)
   double settle_s = 2.0;              ///< time to move to a new angle and settle, s
   std::vector<double> positions_deg;  ///< angles visited in this order on every sample, degrees
 };

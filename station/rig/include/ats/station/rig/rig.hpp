@@ -15,7 +15,9 @@
 //                a_p = sin θ of the positioner angle θ (or the device's fixed
 //                orientation without a positioner).
 //   scanner      SimScannerServer on a pty (symlink at the plan's scanner
-//                device, default /tmp/ats-rig/scanner): output channels read
+//                device, default /tmp/ats-rig/scanner), or on TCP 127.0.0.1
+//                (scanner_tcp_port, or the port of a plan's "tcp://host:port"
+//                scanner device) as a LAN scanner's SCPI socket: output channels read
 //                volts = output_ma · R_load / 1000, temperature channels read
 //                the device's internal sensor, the fixture channel the
 //                chamber's product probe.
@@ -60,6 +62,9 @@ struct RigOptions {
   double time_scale = 600.0;           ///< scaled mode: sim s per wall s (1..65535)
   std::optional<Plan> plan;            ///< wiring and endpoints; none: devices.toml as is
   std::optional<int> port;             ///< overrides the plan's TCP port (0 = free port)
+  /// Serve the scanner on TCP 127.0.0.1:PORT instead of a pty (0 = a free port).
+  /// None: TCP at the port of a plan's "tcp://host:port" scanner device, else a pty.
+  std::optional<int> scanner_tcp_port;
   std::string link_dir = "/tmp/ats-rig";  ///< where pty links go without a plan
   double initial_temp_c = NAN;         ///< overrides chamber.toml's initial temperature when finite
   /// State file (rig_state.hpp): saved every kStateSave_s while serving,
@@ -80,7 +85,8 @@ struct RigEndpoints {
   std::string chamber;        ///< "tcp://127.0.0.1:PORT unit 1", or the ESPEC chamber's pty path
   int chamber_port = 0;       ///< the Modbus server's port (with ESPEC: its control block only)
   std::string chamber_protocol = "modbus";  ///< "modbus" or the ESPEC protocol file's name
-  std::string scanner;        ///< path the station opens
+  std::string scanner;        ///< path or "tcp://127.0.0.1:PORT" the station opens
+  int scanner_port = 0;       ///< its TCP port; 0 on a pty
   std::string positioner;     ///< "" when none
   bool stepped = true;
   double time_scale = 1.0;
@@ -111,7 +117,7 @@ class VirtualRig {
   VirtualRig& operator=(const VirtualRig&) = delete;
 
   const RigEndpoints& endpoints() const { return endpoints_; }
-  /// {"type":"rig_ready","chamber":…,"chamber_port":…,"scanner":…,"positioner":…,
+  /// {"type":"rig_ready","chamber":…,"chamber_port":…,"scanner":…,"scanner_port":…,"positioner":…,
   ///  "time_mode":"stepped"|"scaled","time_scale":…,"devices":…,"pid":…}
   std::string endpoints_json() const;
 

@@ -1,7 +1,8 @@
 // sim_scanner_server.hpp — a simulated SCPI scanner served on a pseudo-terminal.
 //
 // Serves the command subset of docs/instruments.md ("Scanner protocol") on a
-// pty, in its own thread, so ScpiScanner talks to it exactly as to hardware.
+// pty, or on a TCP socket as a LAN scanner's raw SCPI socket (options.tcp_port),
+// in its own thread, so ScpiScanner talks to it exactly as to hardware.
 // Values come from a ScanSource at the current simulated time. Integration
 // time is simulated: channel i of a scan (ascending order) is sampled at
 //     t_i = t_0 + i · (nplc / mains_hz + settle_s) + (nplc / mains_hz) / 2
@@ -17,7 +18,7 @@
 // server thread; the rig must make them safe against its own physics thread.
 #pragma once
 
-#include "ats/station/rig/pty_line_server.hpp"
+#include "ats/station/rig/line_server.hpp"
 #include "ats/station/instruments/scanner.hpp"
 #include "ats/station/instruments/scpi.hpp"
 #include "ats/thermal/clock.hpp"
@@ -25,6 +26,7 @@
 
 #include <deque>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -59,7 +61,9 @@ enum class ScannerFault {
 };
 
 struct SimScannerOptions {
-  std::string link_path;                          ///< symlink to make, e.g. /tmp/ats-rig/scanner ("" = none)
+  std::string link_path;                          ///< pty: symlink to make, e.g. /tmp/ats-rig/scanner ("" = none)
+  /// Serve on TCP 127.0.0.1:tcp_port instead of a pty (0 = a free port); link_path is then unused.
+  std::optional<int> tcp_port;
   std::string identity = "ATS,SIM-SCANNER,0,1.0";  ///< *IDN? reply
   double mains_hz = 50;
   double settle_s = 0.002;        ///< per-channel relay settling, sim seconds
@@ -74,11 +78,12 @@ class SimScannerServer {
   SimScannerServer(const SimScannerServer&) = delete;             // owns a pty and a thread
   SimScannerServer& operator=(const SimScannerServer&) = delete;  // owns a pty and a thread
 
-  /// Create the pty (and symlink) and start serving. Fails fatal like PtyPair::open.
+  /// Create the pty (and symlink), or listen on TCP, and start serving. Fails
+  /// fatal like PtyPair::open / TcpLineServer::start.
   [[nodiscard]] thermal::Status start();
   void stop();
-  /// Path the station opens: the symlink, or /dev/pts/N.
-  const std::string& client_path() const { return server_.client_path(); }
+  /// Endpoint the station opens: the symlink, /dev/pts/N, or "tcp://127.0.0.1:PORT".
+  const std::string& client_path() const;
 
   /// Make the next READ? suffer `fault`; `channel` picks the channel for
   /// out_of_range (0 = first channel of the scan). Faults queue up in order.
@@ -117,7 +122,7 @@ class SimScannerServer {
   ScanSource& source_;
   const thermal::Clock& clock_;
   SimScannerOptions options_;
-  PtyLineServer server_;
+  std::unique_ptr<LineServer> server_;  ///< PtyLineServer or TcpLineServer, made by start()
 
   mutable std::mutex mutex_;
   std::map<int, ChannelSetup> channels_;
