@@ -1,6 +1,8 @@
 // End-to-end: `ats run` with the scanner on a raw SCPI socket (`device =
 // "tcp://127.0.0.1:PORT"`), served by `ats rig --scanner-tcp` — both child
-// processes. A run completes with the verdicts the serial scanner gives.
+// processes. A run completes with the verdicts the serial scanner gives; a rig
+// killed mid-run takes the scanner's socket with it, the run suspends, and it
+// heals when the rig (and its scanner port) comes back.
 #include "ats/db/records.hpp"
 #include "ats/test/child.hpp"
 #include "ats/test/files.hpp"
@@ -16,6 +18,7 @@
 #include <chrono>
 #include <filesystem>
 #include <map>
+#include <thread>
 
 namespace fs = std::filesystem;
 using namespace ats;
@@ -86,6 +89,49 @@ TEST(ScannerOverTcp, ARunOnTheRigsScannerSocketCompletesWithTheVerdictsOfTheSeri
   const auto expected = verdicts(test::read_file(dir / "serial.txt"));
   ASSERT_EQ(expected.size(), 2u) << test::read_file(dir / "serial.txt");
   EXPECT_EQ(verdicts(out), expected) << out;
+}
+
+TEST(ScannerOverTcp, ARigKilledMidRunTakesTheScannerSocketAndTheRunHealsWhenItComesBack) {
+  test::TempDir dir("ats-scanner-tcp");
+  // Scaled time (×120: the run is about 3 s of wall time) so that simulated
+  // time goes on while the rig is away; the state file brings its chamber back.
+  const fs::path rig_plan = plan_in(dir.path(), "rig.toml", "", [](std::string& t) {
+    t += "\n[recovery]\nclear_for_s = 10\nreconnect_min_s = 1\nreconnect_max_s = 4\n";
+  });
+  const std::string state = (dir / "rig-state.json").string();
+  auto rig = test::spawn_rig(rig_plan, {"--time-scale", "120", "--port", "0", "--state", state, "--scanner-tcp", "0"});
+  ASSERT_TRUE(rig);
+  const int scanner_port = rig->ready.value("scanner_port", 0);
+  ASSERT_GT(scanner_port, 0) << rig->ready.dump();
+  const fs::path plan = plan_in(dir.path(), "tcp.toml", rig->ready.value("scanner", ""), [](std::string& t) {
+    t += "\n[recovery]\nclear_for_s = 10\nreconnect_min_s = 1\nreconnect_max_s = 4\n";
+  });
+  const fs::path db = dir / "ats.db";
+  test::Child st = station(plan, db, rig->chamber(), dir / "out.txt");
+  ASSERT_TRUE(test::wait_for_count(db, "SELECT count(*) FROM samples", 10 * kReadingsPerSample, kRunLimit))
+      << test::read_file(dir / "out.txt");
+
+  rig->child.signal(SIGKILL);  // the scanner's socket goes with the process
+  ASSERT_EQ(rig->child.wait(10s), -SIGKILL);
+  fs::remove(dir / "positioner");  // its pty link, as an unplugged adapter's node (run_recovery_e2e_test.cpp)
+  std::this_thread::sleep_for(250ms);
+  auto back = test::spawn_rig(rig_plan, {"--time-scale", "120", "--port", std::to_string(rig->port()), "--state", state,
+                                         "--scanner-tcp", std::to_string(scanner_port)});
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->ready.value("scanner_port", 0), scanner_port) << "the same endpoint";
+
+  const int code = st.wait(kRunLimit);
+  const test::StoredRun s = test::read_stored_run(db);
+  ASSERT_EQ(code, 0) << s.event_dump() << test::read_file(dir / "out.txt");
+  EXPECT_EQ(s.run.status, db::RunStatus::completed);
+  EXPECT_EQ(s.integrity, "ok");
+  const db::EventRecord* lost = s.find_event(db::EventKind::fault, "scanner link lost");
+  ASSERT_NE(lost, nullptr) << s.event_dump();
+  EXPECT_NE(lost->message.find("tcp://127.0.0.1:" + std::to_string(scanner_port)), std::string::npos)
+      << "names the socket: " << lost->message;
+  EXPECT_TRUE(s.has_event(db::EventKind::info, "scanner link restored after")) << s.event_dump();
+  EXPECT_TRUE(s.has_event(db::EventKind::state, "suspended:")) << s.event_dump();
+  EXPECT_TRUE(s.has_event(db::EventKind::state, "running: condition cleared after")) << s.event_dump();
 }
 
 }  // namespace scanner_tcp_e2e
