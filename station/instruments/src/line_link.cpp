@@ -52,4 +52,18 @@ thermal::Result<std::unique_ptr<LineLink>> make_line_link(const std::string& end
   return make_serial_link(endpoint, serial, ending);
 }
 
+std::string describe_endpoint(const std::string& endpoint, const SerialSettings& serial) {
+  return is_tcp_endpoint(endpoint) ? endpoint : endpoint + "@" + describe(serial);
+}
+
+thermal::Status open_line_link(std::unique_ptr<LineLink>& link, const std::string& endpoint,
+                               const SerialSettings& serial, const std::string& who) {
+  if (!link) {
+    auto made = make_line_link(endpoint, serial);
+    if (!made) return std::unexpected(thermal::Error{made.error().kind, who + ": " + made.error().message});
+    link = std::move(made).value();
+  }
+  return link->open();
+}
+
 }  // namespace ats::station

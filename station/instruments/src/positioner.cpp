@@ -47,18 +47,10 @@ Status wait_until_settled(Positioner& positioner, thermal::Clock& clock, double 
 
 ScpiPositioner::ScpiPositioner(ScpiPositionerOptions options) : options_(std::move(options)) {}
 
-std::string ScpiPositioner::endpoint() const {
-  if (is_tcp_endpoint(options_.device)) return "scpi:" + options_.device;
-  return "scpi:" + options_.device + "@" + describe(options_.serial);
-}
+std::string ScpiPositioner::endpoint() const { return "scpi:" + describe_endpoint(options_.device, options_.serial); }
 
 Status ScpiPositioner::connect() {
-  if (!link_) {
-    auto made = make_line_link(options_.device, options_.serial);
-    if (!made) return std::unexpected(Error{made.error().kind, "positioner: " + made.error().message});
-    link_ = std::move(made).value();
-  }
-  if (auto s = link_->open(); !s) return s;
+  if (auto s = open_line_link(link_, options_.device, options_.serial, "positioner"); !s) return s;
   auto id = query("*IDN?");
   if (!id) {
     link_->close();

@@ -83,18 +83,10 @@ Status validate(const ScanConfig& c) {
 
 ScpiScanner::ScpiScanner(ScpiScannerOptions options) : options_(std::move(options)) {}
 
-std::string ScpiScanner::endpoint() const {
-  if (is_tcp_endpoint(options_.device)) return "scpi:" + options_.device;
-  return "scpi:" + options_.device + "@" + describe(options_.serial);
-}
+std::string ScpiScanner::endpoint() const { return "scpi:" + describe_endpoint(options_.device, options_.serial); }
 
 Status ScpiScanner::connect() {
-  if (!link_) {
-    auto made = make_line_link(options_.device, options_.serial);
-    if (!made) return std::unexpected(Error{made.error().kind, "scanner: " + made.error().message});
-    link_ = std::move(made).value();
-  }
-  if (auto s = link_->open(); !s) return s;
+  if (auto s = open_line_link(link_, options_.device, options_.serial, "scanner"); !s) return s;
   auto id = identify();
   if (!id) {
     link_->close();

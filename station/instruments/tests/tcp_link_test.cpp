@@ -63,6 +63,22 @@ int closed_port() {
   return ntohs(a.sin_port);
 }
 
+/// A link to `peer`, opened (null, with a test failure, when it does not open).
+std::unique_ptr<LineLink> open_link(const Peer& peer) {
+  auto link = make_line_link(peer.endpoint(), {}).value();
+  if (auto st = link->open(); !st) {
+    ADD_FAILURE() << st.error().message;
+    return nullptr;
+  }
+  return link;
+}
+
+/// `command` sent, then one line read within `timeout_ms`.
+thermal::Result<std::string> ask(LineLink& link, const std::string& command, int timeout_ms = kReplyTimeoutMs) {
+  if (auto st = link.write_line(command, kReplyTimeoutMs); !st) return std::unexpected(st.error());
+  return link.read_line(timeout_ms);
+}
+
 TEST(TcpLink, EndpointsParseAndBadOnesSayWhatWasExpected) {
   auto a = parse_tcp_endpoint("tcp://10.0.0.5:5025");
   ASSERT_TRUE(a) << a.error().message;
@@ -110,19 +126,15 @@ TEST(TcpLink, ARefusedConnectionIsFatalAndNamesTheEndpoint) {
 TEST(TcpLink, RepliesSplitAcrossSegmentsAndEndedCrLfAreWholeLinesAndALateOneIsWaitedFor) {
   auto peer = start_peer();
   ASSERT_TRUE(peer);
-  auto made = make_line_link(peer->endpoint(), {});
-  ASSERT_TRUE(made);
-  auto& link = *made;
-  ASSERT_TRUE(link->open());
-  ASSERT_TRUE(link->write_line("*IDN?", kReplyTimeoutMs));
-  auto id = link->read_line(kReplyTimeoutMs);
+  auto link = open_link(*peer);
+  ASSERT_TRUE(link);
+  auto id = ask(*link, "*IDN?");
   ASSERT_TRUE(id) << id.error().message;
   EXPECT_EQ(*id, "KEYSIGHT-PEER,DAQ970A,MY00000019,A.03.02-02.40-03.15-00.52-02-01");
 
   // Two commands in one go, then the delayed READ?: 101 → 0.101 V, 102 → 0.102 V.
   ASSERT_TRUE(link->write_line("ROUT:SCAN (@101,102)", kReplyTimeoutMs));
-  ASSERT_TRUE(link->write_line("READ?", kReplyTimeoutMs));
-  auto read = link->read_line(kReplyTimeoutMs);
+  auto read = ask(*link, "READ?");
   ASSERT_TRUE(read) << read.error().message;
   EXPECT_EQ(*read, "+1.01000000E-01,+1.02000000E-01");
 }
@@ -130,15 +142,13 @@ TEST(TcpLink, RepliesSplitAcrossSegmentsAndEndedCrLfAreWholeLinesAndALateOneIsWa
 TEST(TcpLink, NoReplyIsARetryableTimeoutAndTheLinkGoesOn) {
   auto peer = start_peer();
   ASSERT_TRUE(peer);
-  auto link = make_line_link(peer->endpoint(), {}).value();
-  ASSERT_TRUE(link->open());
-  ASSERT_TRUE(link->write_line("BOGUS?", kReplyTimeoutMs));
-  auto none = link->read_line(kNoReplyWaitMs);
+  auto link = open_link(*peer);
+  ASSERT_TRUE(link);
+  auto none = ask(*link, "BOGUS?", kNoReplyWaitMs);
   ASSERT_FALSE(none);
   EXPECT_EQ(none.error().kind, thermal::OutcomeKind::retryable);
   EXPECT_EQ(none.error().message, peer->endpoint() + ": no reply line within 300 ms");
-  ASSERT_TRUE(link->write_line("SYST:ERR?", kReplyTimeoutMs));
-  auto err = link->read_line(kReplyTimeoutMs);
+  auto err = ask(*link, "SYST:ERR?");
   ASSERT_TRUE(err) << err.error().message;
   EXPECT_EQ(*err, "-113,\"Undefined header\"");
 }
@@ -146,10 +156,9 @@ TEST(TcpLink, NoReplyIsARetryableTimeoutAndTheLinkGoesOn) {
 TEST(TcpLink, APeerThatHangsUpIsFatalAndOpeningAgainReconnects) {
   auto peer = start_peer({"--hangup-after-reads", "1"});
   ASSERT_TRUE(peer);
-  auto link = make_line_link(peer->endpoint(), {}).value();
-  ASSERT_TRUE(link->open());
-  ASSERT_TRUE(link->write_line("READ?", kReplyTimeoutMs));
-  auto gone = link->read_line(kReplyTimeoutMs);
+  auto link = open_link(*peer);
+  ASSERT_TRUE(link);
+  auto gone = ask(*link, "READ?");
   ASSERT_FALSE(gone);
   EXPECT_EQ(gone.error().kind, thermal::OutcomeKind::fatal);
   EXPECT_EQ(gone.error().message, peer->endpoint() + ": the instrument closed the connection");
@@ -163,8 +172,7 @@ TEST(TcpLink, APeerThatHangsUpIsFatalAndOpeningAgainReconnects) {
   EXPECT_TRUE(write_failed);
 
   ASSERT_TRUE(link->open());
-  ASSERT_TRUE(link->write_line("*IDN?", kReplyTimeoutMs));
-  auto id = link->read_line(kReplyTimeoutMs);
+  auto id = ask(*link, "*IDN?");
   ASSERT_TRUE(id) << id.error().message;
   EXPECT_EQ(id->rfind("KEYSIGHT-PEER,", 0), 0u) << *id;
 }

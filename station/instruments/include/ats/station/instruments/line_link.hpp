@@ -113,4 +113,15 @@ bool is_tcp_endpoint(std::string_view endpoint);
                                                                           const SerialSettings& serial,
                                                                           LineEnding ending = LineEnding::lf);
 
+/// How a driver names its endpoint: "tcp://10.0.0.5:5025" as written, or
+/// "/dev/ttyUSB0@9600 8N1" (the path and its settings) for a serial device.
+std::string describe_endpoint(const std::string& endpoint, const SerialSettings& serial);
+
+/// Open `link`, making it first from `endpoint` (make_line_link) when null:
+/// what a driver's connect() does before its first command. A bad endpoint
+/// fails as make_line_link does, its message prefixed with `who` ("scanner: …");
+/// then fails as LineLink::open.
+[[nodiscard]] thermal::Status open_line_link(std::unique_ptr<LineLink>& link, const std::string& endpoint,
+                                             const SerialSettings& serial, const std::string& who);
+
 }  // namespace ats::station
