@@ -16,7 +16,7 @@ std::string current_identity(const StationLinks& links, const std::string& role)
   if (role == "scanner")
     if (const auto* s = dynamic_cast<const ScpiScanner*>(links.scanner.get())) return s->identity();
   if (role == "positioner")
-    if (const auto* p = dynamic_cast<const SerialPositioner*>(links.positioner.get())) return p->identity();
+    if (const auto* p = dynamic_cast<const ScpiPositioner*>(links.positioner.get())) return p->identity();
   if (role == "chamber" && links.chamber) return links.chamber->identity();
   return "";
 }
