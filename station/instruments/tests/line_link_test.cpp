@@ -1,6 +1,7 @@
 // line_link_test.cpp — the serial LineLink: endpoint text, line endings, replies.
 #include "ats/station/instruments/line_link.hpp"
 #include "ats/station/rig/pty.hpp"
+#include "ats/test/pty_lines.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,15 +12,7 @@ namespace line_link_test {
 
 constexpr int kReplyTimeoutMs = 2000;  // generous on a shared machine; the data is already there
 
-std::string master_read_line(const PtyPair& pty) {
-  std::string got;
-  for (int i = 0; i < 2000 && (got.empty() || got.back() != '\n'); ++i) {
-    char c;
-    if (::read(pty.master_fd(), &c, 1) == 1) got += c;
-    else ::usleep(1000);
-  }
-  return got;
-}
+std::string master_read_line(const PtyPair& pty) { return test::read_master_line(pty.master_fd()); }
 
 TEST(LineLink, SerialEndpointNamesDeviceAndSettings) {
   auto link = make_line_link("/dev/ttyUSB9", {19200, Parity::even, 7, 1});

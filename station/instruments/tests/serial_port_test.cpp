@@ -1,6 +1,7 @@
 // serial_port_test.cpp — termios line I/O against the master side of a pty.
 #include "ats/station/rig/pty.hpp"
 #include "ats/station/instruments/serial_port.hpp"
+#include "ats/test/pty_lines.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,15 +18,7 @@ void master_write(const PtyPair& pty, const std::string& bytes) {
   ASSERT_EQ(::write(pty.master_fd(), bytes.data(), bytes.size()), static_cast<ssize_t>(bytes.size()));
 }
 
-std::string master_read_line(const PtyPair& pty) {
-  std::string got;
-  for (int i = 0; i < 2000 && (got.empty() || got.back() != '\n'); ++i) {
-    char c;
-    if (::read(pty.master_fd(), &c, 1) == 1) got += c;
-    else ::usleep(1000);
-  }
-  return got;
-}
+std::string master_read_line(const PtyPair& pty) { return test::read_master_line(pty.master_fd()); }
 
 TEST(SerialPort, WritesLinesTerminatedByNewline) {
   PtyPair pty;
