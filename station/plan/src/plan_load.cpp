@@ -148,29 +148,14 @@ PlanLoadResult load_plan_text(const std::string& text, const std::filesystem::pa
                               const PlanLoadOptions& options) {
   PlanErrorSink sink(path.string());
   PlanLoadResult result;
-  // Before TOML: toml++ reports an invalid byte on the wrong line, and a control
-  // character in a comment passes TOML but is no text a person wrote.
-  if (const auto bad = input::first_text_issue(text)) {
-    result.errors.push_back({path.string(), static_cast<int>(bad->line), static_cast<int>(bad->column), "",
-                             bad->message + "; a plan is UTF-8 text without control characters (TAB and line "
-                                            "ends allowed)"});
-    return result;
-  }
-
-  toml::table doc;
-  try {
-    doc = toml::parse(std::string_view(text), std::string_view(path.string()));
-  } catch (const toml::parse_error& e) {
-    sink.add(e.source(), "", "TOML syntax error: " + std::string(e.description()));  // sink escapes it
-    result.errors = sink.take();
-    return result;
-  }
+  const auto doc = parse_toml_text(text, path, "a plan", sink, result.errors);
+  if (!doc) return result;
 
   Plan plan;
   plan.path = path;
   plan.source_text = text;
 
-  TableReader root(doc, "", sink);
+  TableReader root(*doc, "", sink);
   detail::SectionsOk ok;
   ok.station = detail::read_station(root, plan, sink);
   ok.chamber = detail::read_chamber(root, plan, options, sink, ok);

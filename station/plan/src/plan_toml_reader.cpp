@@ -378,4 +378,22 @@ void TableReader::finish() {
   }
 }
 
+std::optional<toml::table> parse_toml_text(const std::string& text, const std::filesystem::path& path,
+                                           std::string_view what, PlanErrorSink& sink,
+                                           std::vector<PlanError>& errors) {
+  if (const auto bad = input::first_text_issue(text)) {
+    errors.push_back({path.string(), static_cast<int>(bad->line), static_cast<int>(bad->column), "",
+                      bad->message + "; " + std::string(what) +
+                          " is UTF-8 text without control characters (TAB and line ends allowed)"});
+    return std::nullopt;
+  }
+  try {
+    return toml::parse(std::string_view(text), std::string_view(path.string()));
+  } catch (const toml::parse_error& e) {
+    sink.add(e.source(), "", "TOML syntax error: " + std::string(e.description()));  // sink escapes it
+    errors = sink.take();
+    return std::nullopt;
+  }
+}
+
 }  // namespace ats::station

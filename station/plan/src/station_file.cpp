@@ -90,24 +90,12 @@ std::optional<StationInstrument> read_instrument(const toml::table& t, std::size
 
 StationLoadResult load_station_text(const std::string& text, const std::filesystem::path& path) {
   StationLoadResult result;
-  if (const auto bad = input::first_text_issue(text)) {
-    result.errors.push_back({path.string(), static_cast<int>(bad->line), static_cast<int>(bad->column), "",
-                             bad->message + "; a station file is UTF-8 text without control characters (TAB "
-                                            "and line ends allowed)"});
-    return result;
-  }
   PlanErrorSink sink(path.string());
-  toml::table doc;
-  try {
-    doc = toml::parse(std::string_view(text), std::string_view(path.string()));
-  } catch (const toml::parse_error& e) {
-    sink.add(e.source(), "", "TOML syntax error: " + std::string(e.description()));
-    result.errors = sink.take();
-    return result;
-  }
+  const auto doc = parse_toml_text(text, path, "a station file", sink, result.errors);
+  if (!doc) return result;
   StationFile file;
   file.path = path;
-  TableReader root(doc, "", sink);
+  TableReader root(*doc, "", sink);
   root.allow("central");  // read by `ats sync` / `ats run --sync` (central_config)
   if (const toml::table* st = root.sub_table("station", false)) {
     TableReader r(*st, "station", sink);

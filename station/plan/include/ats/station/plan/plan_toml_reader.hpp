@@ -12,6 +12,7 @@
 
 #include <toml++/toml.h>
 
+#include <filesystem>
 #include <map>
 #include <optional>
 #include <set>
@@ -140,5 +141,19 @@ std::string describe_node(const toml::node& node);
 
 /// Edit distance (Levenshtein), used to suggest the nearest allowed key.
 std::size_t edit_distance(std::string_view a, std::string_view b);
+
+/// The TOML document in `text` (the contents of `path`), read as a file a person
+/// wrote: first checked as UTF-8 text without control characters (TAB and line ends
+/// allowed) — before TOML, because toml++ reports an invalid byte on the wrong line,
+/// and a control character in a comment passes TOML but is no text a person wrote —
+/// then parsed. `what` names the kind of file in the message ("a plan", "a station file").
+/// nullopt with exactly one error appended to `errors` when it cannot be:
+///   - not text: at the offence's line:column, "<input::first_text_issue's message>;
+///     <what> is UTF-8 text without control characters (TAB and line ends allowed)";
+///   - a TOML syntax error: "TOML syntax error: <toml++'s description>" at toml++'s
+///     position (added through `sink`, which escapes it; `sink` is emptied).
+std::optional<toml::table> parse_toml_text(const std::string& text, const std::filesystem::path& path,
+                                           std::string_view what, PlanErrorSink& sink,
+                                           std::vector<PlanError>& errors);
 
 }  // namespace ats::station
