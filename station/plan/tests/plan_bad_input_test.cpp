@@ -9,6 +9,7 @@
 
 #include "ats/test/files.hpp"
 #include "ats/test/temp_dir.hpp"
+#include "ats/test/text_edit.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -23,11 +24,9 @@ using namespace ats::station;
 
 std::string minimal() { return ats::test::read_file(ats::test::fixture("fixtures/plans/minimal.toml")); }
 
-/// minimal.toml with `from` replaced by `to` (which must be there).
+/// minimal.toml (or `text`) with `from` replaced by `to` (which must be there).
 std::string edited(const std::string& from, const std::string& to, std::string text = minimal()) {
-  const auto at = text.find(from);
-  if (at == std::string::npos) throw std::runtime_error("fixture has no '" + from + "'");
-  return text.replace(at, from.size(), to);
+  return ats::test::replace_once(std::move(text), from, to);
 }
 
 /// 1-based line of the first line of `text` that starts with `start`.
@@ -48,6 +47,12 @@ std::string all_errors(const PlanLoadResult& r) {
   std::string out;
   for (const auto& e : r.errors) out += format_plan_error(e) + "\n";
   return out;
+}
+
+/// An error as printed on the line of `text` that starts with `line_start`:
+/// "p.toml:LINE" followed by `rest` (":COL: key: message").
+std::string printed_at(const std::string& text, const std::string& line_start, const std::string& rest) {
+  return "p.toml:" + std::to_string(line_of(text, line_start)) + rest;
 }
 
 /// The one error of `text`, as printed ("p.toml:LINE:COL: key: message"); a note when there are not exactly one.
@@ -84,9 +89,9 @@ TEST(PlanBadInput, AnAbsentSectionsDefaultIsReportedAtTheTableThatMakesItWrong) 
   const auto r = load(text);
   ASSERT_EQ(r.errors.size(), 1u) << all_errors(r);
   EXPECT_EQ(format_plan_error(r.errors[0]),
-            "p.toml:" + std::to_string(line_of(text, "[limits]")) +
-                ":1: safe_state.safe_temp_c: expected a temperature inside the air and DUT limits [25, 72] °C "
-                "(limits), got 20 (the default: [safe_state] does not set safe_temp_c)");
+            printed_at(text, "[limits]",
+                       ":1: safe_state.safe_temp_c: expected a temperature inside the air and DUT limits [25, 72] °C "
+                       "(limits), got 20 (the default: [safe_state] does not set safe_temp_c)"));
 }
 
 TEST(PlanBadInput, TheFitReferenceDefaultOutsideTheLimitsHasALine) {
@@ -113,9 +118,9 @@ TEST(PlanBadInput, AnIntegrationTimeTheScannerDoesNotHaveIsRefusedAtItsLine) {
   // Measured before (issue #17): demo-16.toml with nplc 5 validated, then the scanner refused it at connect.
   const std::string text = edited("device = \"/tmp/ats-rig/scanner\"", "device = \"/tmp/ats-rig/scanner\"\nnplc = 5");
   EXPECT_EQ(only_error(text),
-            "p.toml:" + std::to_string(line_of(text, "nplc")) +
-                ":8: scanner.nplc: expected one of the scanner's integration times 0.02, 0.2, 1, 2, 10, 20, 100 or "
-                "200 power-line cycles, got 5");
+            printed_at(text, "nplc",
+                       ":8: scanner.nplc: expected one of the scanner's integration times 0.02, 0.2, 1, 2, 10, 20, "
+                       "100 or 200 power-line cycles, got 5"));
 }
 
 TEST(PlanBadInput, EverySettingThePlanAcceptsTheScannerDriverAccepts) {
@@ -170,9 +175,9 @@ TEST(PlanBadInput, ANulEscapeInASerialIsRefusedAtTheSerial) {
   // Measured before: "A\0B" and "A\0C" were two devices that both showed as "A".
   const std::string text = edited("serial = \"QA-0101\"", "serial = \"QA\\u00000101\"");
   EXPECT_EQ(only_error(text),
-            "p.toml:" + std::to_string(line_of(text, "serial = \"QA\\u")) +
-                ":10: devices[0].serial: expected a serial number string (non-empty) on one line without control "
-                "characters, got \"QA\\x000101\": character 3 is the control character U+0000 (NUL)");
+            printed_at(text, "serial = \"QA\\u",
+                       ":10: devices[0].serial: expected a serial number string (non-empty) on one line without "
+                       "control characters, got \"QA\\x000101\": character 3 is the control character U+0000 (NUL)"));
 }
 
 TEST(PlanBadInput, BytesThatAreNotTextAreRefusedWithLineAndColumn) {

@@ -10,6 +10,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <string>
+#include <vector>
+
 namespace plan_espec_test {
 
 using namespace ats::station;
@@ -42,16 +45,23 @@ TEST(PlanEspec, TheShippedEspecPlanNamesTheProtocolFileAndASerialLine) {
   EXPECT_FALSE(j.at("chamber").contains("register_map"));
 }
 
+/// The shipped ESPEC plan with `from` replaced by `to`, and a piece of the error it must give.
+struct RefusedEdit {
+  std::string from, to, error;
+};
+
 TEST(PlanEspec, ModbusKeysAndTransportsAreRefusedWithTheFieldAndWhy) {
   const std::string t = espec_plan();
-  EXPECT_THAT(errors_of(replace_once(t, "transport = \"serial\"", "transport = \"rtu\"")),
-              HasSubstr("chamber.transport: expected one of \"tcp\", \"serial\", got \"rtu\""));
-  EXPECT_THAT(errors_of(replace_once(t, "baud = 9600", "baud = 9600\nunit_id = 1")),
-              HasSubstr("chamber.unit_id: applies only to Modbus chambers (a register_map)"));
-  EXPECT_THAT(errors_of(replace_once(t, "baud = 9600", "baud = 9600\nregister_map = \"watlow-f4t\"")),
-              HasSubstr("chamber.register_map: applies only to Modbus chambers"));
-  EXPECT_THAT(errors_of(replace_once(t, "protocol = \"espec-p300\"", "protocol = \"espec-p999\"")),
-              HasSubstr("chamber.protocol: protocol file not found:"));
+  for (const RefusedEdit& e : std::vector<RefusedEdit>{
+           {"transport = \"serial\"", "transport = \"rtu\"",
+            "chamber.transport: expected one of \"tcp\", \"serial\", got \"rtu\""},
+           {"baud = 9600", "baud = 9600\nunit_id = 1", "chamber.unit_id: applies only to Modbus chambers (a register_map)"},
+           {"baud = 9600", "baud = 9600\nregister_map = \"watlow-f4t\"", "chamber.register_map: applies only to Modbus chambers"},
+           {"protocol = \"espec-p300\"", "protocol = \"espec-p999\"", "chamber.protocol: protocol file not found:"},
+       }) {
+    SCOPED_TRACE("'" + e.from + "' -> '" + e.to + "'");
+    EXPECT_THAT(errors_of(replace_once(t, e.from, e.to)), HasSubstr(e.error));
+  }
   const std::string tcp = replace_once(replace_once(t, "transport = \"serial\"", "transport = \"tcp\"\nhost = \"10.0.0.7\"\nport = 5000"),
                                  "device = \"/tmp/ats-rig-espec/chamber\"\nbaud = 9600\n", "");
   EXPECT_EQ(errors_of(tcp), "(accepted)");

@@ -5,6 +5,7 @@
 
 #include "ats/test/files.hpp"
 #include "ats/test/temp_dir.hpp"
+#include "ats/test/text_edit.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -12,6 +13,7 @@
 #include <sys/stat.h>
 
 #include <string>
+#include <vector>
 
 namespace station_file_test {
 
@@ -50,11 +52,7 @@ std::string one_error(const std::string& text) {
   return r.errors.empty() ? "" : format_plan_error(r.errors.front());
 }
 
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  if (at == std::string::npos) throw std::runtime_error("no '" + from + "'");
-  return text.replace(at, from.size(), to);
-}
+using ats::test::replace_once;
 
 TEST(StationFile, AGoodFileGivesItsStationAndInstrumentsWithTheirDatesAndWhatTheyProvide) {
   const auto r = load(kGood);
@@ -71,20 +69,25 @@ TEST(StationFile, AGoodFileGivesItsStationAndInstrumentsWithTheirDatesAndWhatThe
   EXPECT_EQ(f.instruments[1].sensors, (std::vector<std::string>{"air", "product"}));
 }
 
+/// kGood with `from` replaced by `to`, and a piece of the one error it must give.
+struct Mistake {
+  std::string from, to, error;
+};
+
 TEST(StationFile, EachMistakeIsOneErrorAtItsLineAndColumnNamingTheKeyAndWhatWasExpected) {
-  EXPECT_THAT(one_error(replaced(kGood, "role = \"chamber\"", "role = \"oven\"")),
-              HasSubstr("station.toml:13:8"));
-  EXPECT_THAT(one_error(replaced(kGood, "role = \"chamber\"", "role = \"oven\"")), HasSubstr("chamber"));
-  EXPECT_THAT(one_error(replaced(kGood, "2027-03-31", "\"2027-02-30\"")),
-              HasSubstr("station.toml:9:19: instrument[0].calibration_due: expected a date"));
-  EXPECT_THAT(one_error(replaced(kGood, "model = ", "modle = ")), HasSubstr("model"));
-  EXPECT_THAT(one_error(replaced(kGood, "calibration_due = 2027-03-31\n", "")),
-              HasSubstr("instrument[0].calibration_due"));
-  EXPECT_THAT(one_error(replaced(kGood, "asset = \"CH-7\"", "asset = \"AT-0042\"")),
-              HasSubstr("asset \"AT-0042\" is already the instrument at line 4"));
-  EXPECT_THAT(one_error(replaced(kGood, "channels = [101, 102, 103]", "channels = [101, 7]")),
-              HasSubstr("instrument[0].channels"));
-  EXPECT_THAT(one_error(replaced(kGood, "model = \"DAQ970A\"", "model = \"DAQ\xff\"")), HasSubstr("station.toml:8:"));
+  for (const Mistake& m : std::vector<Mistake>{
+           {"role = \"chamber\"", "role = \"oven\"", "station.toml:13:8"},
+           {"role = \"chamber\"", "role = \"oven\"", "chamber"},
+           {"2027-03-31", "\"2027-02-30\"", "station.toml:9:19: instrument[0].calibration_due: expected a date"},
+           {"model = ", "modle = ", "model"},
+           {"calibration_due = 2027-03-31\n", "", "instrument[0].calibration_due"},
+           {"asset = \"CH-7\"", "asset = \"AT-0042\"", "asset \"AT-0042\" is already the instrument at line 4"},
+           {"channels = [101, 102, 103]", "channels = [101, 7]", "instrument[0].channels"},
+           {"model = \"DAQ970A\"", "model = \"DAQ\xff\"", "station.toml:8:"},
+       }) {
+    SCOPED_TRACE("'" + m.from + "' -> '" + m.to + "'");
+    EXPECT_THAT(one_error(replace_once(kGood, m.from, m.to)), HasSubstr(m.error));
+  }
 }
 
 TEST(StationFile, WhatIsNotARegularTextFileIsRefusedWithoutReadingIt) {
@@ -111,7 +114,7 @@ TEST(StationFile, TheDueDateIsTheLastValidDayAndThirtyDaysBeforeItSayDueInNDays)
 }
 
 TEST(StationFile, AConnectedInstrumentIsFoundBySerialElseByItsRoleAloneWithANote) {
-  auto r = load(replaced(kGood, "[central]", "[[instrument]]\nrole = \"scanner\"\nasset = \"AT-0043\"\n"
+  auto r = load(replace_once(kGood, "[central]", "[[instrument]]\nrole = \"scanner\"\nasset = \"AT-0043\"\n"
                                              "serial = \"MY59009999\"\ncalibration_due = 2027-06-01\n\n[central]"));
   ASSERT_TRUE(r.ok());
   const StationFile& f = *r.station;
