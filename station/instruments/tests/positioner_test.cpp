@@ -1,28 +1,17 @@
 // positioner_test.cpp — ScpiPositioner ↔ SimPositionerServer over a pty, in stepped sim time.
 #include "ats/station/instruments/positioner.hpp"
+#include "ats/station/rig/shared_stepped_clock.hpp"
 #include "ats/station/rig/sim_positioner_server.hpp"
 #include "ats/test/temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
 
 namespace ats::station {
 namespace {
 
 using thermal::OutcomeKind;
-
-class SteppedClock final : public thermal::Clock {
- public:
-  double now_s() const override { return t_s_.load(); }
-  void wait_until_s(double deadline_s) override {
-    if (deadline_s > t_s_.load()) t_s_.store(deadline_s);
-  }
-
- private:
-  std::atomic<double> t_s_{0.0};
-};
 
 constexpr int kReplyTimeoutMs = 2000;  // shared machine: generous; the sim answers at once
 constexpr int kFaultTimeoutMs = 100;   // for the no-reply fault
@@ -42,7 +31,7 @@ class PositionerOverPty : public ::testing::Test {
     auto s = positioner_->connect();
     ASSERT_TRUE(s) << s.error().message;
   }
-  SteppedClock clock_;
+  SharedSteppedClock clock_;
   std::unique_ptr<SimPositionerServer> sim_;
   std::unique_ptr<ScpiPositioner> positioner_;
 };

@@ -1,12 +1,12 @@
 // scanner_test.cpp — ScpiScanner ↔ SimScannerServer over a real pseudo-terminal.
 #include "ats/station/instruments/scanner.hpp"
 #include "ats/station/instruments/scpi.hpp"
+#include "ats/station/rig/shared_stepped_clock.hpp"
 #include "ats/station/rig/sim_scanner_server.hpp"
 #include "ats/test/temp_dir.hpp"
 
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -17,18 +17,6 @@ namespace ats::station {
 namespace scanner_test {
 
 using thermal::OutcomeKind;
-
-/// Stepped clock: moves only when the test says so (safe to read from the server thread).
-class SteppedClock final : public thermal::Clock {
- public:
-  double now_s() const override { return t_s_.load(); }
-  void wait_until_s(double deadline_s) override {
-    if (deadline_s > t_s_.load()) t_s_.store(deadline_s);
-  }
-
- private:
-  std::atomic<double> t_s_{0.0};
-};
 
 /// Known values: volts 1.2345678 + 0.01·(ch − 100) + 1e-4·t, °C 20 + 0.5·(ch − 100) + 0.01·t.
 class KnownSource final : public ScanSource {
@@ -79,7 +67,7 @@ class ScannerOverPty : public ::testing::Test {
     }
   }
 
-  SteppedClock clock_;
+  SharedSteppedClock clock_;
   KnownSource source_;
   std::unique_ptr<SimScannerServer> sim_;
   std::unique_ptr<ScpiScanner> scanner_;

@@ -2,6 +2,7 @@
 #include "ats/station/instruments/scanner.hpp"
 #include "ats/station/instruments/scpi.hpp"
 #include "ats/station/rig/sim_accelerometer_bank.hpp"
+#include "ats/station/rig/shared_stepped_clock.hpp"
 #include "ats/station/sim/sim_accelerometer_config.hpp"
 #include "ats/station/rig/sim_scanner_server.hpp"
 
@@ -12,17 +13,6 @@
 
 namespace ats::station {
 namespace sim_accelerometer_bank_test {
-
-class SteppedClock final : public thermal::Clock {
- public:
-  double now_s() const override { return t_s_.load(); }
-  void wait_until_s(double deadline_s) override {
-    if (deadline_s > t_s_.load()) t_s_.store(deadline_s);
-  }
-
- private:
-  std::atomic<double> t_s_{0.0};
-};
 
 constexpr double kCaseTempC = 20.0;  // = T_ref of every fixture device: K0 = b0, K1 = K1_ref
 constexpr double kFixtureTempC = 21.5;
@@ -71,7 +61,7 @@ class BankBehindScanner : public ::testing::Test {
   }
 
   RigDevices rig_;
-  SteppedClock clock_;
+  SharedSteppedClock clock_;
   std::atomic<double> angle_deg_{0.0};
   std::unique_ptr<SimAccelerometerBank> bank_;
   std::unique_ptr<SimScannerServer> sim_;
