@@ -20,6 +20,19 @@ void master_write(const PtyPair& pty, const std::string& bytes) {
 
 std::string master_read_line(const PtyPair& pty) { return test::read_master_line(pty.master_fd()); }
 
+/// A SerialPort open (default settings) on the slave side of a fresh pty; the test
+/// writes and reads the master side.
+class SerialPortOnPty : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(pty_.open());
+    ASSERT_TRUE(port_.open(pty_.slave_path(), {}));
+  }
+
+  PtyPair pty_;
+  SerialPort port_;
+};
+
 TEST(SerialPort, WritesLinesTerminatedByNewline) {
   PtyPair pty;
   ASSERT_TRUE(pty.open());
@@ -29,44 +42,32 @@ TEST(SerialPort, WritesLinesTerminatedByNewline) {
   EXPECT_EQ(master_read_line(pty), "*IDN?\n");
 }
 
-TEST(SerialPort, ReadsLinesSplitAcrossWritesAndStripsCarriageReturn) {
-  PtyPair pty;
-  ASSERT_TRUE(pty.open());
-  SerialPort port;
-  ASSERT_TRUE(port.open(pty.slave_path(), {}));
-  master_write(pty, "+1.0E+00,");
-  master_write(pty, "+2.0E+00\r\nsecond\n");
-  auto first = port.read_line(kReplyTimeoutMs);
+TEST_F(SerialPortOnPty, ReadsLinesSplitAcrossWritesAndStripsCarriageReturn) {
+  master_write(pty_, "+1.0E+00,");
+  master_write(pty_, "+2.0E+00\r\nsecond\n");
+  auto first = port_.read_line(kReplyTimeoutMs);
   ASSERT_TRUE(first) << first.error().message;
   EXPECT_EQ(first.value(), "+1.0E+00,+2.0E+00");
-  auto second = port.read_line(kReplyTimeoutMs);
+  auto second = port_.read_line(kReplyTimeoutMs);
   ASSERT_TRUE(second);
   EXPECT_EQ(second.value(), "second");
 }
 
-TEST(SerialPort, TimeoutIsRetryableAndQuotesPartialText) {
-  PtyPair pty;
-  ASSERT_TRUE(pty.open());
-  SerialPort port;
-  ASSERT_TRUE(port.open(pty.slave_path(), {}));
-  master_write(pty, "+1.23");
-  auto r = port.read_line(kShortTimeoutMs);
+TEST_F(SerialPortOnPty, TimeoutIsRetryableAndQuotesPartialText) {
+  master_write(pty_, "+1.23");
+  auto r = port_.read_line(kShortTimeoutMs);
   ASSERT_FALSE(r);
   EXPECT_EQ(kind_of(r), thermal::OutcomeKind::retryable);
-  EXPECT_NE(r.error().message.find(pty.slave_path()), std::string::npos);
+  EXPECT_NE(r.error().message.find(pty_.slave_path()), std::string::npos);
   EXPECT_NE(r.error().message.find("+1.23"), std::string::npos) << r.error().message;
 }
 
-TEST(SerialPort, DiscardInputDropsALateReply) {
-  PtyPair pty;
-  ASSERT_TRUE(pty.open());
-  SerialPort port;
-  ASSERT_TRUE(port.open(pty.slave_path(), {}));
-  master_write(pty, "stale\n");
+TEST_F(SerialPortOnPty, DiscardInputDropsALateReply) {
+  master_write(pty_, "stale\n");
   ::usleep(20000);  // let the bytes cross the pty before discarding
-  port.discard_input();
-  master_write(pty, "fresh\n");
-  auto r = port.read_line(kReplyTimeoutMs);
+  port_.discard_input();
+  master_write(pty_, "fresh\n");
+  auto r = port_.read_line(kReplyTimeoutMs);
   ASSERT_TRUE(r);
   EXPECT_EQ(r.value(), "fresh");
 }
@@ -100,12 +101,8 @@ TEST(SerialPort, ClosedPortReadsAndWritesAreFatal) {
   EXPECT_EQ(kind_of(port.read_line(kShortTimeoutMs)), thermal::OutcomeKind::fatal);
 }
 
-TEST(SerialPort, EmbeddedNewlineIsAProgrammerError) {
-  PtyPair pty;
-  ASSERT_TRUE(pty.open());
-  SerialPort port;
-  ASSERT_TRUE(port.open(pty.slave_path(), {}));
-  EXPECT_THROW((void)port.write_line("a\nb"), std::invalid_argument);
+TEST_F(SerialPortOnPty, EmbeddedNewlineIsAProgrammerError) {
+  EXPECT_THROW((void)port_.write_line("a\nb"), std::invalid_argument);
 }
 
 TEST(SerialPort, MovingTransfersOwnershipOfTheLine) {
