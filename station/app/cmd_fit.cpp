@@ -24,9 +24,6 @@
 #include "ats/station/jobs/fit_job.hpp"
 #include "ats/station/jobs/fit_lineage.hpp"
 
-#include <pwd.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -158,15 +155,6 @@ void print_table(const DeviceFit& d) {
   if (d.current) std::printf("  %-13s %s\n", "current", ats::station::describe_current_fit(*d.current).c_str());
 }
 
-/// Who pins: --by, else $USER / $LOGNAME, else the account name.
-std::string who(const std::string& by) {
-  if (!by.empty()) return by;
-  for (const char* var : {"USER", "LOGNAME"})
-    if (const char* v = std::getenv(var); v != nullptr && *v != '\0') return v;
-  if (const passwd* pw = getpwuid(geteuid()); pw != nullptr && pw->pw_name != nullptr) return pw->pw_name;
-  return "unknown";
-}
-
 int run_pin(const FitArgs& a, ats::db::Database& store) {
   namespace db = ats::db;
   if (a.pin > 0) {
@@ -175,7 +163,7 @@ int run_pin(const FitArgs& a, ats::db::Database& store) {
       std::cerr << "ats fit: --pin " << a.pin << ": " << f.error().message << "\n";
       return f.error().code == db::ErrorCode::not_found ? ats::app::kExitBadInput : ats::app::kExitRuntime;
     }
-    if (auto s = ats::station::pin_current_fit(store, a.pin, who(a.by)); !s) {
+    if (auto s = ats::station::pin_current_fit(store, a.pin, ats::app::person_or_login(a.by)); !s) {
       std::cerr << "ats fit: --pin " << a.pin << ": " << s.error().message << "\n";
       return s.error().code == db::ErrorCode::invalid_argument ? ats::app::kExitBadInput : ats::app::kExitRuntime;
     }
@@ -271,7 +259,7 @@ ATS_REGISTER_COMMAND("fit", 50, [](CLI::App& app) {
   auto* pin = sub->add_option("--pin", a->pin, "make fit FIT (fits.id) its device's current fit (export, reports, trend)")
                   ->check(CLI::PositiveNumber);
   auto* unpin = sub->add_flag("--unpin", a->unpin, "with --device SN: remove its pin (the rule chooses the current fit)");
-  auto* by = sub->add_option("--by", a->by, "with --pin: who pins (default: $USER)");
+  auto* by = sub->add_option("--by", a->by, "with --pin: who pins (default: the login name)");
   sub->add_flag("--json", a->json, "print the fits as JSON (docs/fit-json.md)");
   sub->add_option("--db", a->db_path, "database file (default: $ATS_DB, else out/ats.db)");
   pin->excludes(run)->excludes(dev)->excludes(unpin);
