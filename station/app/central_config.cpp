@@ -1,11 +1,10 @@
 // central_config.cpp — the [central] section of the station config (central_config.hpp).
 #include "central_config.hpp"
 
-#include "ats/input/file.hpp"
+#include "toml_file.hpp"
+
 #include "ats/station/plan/station_file.hpp"
 #include "ats/input/text.hpp"
-
-#include <toml++/toml.h>
 
 #include <cstdlib>
 
@@ -22,20 +21,9 @@ std::filesystem::path station_config_path(const std::string& given) { return sta
 
 std::optional<CentralTarget> read_central_config(const std::filesystem::path& path, std::string& error) {
   error.clear();
-  // A regular text file below 1 MiB (ats_input): a FIFO or /dev/zero is refused, not read forever.
-  const auto text = input::read_text_file(path, input::kMaxConfigFileBytes);
-  if (!text) {
-    error = input::format_input_error(path, text.error());
-    return std::nullopt;
-  }
-  toml::table root;
-  try {
-    root = toml::parse(*text, path.string());
-  } catch (const toml::parse_error& e) {
-    error = path.string() + ":" + std::to_string(e.source().begin.line) + ": " + input::printable(e.description());
-    return std::nullopt;
-  }
-  const toml::node* section = root.get("central");
+  const auto root = read_toml_file(path, error);
+  if (!root) return std::nullopt;
+  const toml::node* section = root->get("central");
   if (section == nullptr) return std::nullopt;
   if (!section->is_table()) {
     error = at(path, *section) + ": 'central' must be a table: [central] with url = \"postgresql://…\"";

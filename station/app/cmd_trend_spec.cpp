@@ -1,10 +1,7 @@
 // cmd_trend_spec.cpp — spec-limit file loader (see cmd_trend_spec.hpp, docs/spc.md).
 #include "cmd_trend_spec.hpp"
 
-#include "ats/input/file.hpp"
-#include "ats/input/text.hpp"
-
-#include <toml++/toml.h>
+#include "toml_file.hpp"
 
 #include <cstdlib>
 #include <set>
@@ -27,18 +24,9 @@ std::filesystem::path default_models_dir() {
 }
 
 std::optional<SpecFile> load_spec_file(const std::filesystem::path& path, std::string& error) {
-  const auto text = input::read_text_file(path, input::kMaxConfigFileBytes);
-  if (!text) {
-    error = input::format_input_error(path, text.error());
-    return std::nullopt;
-  }
-  toml::table root;
-  try {
-    root = toml::parse(*text, path.string());
-  } catch (const toml::parse_error& e) {
-    error = at(path, e.source()) + ": " + input::printable(e.description());
-    return std::nullopt;
-  }
+  const auto parsed = read_toml_file(path, error);
+  if (!parsed) return std::nullopt;
+  const toml::table& root = *parsed;
   SpecFile spec;
   spec.path = path;
   auto fail = [&](const toml::node* n, const std::string& key, const std::string& what) {
