@@ -60,6 +60,7 @@
 #include "ats/station/run/deadline.hpp"
 #include "ats/station/run/engine.hpp"
 #include "ats/station/plan/plan.hpp"
+#include "ats/station/plan/plan_chamber.hpp"
 #include "ats/station/run/progress.hpp"
 #include "ats/db/leases.hpp"
 #include "ats/station/run/run_db.hpp"
@@ -324,7 +325,7 @@ int run_command(const RunArgs& a) {
   }
   const std::string chamber_used = plan.chamber.is_espec()
                                        ? "espec:" + station::espec_endpoint(plan)
-                                       : chamber_override.value_or(station::chamber_endpoint(plan)).to_string();
+                                       : chamber_override.value_or(station::modbus_endpoint(plan.chamber)).to_string();
   station::StationLinks links;
   if (auto st = station::open_station_links(plan, clock, chamber_override, links); !st) {
     if (lease) (void)lease->end(dbh, "links not opened: " + st.error().message);

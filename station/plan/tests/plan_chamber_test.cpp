@@ -24,11 +24,8 @@ TEST(PlanChamber, AnRtuLinkKeepsItsSerialFraming) {
   link.transport = RtuEndpoint{"/dev/ttyUSB1", 9600, 'E', 7, 2};
   const auto ep = modbus_endpoint(link);
   EXPECT_EQ(ep.transport, Transport::rtu);
-  EXPECT_EQ(ep.device, "/dev/ttyUSB1");
-  EXPECT_EQ(ep.baud, 9600);
-  EXPECT_EQ(ep.parity, 'E');
-  EXPECT_EQ(ep.data_bits, 7);
-  EXPECT_EQ(ep.stop_bits, 2);
+  // The driver's own text of the endpoint: device @ baud, data bits, parity, stop bits, unit id.
+  EXPECT_EQ(ep.to_string(), "rtu:/dev/ttyUSB1@9600 7E2 unit 1");
 }
 
 TEST(PlanChamber, TimeoutsRetriesAndBackoffCarryOverAndPassTheDriversCheck) {

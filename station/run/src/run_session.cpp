@@ -1,6 +1,7 @@
 #include "ats/station/run/run_session.hpp"
 
 #include "ats/station/instruments/espec_chamber.hpp"
+#include "ats/station/plan/plan_chamber.hpp"
 #include "ats/station/run/run_clock.hpp"
 #include "ats/thermal/clocks.hpp"
 #include "ats/thermal/espec_codec.hpp"
@@ -11,20 +12,6 @@
 #include <charconv>
 
 namespace ats::station {
-
-thermal::ModbusEndpoint chamber_endpoint(const Plan& plan) {
-  thermal::ModbusEndpoint e;
-  if (const auto* tcp = std::get_if<TcpEndpoint>(&plan.chamber.transport)) {
-    e = thermal::ModbusEndpoint::tcp(tcp->host, tcp->port, plan.chamber.unit_id);
-  } else {
-    const auto& rtu = std::get<RtuEndpoint>(plan.chamber.transport);
-    e = thermal::ModbusEndpoint::rtu(rtu.device, rtu.baud, plan.chamber.unit_id);
-    e.parity = rtu.parity;
-    e.data_bits = rtu.data_bits;
-    e.stop_bits = rtu.stop_bits;
-  }
-  return e;
-}
 
 thermal::LinkConfig chamber_link_config(const Plan& plan) {
   thermal::LinkConfig c;
@@ -78,7 +65,7 @@ thermal::Status open_station_links(const Plan& plan, ClockChoice clock,
   StationLinks links;
   const thermal::LinkConfig link = chamber_link_config(plan);
   // The rig's simulator control block (clock) and its time, when a rig answers.
-  thermal::ModbusEndpoint control = chamber_override.value_or(chamber_endpoint(plan));
+  thermal::ModbusEndpoint control = chamber_override.value_or(modbus_endpoint(plan.chamber));
   std::optional<RigTime> rig;
   std::string chamber_name = control.to_string();
 

@@ -35,8 +35,8 @@ struct StationLinks {
   double wait_slice_s = 0.2;
 };
 
-/// The plan's chamber endpoint (TCP or RTU) and link settings.
-thermal::ModbusEndpoint chamber_endpoint(const Plan& plan);
+/// The plan's chamber link settings. (Its Modbus endpoint: modbus_endpoint(plan.chamber),
+/// plan_chamber.hpp.)
 thermal::LinkConfig chamber_link_config(const Plan& plan);
 /// An ESPEC chamber's LineLink endpoint: its serial device, or "tcp://host:port".
 std::string espec_endpoint(const Plan& plan);
