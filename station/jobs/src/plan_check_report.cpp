@@ -1,6 +1,7 @@
 // plan_check_report.cpp — `ats plan check`: groups of devices, noise levels, the
 // covariance prediction per group and the verdict against the plan's limit (plan_check.hpp).
 #include "ats/station/jobs/plan_check.hpp"
+#include "ats/station/run/training_session.hpp"
 #include "ats/station/sim/sim_accelerometer_config.hpp"
 #include "ats/fit/units.hpp"
 
@@ -28,16 +29,11 @@ std::filesystem::path or_default(const std::filesystem::path& p, const char* nam
 }  // namespace
 
 fit::FitOptions plan_check_fit_options(const Plan& plan, const PlanCheckOptions& o) {
-  fit::FitOptions f;
-  f.t_ref_c = plan.fit.t_ref_c;
-  f.order_selection = fit::OrderSelection::fixed;
-  f.bias_order = o.bias_order.value_or(plan.fit.max_bias_order);
-  f.sf_order = o.sf_order.value_or(plan.fit.max_sf_order);
+  fit::FitOptions f = fixed_order_fit_options(plan, o.bias_order.value_or(plan.fit.max_bias_order),
+                                              o.sf_order.value_or(plan.fit.max_sf_order),
+                                              /*k2_and_misalignment=*/true);
   f.max_bias_order = f.bias_order;
   f.max_sf_order = f.sf_order;
-  f.lag = plan.fit.use_lag ? fit::LagMode::auto_fit : fit::LagMode::off;
-  f.hysteresis = plan.fit.use_hysteresis;
-  f.k2_and_misalignment = true;
   return f;
 }
 

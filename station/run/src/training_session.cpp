@@ -25,17 +25,21 @@ const TrainingConfig& training_of(const Plan& plan) {
 
 }  // namespace
 
-fit::FitOptions training_fit_options(const Plan& plan) {
-  const TrainingConfig& t = training_of(plan);
+fit::FitOptions fixed_order_fit_options(const Plan& plan, int bias_order, int sf_order, bool k2_and_misalignment) {
   fit::FitOptions o;
   o.t_ref_c = plan.fit.t_ref_c;
   o.order_selection = fit::OrderSelection::fixed;
-  o.bias_order = t.bias_order;
-  o.sf_order = t.sf_order;
+  o.bias_order = bias_order;
+  o.sf_order = sf_order;
   o.lag = plan.fit.use_lag ? fit::LagMode::auto_fit : fit::LagMode::off;
   o.hysteresis = plan.fit.use_hysteresis;
-  o.k2_and_misalignment = false;
+  o.k2_and_misalignment = k2_and_misalignment;
   return o;
+}
+
+fit::FitOptions training_fit_options(const Plan& plan) {
+  const TrainingConfig& t = training_of(plan);
+  return fixed_order_fit_options(plan, t.bias_order, t.sf_order, /*k2_and_misalignment=*/false);
 }
 
 CycleEstimate estimate_cycle(const fit::FitDataset& data, int cycle, const fit::FitOptions& options) {

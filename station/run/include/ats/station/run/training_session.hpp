@@ -30,7 +30,15 @@
 
 namespace ats::station {
 
-/// Options of the per-cycle fit for a plan (see file comment).
+/// The plan's [fit] at fixed orders: T_ref = fit.t_ref_c, order selection fixed with
+/// n = bias_order, m = sf_order, lag auto_fit when fit.use_lag (else off), hysteresis
+/// as fit.use_hysteresis, the K2 / misalignment terms as `k2_and_misalignment`; every
+/// other option at its default. What the per-cycle training fit and `ats plan check`
+/// (plan_check_fit_options) both start from.
+fit::FitOptions fixed_order_fit_options(const Plan& plan, int bias_order, int sf_order, bool k2_and_misalignment);
+
+/// Options of the per-cycle fit for a plan (see file comment): fixed_order_fit_options
+/// with training.bias_order, training.sf_order and no K2 / misalignment terms.
 fit::FitOptions training_fit_options(const Plan& plan);
 
 /// Fit one device's readings of one cycle; ok = false with the reason when the
