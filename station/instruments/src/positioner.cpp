@@ -3,7 +3,6 @@
 
 #include "ats/station/instruments/scpi.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -56,13 +55,11 @@ Status ScpiPositioner::connect() {
     link_->close();
     return std::unexpected(id.error());
   }
-  const auto& r = id.value();
-  if (std::count(r.begin(), r.end(), ',') != 3) {
+  if (auto s = scpi::check_identity("positioner", endpoint(), id.value()); !s) {
     link_->close();
-    return fatal("positioner " + endpoint() + ": *IDN? reply \"" + scpi::printable(r) +
-                     "\" is not \"maker,model,serial,firmware\"");
+    return s;
   }
-  identity_ = r;
+  identity_ = id.value();
   return {};
 }
 
@@ -90,10 +87,7 @@ Status ScpiPositioner::send_checked(const std::string& command) {
   auto reply = query("SYST:ERR?");
   if (!reply) return std::unexpected(reply.error());
   const auto e = scpi::parse_queue_error(reply.value());
-  if (!e) {
-    return retryable("positioner " + endpoint() + ": SYST:ERR? reply \"" +
-                         scpi::printable(reply.value()) + "\" is not code,\"text\"");
-  }
+  if (!e) return scpi::unexpected_reply("positioner", endpoint(), "SYST:ERR?", reply.value(), "is not code,\"text\"");
   if (e->code != 0) {
     return fatal("positioner " + endpoint() + ": " + command + " refused: " + scpi::format_queue_error(*e));
   }
@@ -115,10 +109,7 @@ Result<double> ScpiPositioner::angle_deg() {
   auto reply = query("POS:ANGL?");
   if (!reply) return std::unexpected(reply.error());
   const auto v = scpi::parse_number(reply.value());
-  if (!v) {
-    return retryable("positioner " + endpoint() + ": POS:ANGL? reply \"" +
-                         scpi::printable(reply.value()) + "\" is not a number");
-  }
+  if (!v) return scpi::unexpected_reply("positioner", endpoint(), "POS:ANGL?", reply.value(), "is not a number");
   return *v;
 }
 
@@ -127,8 +118,7 @@ Result<bool> ScpiPositioner::settled() {
   if (!reply) return std::unexpected(reply.error());
   if (reply.value() == "1") return true;
   if (reply.value() == "0") return false;
-  return retryable("positioner " + endpoint() + ": POS:SETT? reply \"" +
-                       scpi::printable(reply.value()) + "\" is not 0 or 1");
+  return scpi::unexpected_reply("positioner", endpoint(), "POS:SETT?", reply.value(), "is not 0 or 1");
 }
 
 Status ScpiPositioner::stop() { return send_checked("POS:STOP"); }

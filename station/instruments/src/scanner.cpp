@@ -130,11 +130,7 @@ Result<std::string> ScpiScanner::query(const std::string& command, int timeout_m
 Result<std::string> ScpiScanner::identify() {
   auto reply = query("*IDN?", options_.reply_timeout_ms);
   if (!reply) return reply;
-  const auto& r = reply.value();
-  if (std::count(r.begin(), r.end(), ',') != 3) {
-    return fatal("scanner " + endpoint() + ": *IDN? reply \"" + scpi::printable(r) +
-                     "\" is not \"maker,model,serial,firmware\"");
-  }
+  if (auto s = scpi::check_identity("scanner", endpoint(), reply.value()); !s) return std::unexpected(s.error());
   return reply;
 }
 
@@ -144,10 +140,7 @@ Status ScpiScanner::check_error_queue(const std::string& context) {
     auto reply = query("SYST:ERR?", options_.reply_timeout_ms);
     if (!reply) return std::unexpected(reply.error());
     const auto e = scpi::parse_queue_error(reply.value());
-    if (!e) {
-      return retryable("scanner " + endpoint() + ": SYST:ERR? reply \"" +
-                           scpi::printable(reply.value()) + "\" is not code,\"text\"");
-    }
+    if (!e) return scpi::unexpected_reply("scanner", endpoint(), "SYST:ERR?", reply.value(), "is not code,\"text\"");
     if (e->code == 0) {
       if (errors.empty()) return {};
       return fatal("scanner " + endpoint() + ": instrument reported after " + context + ": " + errors);

@@ -247,4 +247,17 @@ std::string printable(std::string_view raw) {
   return out;
 }
 
+std::unexpected<thermal::Error> unexpected_reply(std::string_view role, const std::string& endpoint,
+                                                 std::string_view query, std::string_view reply,
+                                                 std::string_view what) {
+  return retryable(std::string(role) + " " + endpoint + ": " + std::string(query) + " reply \"" + printable(reply) +
+                   "\" " + std::string(what));
+}
+
+thermal::Status check_identity(std::string_view role, const std::string& endpoint, std::string_view reply) {
+  if (std::count(reply.begin(), reply.end(), ',') == 3) return {};
+  return fatal(std::string(role) + " " + endpoint + ": *IDN? reply \"" + printable(reply) +
+               "\" is not \"maker,model,serial,firmware\"");
+}
+
 }  // namespace ats::station::scpi

@@ -91,5 +91,22 @@ TEST(ScpiErrorQueue, RepliesParseAndFormatBothWays) {
   EXPECT_EQ(parse_queue_error("-32768,\"x\"")->code, kMinQueueErrorCode);
 }
 
+TEST(ScpiReplies, AnIdentityOfFourFieldsPassesAnyOtherIsFatalNamingTheInstrumentAndTheReply) {
+  EXPECT_TRUE(check_identity("scanner", "scpi:/dev/ttyUSB0", "Keysight Technologies,DAQ970A,MY59001234,A.03.02"));
+  for (const char* reply : {"DAQ970A", "a,b,c", "a,b,c,d,e", ""}) {
+    const auto s = check_identity("positioner", "scpi:/dev/ttyUSB1", reply);
+    ASSERT_FALSE(s) << reply;
+    EXPECT_EQ(kind_of(s), thermal::OutcomeKind::fatal) << reply;
+    EXPECT_EQ(s.error().message, "positioner scpi:/dev/ttyUSB1: *IDN? reply \"" + std::string(reply) +
+                                     "\" is not \"maker,model,serial,firmware\"");
+  }
+}
+
+TEST(ScpiReplies, AnUnexpectedReplyIsRetryableAndQuotedPrintable) {
+  const thermal::Status e = unexpected_reply("positioner", "scpi:tcp://10.0.0.9:5025", "POS:SETT?", "2\r\x01", "is not 0 or 1");
+  EXPECT_EQ(kind_of(e), thermal::OutcomeKind::retryable);
+  EXPECT_EQ(e.error().message, "positioner scpi:tcp://10.0.0.9:5025: POS:SETT? reply \"2\\r\\x01\" is not 0 or 1");
+}
+
 }  // namespace
 }  // namespace ats::station::scpi

@@ -86,4 +86,17 @@ std::string format_queue_error(const QueueError& e);
 /// Printable form of raw received text for error messages (control bytes escaped).
 std::string printable(std::string_view raw);
 
+/// A reply that is not what `query` answers, from the instrument `role` ("scanner",
+/// "positioner") at `endpoint`: retryable (a garbled line, not a refusal), with the
+/// message "ROLE ENDPOINT: QUERY reply "REPLY" WHAT" (the reply printable()).
+std::unexpected<thermal::Error> unexpected_reply(std::string_view role, const std::string& endpoint,
+                                                 std::string_view query, std::string_view reply,
+                                                 std::string_view what);
+
+/// A *IDN? reply must be "maker,model,serial,firmware" (exactly three commas); fatal
+/// otherwise (the wrong instrument, or none, on that line): "ROLE ENDPOINT: *IDN? reply
+/// "REPLY" is not "maker,model,serial,firmware"".
+[[nodiscard]] thermal::Status check_identity(std::string_view role, const std::string& endpoint,
+                                             std::string_view reply);
+
 }  // namespace ats::station::scpi
