@@ -62,4 +62,21 @@ void WakePipe::wake() {
   [[maybe_unused]] auto n = ::write(fds_[1], &byte, 1);
 }
 
+void LineThread::start(LineServer::Handler handler, std::function<void()> loop) {
+  handler_ = std::move(handler);
+  thread_ = std::thread(std::move(loop));
+}
+
+void LineThread::stop() {
+  if (thread_.joinable()) {
+    wake_.wake();
+    thread_.join();
+  }
+  wake_.close();
+}
+
+void LineThread::feed(std::string& buffer, std::string_view chunk) {
+  lines_handled_ += feed_lines(buffer, chunk, handler_);
+}
+
 }  // namespace ats::station::detail

@@ -15,21 +15,16 @@ using thermal::fatal;
 Status PtyLineServer::start(const std::string& link_path, Handler handler) {
   if (running()) return fatal("pty server: already running on " + client_path());
   if (auto s = pty_.open(link_path); !s) return s;
-  if (!wake_.open()) {
+  if (!thread_.open_wake()) {
     pty_.close();
     return fatal(std::string("pty server: pipe failed: ") + std::strerror(errno));
   }
-  handler_ = std::move(handler);
-  thread_ = std::thread([this] { run(); });
+  thread_.start(std::move(handler), [this] { run(); });
   return {};
 }
 
 void PtyLineServer::stop() {
-  if (thread_.joinable()) {
-    wake_.wake();
-    thread_.join();
-  }
-  wake_.close();
+  thread_.stop();
   pty_.close();
 }
 
@@ -38,7 +33,7 @@ void PtyLineServer::reply(const std::string& line) { detail::write_reply(pty_.ma
 void PtyLineServer::run() {
   std::string buffer;
   for (;;) {
-    pollfd fds[2] = {{pty_.master_fd(), POLLIN, 0}, {wake_.read_fd(), POLLIN, 0}};
+    pollfd fds[2] = {{pty_.master_fd(), POLLIN, 0}, {thread_.wake_fd(), POLLIN, 0}};
     const int ready = ::poll(fds, 2, -1);
     if (ready < 0 && errno == EINTR) continue;
     if (ready < 0 || (fds[1].revents & POLLIN)) return;
@@ -51,7 +46,7 @@ void PtyLineServer::run() {
     char chunk[512];
     const ssize_t n = ::read(pty_.master_fd(), chunk, sizeof chunk);
     if (n <= 0) continue;
-    lines_handled_ += detail::feed_lines(buffer, {chunk, static_cast<std::size_t>(n)}, handler_);
+    thread_.feed(buffer, {chunk, static_cast<std::size_t>(n)});
   }
 }
 

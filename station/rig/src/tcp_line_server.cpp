@@ -34,24 +34,19 @@ Status TcpLineServer::start(int port, Handler handler) {
     stop();
     return fatal(where + ": " + std::strerror(err));
   }
-  if (!wake_.open()) {
+  if (!thread_.open_wake()) {
     const int err = errno;
     stop();
     return fatal(where + ": pipe failed: " + std::strerror(err));
   }
   port_ = ntohs(a.sin_port);
   endpoint_ = "tcp://127.0.0.1:" + std::to_string(port_);
-  handler_ = std::move(handler);
-  thread_ = std::thread([this] { run(); });
+  thread_.start(std::move(handler), [this] { run(); });
   return {};
 }
 
 void TcpLineServer::stop() {
-  if (thread_.joinable()) {
-    wake_.wake();
-    thread_.join();
-  }
-  wake_.close();
+  thread_.stop();
   drop_client();
   if (listen_fd_ >= 0) ::close(listen_fd_);
   listen_fd_ = -1;
@@ -67,7 +62,7 @@ void TcpLineServer::reply(const std::string& line) { detail::write_reply(client_
 void TcpLineServer::run() {
   std::string buffer;
   for (;;) {
-    pollfd fds[3] = {{wake_.read_fd(), POLLIN, 0}, {listen_fd_, POLLIN, 0}, {client_fd_, POLLIN, 0}};
+    pollfd fds[3] = {{thread_.wake_fd(), POLLIN, 0}, {listen_fd_, POLLIN, 0}, {client_fd_, POLLIN, 0}};
     const int ready = ::poll(fds, client_fd_ >= 0 ? 3 : 2, -1);
     if (ready < 0 && errno == EINTR) continue;
     if (ready < 0 || (fds[0].revents & POLLIN)) return;
@@ -87,7 +82,7 @@ void TcpLineServer::run() {
     char chunk[512];
     const ssize_t n = ::read(client_fd_, chunk, sizeof chunk);
     if (n > 0) {
-      lines_handled_ += detail::feed_lines(buffer, {chunk, static_cast<std::size_t>(n)}, handler_);
+      thread_.feed(buffer, {chunk, static_cast<std::size_t>(n)});
     } else if (n == 0 || (errno != EAGAIN && errno != EINTR)) {
       drop_client();  // the client closed (or reset): listen for the next
       buffer.clear();

@@ -9,9 +9,11 @@
 // once (self-pipe) and joins.
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <string>
 #include <string_view>
+#include <thread>
 
 namespace ats::station {
 
@@ -63,6 +65,36 @@ class WakePipe {
 
  private:
   int fds_[2] = {-1, -1};
+};
+
+/// The thread a LineServer serves on, its self-pipe and its handler (what the pty
+/// and TCP servers share). The server opens the pipe (open_wake) and its own
+/// descriptors, then start()s its poll loop, which polls wake_fd() beside them and
+/// returns once that is readable; stop() makes it readable, joins, closes the pipe.
+class LineThread {
+ public:
+  LineThread() = default;
+  ~LineThread() { stop(); }
+  LineThread(const LineThread&) = delete;             // owns a thread and descriptors
+  LineThread& operator=(const LineThread&) = delete;  // owns a thread and descriptors
+
+  /// False (errno set) when pipe2 fails.
+  bool open_wake() { return wake_.open(); }
+  /// Keep `handler` and run `loop` on a new thread.
+  void start(LineServer::Handler handler, std::function<void()> loop);
+  /// Wake the loop and join it when running, then close the pipe (idempotent).
+  void stop();
+  bool running() const { return thread_.joinable(); }
+  int wake_fd() const { return wake_.read_fd(); }
+  /// feed_lines(buffer, chunk, handler) on the loop's thread, counting the lines handled.
+  void feed(std::string& buffer, std::string_view chunk);
+  long lines_handled() const { return lines_handled_.load(); }
+
+ private:
+  LineServer::Handler handler_;
+  std::thread thread_;
+  WakePipe wake_;
+  std::atomic<long> lines_handled_{0};
 };
 
 }  // namespace detail

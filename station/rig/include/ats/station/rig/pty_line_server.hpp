@@ -10,9 +10,7 @@
 #include "ats/station/rig/pty.hpp"
 #include "ats/thermal/error.hpp"
 
-#include <atomic>
 #include <string>
-#include <thread>
 
 namespace ats::station {
 
@@ -26,20 +24,17 @@ class PtyLineServer final : public LineServer {
   [[nodiscard]] thermal::Status start(const std::string& link_path, Handler handler);
 
   void stop() override;
-  bool running() const override { return thread_.joinable(); }
+  bool running() const override { return thread_.running(); }
   /// The symlink if one was asked for, else /dev/pts/N.
   const std::string& client_path() const override { return pty_.client_path(); }
   void reply(const std::string& line) override;
-  long lines_handled() const override { return lines_handled_.load(); }
+  long lines_handled() const override { return thread_.lines_handled(); }
 
  private:
   void run();
 
   PtyPair pty_;
-  Handler handler_;
-  std::thread thread_;
-  detail::WakePipe wake_;
-  std::atomic<long> lines_handled_{0};
+  detail::LineThread thread_;
 };
 
 }  // namespace ats::station

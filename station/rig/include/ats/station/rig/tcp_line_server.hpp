@@ -16,7 +16,6 @@
 
 #include <atomic>
 #include <string>
-#include <thread>
 
 namespace ats::station {
 
@@ -30,12 +29,12 @@ class TcpLineServer final : public LineServer {
   [[nodiscard]] thermal::Status start(int port, Handler handler);
 
   void stop() override;
-  bool running() const override { return thread_.joinable(); }
+  bool running() const override { return thread_.running(); }
   /// "tcp://127.0.0.1:PORT" (the port actually bound).
   const std::string& client_path() const override { return endpoint_; }
   int port() const { return port_; }
   void reply(const std::string& line) override;
-  long lines_handled() const override { return lines_handled_.load(); }
+  long lines_handled() const override { return thread_.lines_handled(); }
   /// Connections accepted so far.
   long connections() const { return connections_.load(); }
 
@@ -47,10 +46,7 @@ class TcpLineServer final : public LineServer {
   int client_fd_ = -1;  ///< server thread only (reply() is called from the handler, on it)
   int port_ = 0;
   std::string endpoint_;
-  Handler handler_;
-  std::thread thread_;
-  detail::WakePipe wake_;
-  std::atomic<long> lines_handled_{0};
+  detail::LineThread thread_;
   std::atomic<long> connections_{0};
 };
 
