@@ -1,18 +1,17 @@
 // records.cpp — text forms of the enums stored in the database.
 #include "ats/db/records.hpp"
 
-#include <array>
-#include <utility>
+#include "ats/input/enum_names.hpp"
 
 namespace ats::db {
 namespace {
-constexpr std::array<std::pair<RunStatus, std::string_view>, 4> kRunStatus{{
+constexpr input::EnumNames<RunStatus, 4> kRunStatus{{
     {RunStatus::running, "running"},
     {RunStatus::completed, "completed"},
     {RunStatus::aborted, "aborted"},
     {RunStatus::interrupted, "interrupted"},
 }};
-constexpr std::array<std::pair<EventKind, std::string_view>, 6> kEventKind{{
+constexpr input::EnumNames<EventKind, 6> kEventKind{{
     {EventKind::state, "state"},
     {EventKind::fault, "fault"},
     {EventKind::operator_action, "operator"},
@@ -22,25 +21,9 @@ constexpr std::array<std::pair<EventKind, std::string_view>, 6> kEventKind{{
 }};
 }  // namespace
 
-std::string_view to_string(RunStatus s) {
-  for (const auto& [k, v] : kRunStatus)
-    if (k == s) return v;
-  return "running";
-}
-std::optional<RunStatus> parse_run_status(std::string_view text) {
-  for (const auto& [k, v] : kRunStatus)
-    if (v == text) return k;
-  return std::nullopt;
-}
-std::string_view to_string(EventKind k) {
-  for (const auto& [key, v] : kEventKind)
-    if (key == k) return v;
-  return "info";
-}
-std::optional<EventKind> parse_event_kind(std::string_view text) {
-  for (const auto& [k, v] : kEventKind)
-    if (v == text) return k;
-  return std::nullopt;
-}
+std::string_view to_string(RunStatus s) { return input::name_of(kRunStatus, s, "running"); }
+std::optional<RunStatus> parse_run_status(std::string_view text) { return input::value_named(kRunStatus, text); }
+std::string_view to_string(EventKind k) { return input::name_of(kEventKind, k, "info"); }
+std::optional<EventKind> parse_event_kind(std::string_view text) { return input::value_named(kEventKind, text); }
 
 }  // namespace ats::db
