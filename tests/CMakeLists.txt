@@ -14,12 +14,19 @@ if(e2e_tests)
 endif()
 
 file(GLOB py_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+# These run `ats demo` on the demo plan as shipped, whose rig links are the fixed
+# /tmp/ats-rig/{scanner,positioner} (fixtures/plans/demo.toml): two at once would meet
+# at the serial ports' device lock ("in use by pid"), so ctest -j runs them one at a time.
+set(demo_link_tests test_demo_trend test_fit_cli test_report_chromium test_serve_demo_line)
 foreach(t ${py_tests})
   get_filename_component(name ${t} NAME_WE)
   add_test(NAME py.${name} COMMAND /usr/bin/python3 -m unittest -v ${name}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(py.${name} PROPERTIES LABELS python TIMEOUT 300
     ENVIRONMENT "ATS_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY};ATS_SOURCE_DIR=${ATS_SOURCE_DIR}")
+  if(name IN_LIST demo_link_tests)
+    set_tests_properties(py.${name} PROPERTIES RESOURCE_LOCK ats_demo_rig_links)
+  endif()
 endforeach()
 
 # libFuzzer targets and the regression test of their findings (tests/fuzz/).
