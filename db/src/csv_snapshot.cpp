@@ -14,32 +14,12 @@
 
 #include "csv_parse.hpp"
 
+#include "ats/input/text.hpp"
+
 #include <cstdio>
 
 namespace ats::db::detail {
 namespace {
-
-std::string toml_string(std::string_view s) {
-  std::string out = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-          out += buf;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
 
 std::string toml_double(double v) {
   char buf[40];
@@ -61,7 +41,7 @@ bool has_column(const CsvCheck& c, std::string_view name) {
 }  // namespace
 
 std::string content_hash_line(std::string_view hash) {
-  return "content_fnv1a64 = " + toml_string(hash);
+  return "content_fnv1a64 = " + input::toml_basic_string(hash);
 }
 
 std::string import_snapshot_toml(const CsvCheck& check, std::string_view source_file, std::size_t bytes,
@@ -70,16 +50,16 @@ std::string import_snapshot_toml(const CsvCheck& check, std::string_view source_
   t += "# ats import: a run measured elsewhere, brought in from a CSV file (docs/csv-format.md).\n";
   t += "[import]\n";
   t += "format = \"ats-csv-1\"\n";
-  t += "source_file = " + toml_string(source_file) + "\n";
+  t += "source_file = " + input::toml_basic_string(source_file) + "\n";
   t += content_hash_line(check.content_hash) + "\n";
   t += "bytes = " + std::to_string(bytes) + "\n";
   t += "rows = " + std::to_string(check.rows) + "\n";
-  t += "imported_at = " + toml_string(imported_at_utc) + "\n";
+  t += "imported_at = " + input::toml_basic_string(imported_at_utc) + "\n";
   t += std::string("started_at_from = ") + (started_at_given ? "\"file\"" : "\"import time\"") + "\n";
-  t += "output_unit = " + toml_string(check.output_unit) + "\n";
-  t += "temperature_source = " + toml_string(check.temperature_source) + "\n";
+  t += "output_unit = " + input::toml_basic_string(check.output_unit) + "\n";
+  t += "temperature_source = " + input::toml_basic_string(check.temperature_source) + "\n";
   t += "columns = [";
-  for (std::size_t i = 0; i < check.columns.size(); ++i) t += (i ? ", " : "") + toml_string(check.columns[i]);
+  for (std::size_t i = 0; i < check.columns.size(); ++i) t += (i ? ", " : "") + input::toml_basic_string(check.columns[i]);
   t += "]\n";
   auto absent = [&](std::string_view col, std::string_view stored) {
     t += std::string(col) + " = " +
@@ -87,7 +67,7 @@ std::string import_snapshot_toml(const CsvCheck& check, std::string_view source_
          "\n";
   };
   t += "comments = [";
-  for (std::size_t i = 0; i < check.comments.size(); ++i) t += (i ? ", " : "") + toml_string(check.comments[i]);
+  for (std::size_t i = 0; i < check.comments.size(); ++i) t += (i ? ", " : "") + input::toml_basic_string(check.comments[i]);
   t += "]\n";
   absent("case_temp_c", "NULL");
   absent("pendulous_g", "0");
@@ -95,7 +75,7 @@ std::string import_snapshot_toml(const CsvCheck& check, std::string_view source_
   absent("position", "NULL");
   for (const auto& d : check.devices) {
     t += "\n[[import.device]]\n";
-    t += "serial = " + toml_string(d.serial) + "\n";
+    t += "serial = " + input::toml_basic_string(d.serial) + "\n";
     t += "samples = " + std::to_string(d.samples) + "\n";
     t += "first_time_s = " + toml_double(d.first_time_s) + "\n";
     t += "last_time_s = " + toml_double(d.last_time_s) + "\n";

@@ -12,6 +12,7 @@ using ats::input::first_text_issue;
 using ats::input::kOneLine;
 using ats::input::one_line_problem;
 using ats::input::printable;
+using ats::input::toml_basic_string;
 
 TEST(TextCheck, CleanUtf8WithTabsAndBothLineEndsPasses) {
   EXPECT_FALSE(first_text_issue("device,time_s\r\nSN1\t,0\n"));
@@ -87,6 +88,17 @@ TEST(Printable, ControlAndInvalidBytesAreEscapedAndCleanTextIsKept) {
   const std::string once = printable("a\r\n\x01");
   EXPECT_EQ(printable(once), once) << "escaping twice changes nothing more";
   EXPECT_FALSE(first_text_issue(printable("x\xC0\x0B\x7F"), kOneLine)) << "the result is always one clean line";
+}
+
+TEST(TomlBasicString, QuotesBackslashesAndControlCharactersAreEscapedAndTheRestKept) {
+  // Known answers written from TOML 1.0 "Basic strings": the escapes \" \\ \t \n \r, else \uXXXX.
+  EXPECT_EQ(toml_basic_string("SN-1001"), "\"SN-1001\"");
+  EXPECT_EQ(toml_basic_string(""), "\"\"");
+  EXPECT_EQ(toml_basic_string("say \"hi\" C:\\dir"), "\"say \\\"hi\\\" C:\\\\dir\"");
+  EXPECT_EQ(toml_basic_string("a\tb\nc\rd"), "\"a\\tb\\nc\\rd\"");
+  EXPECT_EQ(toml_basic_string(std::string("\0\x01\x1F\x7F", 4)), "\"\\u0000\\u0001\\u001F\\u007F\"")
+      << "other control characters as \\uXXXX, upper-case hex";
+  EXPECT_EQ(toml_basic_string("−40 °C"), "\"−40 °C\"") << "UTF-8 is kept as it is";
 }
 
 }  // namespace text_test

@@ -2,6 +2,8 @@
 
 #include "toml_string_edit.hpp"
 
+#include "ats/input/text.hpp"
+
 #include <toml++/toml.h>
 
 #include <optional>
@@ -125,16 +127,16 @@ PreparedPlan apply_start_form(const std::string& template_text, const fs::path& 
     return out;  // unreachable: load_plan_text read the same text
   }
   Editor ed{template_text, template_path, {}, {}};
-  ed.replace(doc["station"]["operator"].node(), "station.operator", plan.operator_name, toml_basic_string(f.operator_name));
+  ed.replace(doc["station"]["operator"].node(), "station.operator", plan.operator_name, input::toml_basic_string(f.operator_name));
   for (std::size_t i = 0; i < plan.devices.size(); ++i) {
     const std::string key = "devices[" + std::to_string(i) + "]";
     auto device = doc["devices"][i];
-    ed.replace(device["serial"].node(), key + ".serial", plan.devices[i].serial, toml_basic_string(f.serials[i]));
-    ed.replace(device["lot"].node(), key + ".lot", plan.devices[i].lot, toml_basic_string(f.lot));
+    ed.replace(device["serial"].node(), key + ".serial", plan.devices[i].serial, input::toml_basic_string(f.serials[i]));
+    ed.replace(device["lot"].node(), key + ".lot", plan.devices[i].lot, input::toml_basic_string(f.lot));
   }
   if (auto map = absolute_register_map(plan, template_path))
     ed.replace(doc["chamber"]["register_map"].node(), "chamber.register_map", plan.chamber.register_map_name,
-               toml_basic_string(*map));
+               input::toml_basic_string(*map));
   if (!ed.errors.empty()) {
     out.plan_errors = std::move(ed.errors);
     return out;

@@ -3,7 +3,6 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
-#include <cstdio>
 
 namespace ats::station::serve {
 
@@ -71,29 +70,6 @@ std::optional<TextSpan> locate_string_value(std::string_view text, std::size_t l
     if (value && *value == expected) return TextSpan{pos, *end};
   }
   return std::nullopt;
-}
-
-std::string toml_basic_string(std::string_view value) {
-  std::string out = "\"";
-  for (const char ch : value) {
-    const auto c = static_cast<unsigned char>(ch);
-    switch (ch) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\t': out += "\\t"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      default:
-        if (c < 0x20 || c == 0x7F) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04X", c);
-          out += buf;
-        } else {
-          out += ch;
-        }
-    }
-  }
-  return out + "\"";
 }
 
 std::string apply_edits(std::string text, std::vector<TextEdit> edits) {

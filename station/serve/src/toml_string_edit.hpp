@@ -25,10 +25,6 @@ struct TextSpan {
 std::optional<TextSpan> locate_string_value(std::string_view text, std::size_t line, std::size_t column,
                                             std::string_view expected);
 
-/// `value` as a TOML basic string: in double quotes, with \" \\ and every control
-/// character escaped (\t, \n, \r, else \uXXXX).
-std::string toml_basic_string(std::string_view value);
-
 struct TextEdit {
   TextSpan span;
   std::string replacement;

@@ -2,6 +2,8 @@
 // its column counts, checked against the value, written back escaped.
 #include "../src/toml_string_edit.hpp"
 
+#include "ats/input/text.hpp"
+
 #include <gtest/gtest.h>
 #include <toml++/toml.h>
 
@@ -46,7 +48,7 @@ TEST(TomlStringEdit, RefusesAMultiLineStringAndAValueThatDoesNotMatch) {
 
 TEST(TomlStringEdit, AnEscapedValueReadsBackAsItWas) {
   const std::string value = std::string("q\"b\\s\tc\x01z") + "é";
-  const std::string text = "v = " + toml_basic_string(value) + "\n";
+  const std::string text = "v = " + input::toml_basic_string(value) + "\n";
   const toml::table t = toml::parse(text);
   EXPECT_EQ(t["v"].value<std::string>().value_or("?"), value);
 }

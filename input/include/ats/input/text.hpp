@@ -60,4 +60,10 @@ std::optional<std::string> one_line_problem(std::string_view value);
 /// (so applying it twice changes nothing more than once).
 std::string printable(std::string_view raw);
 
+/// `value` as a TOML basic string (TOML 1.0, "Basic strings"): in double quotes, with
+/// " and \ as \" and \\, TAB/LF/CR as \t \n \r and every other control character
+/// (U+0000..U+001F, U+007F) as \uXXXX (upper-case hex); all other bytes, UTF-8 included,
+/// unchanged. Read back by a TOML parser it is `value` again.
+std::string toml_basic_string(std::string_view value);
+
 }  // namespace ats::input
