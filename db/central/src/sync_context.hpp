@@ -39,6 +39,40 @@ inline bool stops_sync(const Error& e) {
          e.code == ErrorCode::local_store;
 }
 
+/// A write of one transaction failed with `e`: roll the transaction back; an error that
+/// stops the sync is returned, any other refuses `key` (a `what`, e.g. "export") with
+/// e's message and the sync goes on ({}).
+inline Status roll_back_and_refuse(Context& cx, const Error& e, std::string what, std::string key) {
+  cx.central.rollback();
+  if (stops_sync(e)) return std::unexpected(e);
+  cx.refuse(std::move(what), std::move(key), e.message);
+  return {};
+}
+
+/// Writes `batch` in one transaction: `write(batch)` begins, writes, commits (and counts
+/// what it wrote) and returns its first failure. On a failure the transaction is rolled
+/// back and `forget(item)` drops the central ids recorded for each item; an error that
+/// stops the sync is returned; otherwise a batch of several is written again one item per
+/// transaction, so that only the failing items are refused, and a single item is handed
+/// to `refuse(item, error)`.
+template <class Item, class Write, class Forget, class Refuse>
+Status write_batch_or_each(Context& cx, const std::vector<const Item*>& batch, const Write& write,
+                           const Forget& forget, const Refuse& refuse) {
+  if (batch.empty()) return {};
+  Status written = write(batch);
+  if (written) return {};
+  cx.central.rollback();
+  for (const Item* item : batch) forget(*item);
+  if (stops_sync(written.error())) return written;
+  if (batch.size() > 1) {
+    for (const Item* item : batch)
+      if (auto s = write_batch_or_each(cx, std::vector<const Item*>{item}, write, forget, refuse); !s) return s;
+    return {};
+  }
+  refuse(*batch.front(), written.error());
+  return {};
+}
+
 /// Run `sql` on the station store, calling `row` for each result row. `bind` binds
 /// parameters. A store failure becomes ErrorCode::local_store naming the file.
 Status for_each_local(db::Database& local, const std::string& sql, const std::function<void(db::Statement&)>& bind,

@@ -94,24 +94,11 @@ Status sync_fits(Context& cx) {
     for (int r = 0; r < rows.size(); ++r) central_runs_of[rows.integer(r, 0)].insert(rows.integer(r, 1));
 
   std::vector<const LocalFit*> batch;
-  auto flush = [&](auto& self, const std::vector<const LocalFit*>& b) -> Status {
-    if (b.empty()) return {};
-    auto failed = [&](const Error& e) -> Status {
-      cx.central.rollback();
-      for (const LocalFit* f : b) cx.maps.erase("fits", f->id);
-      if (stops_sync(e)) return std::unexpected(e);
-      if (b.size() > 1) {
-        for (const LocalFit* f : b)
-          if (auto st = self(self, {f}); !st) return st;
-        return {};
-      }
-      cx.refuse("fit", "fit " + std::to_string(b.front()->id) + " of " + b.front()->serial, e.message);
-      return {};
-    };
-    if (auto st = begin(cx); !st) return failed(st.error());
+  auto write = [&](const std::vector<const LocalFit*>& b) -> Status {
+    if (auto st = begin(cx); !st) return st;
     for (const LocalFit* f : b) {
       auto id = insert_rows(cx, t, {f->row}, {}, "RETURNING id");
-      if (!id) return failed(id.error());
+      if (!id) return std::unexpected(id.error());
       cx.maps.set("fits", f->id, id.value().integer(0, 0));
       std::vector<Row> rows;
       for (std::int64_t run : f->runs) {
@@ -122,14 +109,21 @@ Status sync_fits(Context& cx) {
         rows.push_back({a, b2});
       }
       if (!rows.empty())
-        if (auto l = insert_rows(cx, sync_table("fit_runs"), rows); !l) return failed(l.error());
+        if (auto l = insert_rows(cx, sync_table("fit_runs"), rows); !l) return std::unexpected(l.error());
     }
-    if (auto st = cx.central.commit(); !st) return failed(st.error());
+    if (auto st = cx.central.commit(); !st) return st;
     for (const LocalFit* f : b) {
       cx.report.fits_new++;
       cx.report.rows += 1 + static_cast<std::int64_t>(f->runs.size());
     }
     return {};
+  };
+  auto flush = [&](const std::vector<const LocalFit*>& b) {
+    return write_batch_or_each(
+        cx, b, write, [&](const LocalFit& f) { cx.maps.erase("fits", f.id); },
+        [&](const LocalFit& f, const Error& e) {
+          cx.refuse("fit", "fit " + std::to_string(f.id) + " of " + f.serial, e.message);
+        });
   };
 
   for (const LocalFit& f : fits) {
@@ -168,11 +162,11 @@ Status sync_fits(Context& cx) {
     }
     batch.push_back(&f);
     if (batch.size() >= kFitsPerTransaction) {
-      if (auto st = flush(flush, batch); !st) return st;
+      if (auto st = flush(batch); !st) return st;
       batch.clear();
     }
   }
-  return flush(flush, batch);
+  return flush(batch);
 }
 
 // ---- run parameters ------------------------------------------------------------------
@@ -210,10 +204,7 @@ Status sync_parameters(Context& cx) {
   auto write = [&]() -> Status {
     if (inserts.empty()) return {};
     auto failed = [&](const Error& e) -> Status {
-      cx.central.rollback();
-      if (stops_sync(e)) return std::unexpected(e);
-      cx.refuse("parameters", std::to_string(new_runs.size() + replaced_runs.size()) + " run(s)", e.message);
-      return {};
+      return roll_back_and_refuse(cx, e, "parameters", std::to_string(new_runs.size() + replaced_runs.size()) + " run(s)");
     };
     if (auto st = begin(cx); !st) return failed(st.error());
     if (!replace.empty()) {
@@ -349,12 +340,7 @@ Status sync_exports(Context& cx) {
   if (inserts.empty()) return {};
   if (auto b = begin(cx); !b) return b;
   auto ins = insert_rows(cx, t, inserts, {station});
-  if (!ins) {
-    cx.central.rollback();
-    if (stops_sync(ins.error())) return std::unexpected(ins.error());
-    cx.refuse("export", std::to_string(inserts.size()) + " coefficient set(s)", ins.error().message);
-    return {};
-  }
+  if (!ins) return roll_back_and_refuse(cx, ins.error(), "export", std::to_string(inserts.size()) + " coefficient set(s)");
   if (auto c = cx.central.commit(); !c) return c;
   cx.report.exports_new += static_cast<int>(ins.value().affected());
   cx.report.rows += ins.value().affected();

@@ -17,12 +17,7 @@ Status sync_firmware_loads(Context& cx) {
   if (auto b = cx.central.begin(); !b) return b;
   // A load already central (same guid) is left as it is: loads are never changed once written.
   auto ins = insert_rows(cx, t, rows, {}, "ON CONFLICT (guid) DO NOTHING");
-  if (!ins) {
-    cx.central.rollback();
-    if (stops_sync(ins.error())) return std::unexpected(ins.error());
-    cx.refuse("firmware loads", std::to_string(rows.size()) + " load(s)", ins.error().message);
-    return {};
-  }
+  if (!ins) return roll_back_and_refuse(cx, ins.error(), "firmware loads", std::to_string(rows.size()) + " load(s)");
   if (auto c = cx.central.commit(); !c) return c;
   const auto added = static_cast<int>(ins.value().affected());
   cx.report.loads_new += added;

@@ -279,25 +279,31 @@ class RunWriter {
       if (!p) return std::unexpected(p.error());
       months_.insert(r->month);
     }
-    auto failed = [&](const Error& e) -> Status {
-      cx_.central.rollback();
-      for (const LocalRun* r : runs) cx_.maps.erase("runs", r->id);
-      if (stops_sync(e)) return std::unexpected(e);
-      if (runs.size() > 1) {
-        for (const LocalRun* r : runs)
-          if (auto s = flush({r}); !s) return s;
-        return {};
-      }
-      cx_.report.runs_refused++;
-      cx_.refuse("run", runs.front()->guid(), e.message);
-      return {};
-    };
-    if (auto s = cx_.central.begin(); !s) return failed(s.error());
+    return write_batch_or_each(
+        cx_, runs, [&](const std::vector<const LocalRun*>& b) { return write(b); },
+        [&](const LocalRun& r) { cx_.maps.erase("runs", r.id); },
+        [&](const LocalRun& r, const Error& e) {
+          cx_.report.runs_refused++;
+          cx_.refuse("run", r.guid(), e.message);
+        });
+  }
+
+  std::string station_of(const LocalRun& r) const {
+    const Value& v = r.row[1];
+    if (v.null) return "";
+    auto it = cx_.station_names.find(v.integer);
+    return it == cx_.station_names.end() ? "" : it->second;
+  }
+
+ private:
+  /// Begin, write `runs` with their children, commit and count them; the first failure.
+  Status write(const std::vector<const LocalRun*>& runs) {
+    if (auto s = cx_.central.begin(); !s) return s;
     auto written = write_run_rows(cx_, runs);
-    if (!written) return failed(written.error());
+    if (!written) return std::unexpected(written.error());
     for (std::size_t i = 0; i < runs.size(); ++i)
-      if (auto s = write_run_children(cx_, *runs[i], written.value()[i]); !s) return failed(s.error());
-    if (auto s = cx_.central.commit(); !s) return failed(s.error());
+      if (auto s = write_run_children(cx_, *runs[i], written.value()[i]); !s) return s;
+    if (auto s = cx_.central.commit(); !s) return s;
     for (std::size_t i = 0; i < runs.size(); ++i) {
       const LocalRun* r = runs[i];
       const Written& w = written.value()[i];
@@ -311,14 +317,6 @@ class RunWriter {
     return {};
   }
 
-  std::string station_of(const LocalRun& r) const {
-    const Value& v = r.row[1];
-    if (v.null) return "";
-    auto it = cx_.station_names.find(v.integer);
-    return it == cx_.station_names.end() ? "" : it->second;
-  }
-
- private:
   Context& cx_;
   std::set<std::string> months_;
 };
