@@ -101,6 +101,21 @@ std::string age_text(double seconds) {
   return b;
 }
 
+/// UPDATE the open session `session` of run `run_id` (not ended): `set` is the SET list,
+/// with ?1 the time now (UTC, ISO 8601) and ?2 `value`. A failure names `what`.
+template <class Value>
+Status update_open_session(Database& db, RowId run_id, int session, std::string_view set, Value value,
+                           std::string_view what) {
+  auto st = Statement::prepare(db, "UPDATE run_sessions SET " + std::string(set) +
+                                       " WHERE run_id = ?3 AND session = ?4 AND ended_at IS NULL");
+  if (!st) return std::unexpected(st.error());
+  st.value().bind(1, utc_now_iso8601());
+  st.value().bind(2, value);
+  st.value().bind(3, run_id);
+  st.value().bind(4, session);
+  if (auto s = st.value().run(); !s) return std::unexpected(in_file(db, what, s.error()));
+  return {};
+}
 }  // namespace
 
 ProcessIdentity process_identity(long pid) {
@@ -225,14 +240,10 @@ Result<AcquiredLease> acquire_run_lease(Database& db, const NewSession& n, doubl
 }
 
 Status renew_run_lease(Database& db, RowId run_id, int session, std::optional<double> run_time_s) {
-  auto st = Statement::prepare(db, "UPDATE run_sessions SET heartbeat_at = ?, heartbeat_time_s = coalesce(?, heartbeat_time_s) "
-                                   "WHERE run_id = ? AND session = ? AND ended_at IS NULL");
-  if (!st) return std::unexpected(st.error());
-  st.value().bind(1, utc_now_iso8601());
-  st.value().bind(2, run_time_s);
-  st.value().bind(3, run_id);
-  st.value().bind(4, session);
-  if (auto s = st.value().run(); !s) return std::unexpected(in_file(db, "renew lease", s.error()));
+  if (auto s = update_open_session(db, run_id, session, "heartbeat_at = ?1, heartbeat_time_s = coalesce(?2, heartbeat_time_s)",
+                                    run_time_s, "renew lease");
+      !s)
+    return s;
   if (db.changes() == 0)
     return std::unexpected(Error{ErrorCode::held, db.path().string() + ": session " + std::to_string(session) +
                                                       " of run " + std::to_string(run_id) + " no longer holds the lease"});
@@ -262,15 +273,7 @@ Status record_session_time_axis(Database& db, RowId run_id, int session, const S
 }
 
 Status end_run_lease(Database& db, RowId run_id, int session, std::string_view reason) {
-  auto st = Statement::prepare(db, "UPDATE run_sessions SET ended_at = ?, end_reason = ? "
-                                   "WHERE run_id = ? AND session = ? AND ended_at IS NULL");
-  if (!st) return std::unexpected(st.error());
-  st.value().bind(1, utc_now_iso8601());
-  st.value().bind(2, reason);
-  st.value().bind(3, run_id);
-  st.value().bind(4, session);
-  if (auto s = st.value().run(); !s) return std::unexpected(in_file(db, "end lease", s.error()));
-  return {};
+  return update_open_session(db, run_id, session, "ended_at = ?1, end_reason = ?2", reason, "end lease");
 }
 
 Result<std::vector<RunSession>> run_sessions(Database& db, RowId run_id) {
