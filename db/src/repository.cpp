@@ -71,12 +71,8 @@ Result<RowId> upsert_device(Database& db, const DeviceInfo& device) {
   }
   Savepoint sp(db);
   if (!sp.status()) return std::unexpected(sp.status().error());
-  std::optional<RowId> lot_id;
-  if (!device.lot.empty()) {
-    auto lot = upsert_lot(db, device.lot);
-    if (!lot) return std::unexpected(lot.error());
-    lot_id = lot.value();
-  }
+  auto lot_id = detail::id_unless_empty(device.lot, [&](std::string_view lot) { return upsert_lot(db, lot); });
+  if (!lot_id) return std::unexpected(lot_id.error());
   auto st = Statement::prepare(
       db, "INSERT INTO devices(serial, model, lot_id, created_at) VALUES (?1, ?2, ?3, ?4) "
           "ON CONFLICT(serial) DO UPDATE SET "
@@ -86,7 +82,7 @@ Result<RowId> upsert_device(Database& db, const DeviceInfo& device) {
   if (!st) return std::unexpected(st.error());
   st.value().bind(1, device.serial);
   st.value().bind(2, device.model);
-  st.value().bind(3, lot_id);
+  st.value().bind(3, lot_id.value());
   st.value().bind(4, utc_now_iso8601());
   if (!st.value().step_row()) return std::unexpected(in_file(db, "upsert device " + device.serial, st.value().status().error()));
   const RowId id = st.value().column_int(0);

@@ -54,12 +54,8 @@ Result<RunRecord> single_run(Result<std::vector<RunRecord>> r, const std::functi
 Result<RunRef> create_run(Database& db, const NewRun& run) {
   Savepoint sp(db);
   if (!sp.status()) return std::unexpected(sp.status().error());
-  std::optional<RowId> station_id;
-  if (!run.station.empty()) {
-    auto s = upsert_station(db, run.station);
-    if (!s) return std::unexpected(s.error());
-    station_id = s.value();
-  }
+  auto station_id = detail::id_unless_empty(run.station, [&](std::string_view name) { return upsert_station(db, name); });
+  if (!station_id) return std::unexpected(station_id.error());
   auto st = Statement::prepare(
       db, "INSERT INTO runs(guid, station_id, operator, plan_path, plan_toml, status, "
           "software_version, started_at, notes) VALUES (?, ?, ?, ?, ?, 'running', ?, ?, ?) "
@@ -67,7 +63,7 @@ Result<RunRef> create_run(Database& db, const NewRun& run) {
   if (!st) return std::unexpected(st.error());
   RunRef ref{0, generate_guid_v4()};
   st.value().bind(1, ref.guid);
-  st.value().bind(2, station_id);
+  st.value().bind(2, station_id.value());
   st.value().bind(3, run.operator_name);
   st.value().bind(4, run.plan_path);
   st.value().bind(5, run.plan_toml);

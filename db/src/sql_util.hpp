@@ -4,6 +4,7 @@
 #include "ats/db/database.hpp"
 #include "ats/db/statement.hpp"
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -29,6 +30,16 @@ Result<std::vector<T>> query_rows(const Database& db, std::string_view sql, std:
   while (st.value().step_row()) out.push_back(row(std::as_const(st.value())));
   if (!st.value().status()) return std::unexpected(in_file(db, what, st.value().status().error()));
   return out;
+}
+
+/// The id `upsert(name)` finds or adds for a named row (a lot, a station), or nullopt
+/// (SQL NULL: no row) when `name` is empty. Fails with upsert's error.
+template <class Upsert>
+Result<std::optional<RowId>> id_unless_empty(std::string_view name, Upsert&& upsert) {
+  if (name.empty()) return std::optional<RowId>{};
+  auto id = upsert(name);
+  if (!id) return std::unexpected(id.error());
+  return std::optional<RowId>{id.value()};
 }
 
 /// SAVEPOINT that rolls back unless release() succeeded. Works inside or
