@@ -1,6 +1,7 @@
 #include "supervisor_state.hpp"
 
 #include "ats/db/repository.hpp"
+#include "ats/input/enum_names.hpp"
 #include "ats/station/serve/access_token.hpp"
 #include "ats/station/serve/run_leases.hpp"
 
@@ -19,14 +20,16 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using thermal::fatal;
 
-const char* action_name(RunAction a) {
-  switch (a) {
-    case RunAction::pause: return "pause";
-    case RunAction::resume: return "resume";
-    case RunAction::abort: return "abort";
-  }
-  return "?";
-}
+namespace {
+constexpr input::EnumNames<RunAction, 3> kRunActions{{
+    {RunAction::pause, "pause"},
+    {RunAction::resume, "resume"},
+    {RunAction::abort, "abort"},
+}};
+}  // namespace
+
+std::string_view action_name(RunAction a) { return input::name_of(kRunActions, a, "?"); }
+std::optional<RunAction> parse_run_action(std::string_view name) { return input::value_named(kRunActions, name); }
 
 Supervisor::Supervisor(SupervisorOptions options) : options_(std::move(options)) {}
 

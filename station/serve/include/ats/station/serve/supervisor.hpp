@@ -49,6 +49,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace ats::station::serve {
@@ -71,8 +72,12 @@ struct StartedRun {
   pid_t pid = 0;
 };
 
+/// What an operator asks of a live run (POST /api/runs/<id>/<name>).
 enum class RunAction { pause, resume, abort };
-const char* action_name(RunAction a);
+/// "pause", "resume", "abort"; "?" for a value outside the enum.
+std::string_view action_name(RunAction a);
+/// The action named `name` (one of the names above, exactly); nullopt for any other text.
+std::optional<RunAction> parse_run_action(std::string_view name);
 
 class Supervisor {
  public:
