@@ -7,9 +7,9 @@
 #include "ats/db/statement.hpp"
 #include "ats/db/trend.hpp"
 #include "ats/reports/run_report_verdict.hpp"
+#include "run_brief.hpp"
 
 #include <cmath>
-#include <filesystem>
 #include <map>
 #include <set>
 
@@ -39,17 +39,6 @@ db::Result<json> stored_verdict(db::Database& db, db::RowId run_id, const std::s
   }
   if (!st.value().status()) return std::unexpected(st.value().status().error());
   return out;
-}
-
-json run_brief(const db::RunRecord& r) {
-  return {{"run_id", r.id},
-          {"guid", r.guid},
-          {"station", r.station},
-          {"operator", r.operator_name},
-          {"plan", std::filesystem::path(r.plan_path).filename().string()},
-          {"status", std::string(db::to_string(r.status))},
-          {"started_at", r.started_at_utc},
-          {"ended_at", r.ended_at_utc ? json(*r.ended_at_utc) : json(nullptr)}};
 }
 
 json coefficient(const json& c) {

@@ -2,6 +2,7 @@
 #include "ats/station/serve/run_view.hpp"
 
 #include "ats/reports/html_page.hpp"
+#include "run_brief.hpp"
 
 #include <filesystem>
 
@@ -78,20 +79,14 @@ json RunView::snapshot(std::size_t max_rows) const {
               {"max_air_temp_c", plan_->limits.max_air_temp_c},
               {"min_dut_temp_c", plan_->limits.min_dut_temp_c},
               {"max_dut_temp_c", plan_->limits.max_dut_temp_c}};
-  return {{"run", {{"run_id", meta_.id},
-                   {"guid", meta_.guid},
-                   {"station", meta_.station},
-                   {"operator", meta_.operator_name},
-                   {"plan_path", meta_.plan_path},
-                   {"plan", std::filesystem::path(meta_.plan_path).filename().string()},
-                   {"status", std::string(db::to_string(meta_.status))},
-                   {"started_at", meta_.started_at_utc},
-                   {"ended_at", meta_.ended_at_utc ? json(*meta_.ended_at_utc) : json(nullptr)},
-                   {"software_version", meta_.software_version},
-                   {"fixture_channel", fixture_channel_},
-                   {"has_target", target_.has_value()},
-                   {"planned_s", planned_s_ ? json(*planned_s_) : json(nullptr)},
-                   {"limits", limits}}},
+  json run = run_brief(meta_);
+  run.update({{"plan_path", meta_.plan_path},
+              {"software_version", meta_.software_version},
+              {"fixture_channel", fixture_channel_},
+              {"has_target", target_.has_value()},
+              {"planned_s", planned_s_ ? json(*planned_s_) : json(nullptr)},
+              {"limits", limits}});
+  return {{"run", run},
           {"state", state_},
           {"progress", progress_.is_null() ? json::object() : progress_},
           {"devices", devices_json()},
