@@ -18,6 +18,14 @@ namespace roles_test {
 using testing::CentralDb;
 using testing::StationSpec;
 
+struct Store {
+  test::TempDir dir{"ats-roles-st"};
+  Database db;
+  explicit Store(const StationSpec& spec) : db(Database::open(dir / "s.db").value()) {
+    (void)testing::make_station_store(db, spec);
+  }
+};
+
 /// A central store with logins <db>_st_a (station ST-A), <db>_eng, <db>_exp, their
 /// passwords in a private PGPASSFILE set for this process.
 struct Logins {
@@ -37,13 +45,13 @@ struct Logins {
   }
   ~Logins() { ::unsetenv("PGPASSFILE"); }
   Result<Connection> as(const std::string& login) { return Connection::open(testing::cluster().tcp_url(central.name, login)); }
-};
-
-struct Store {
-  test::TempDir dir{"ats-roles-st"};
-  Database db;
-  explicit Store(const StationSpec& spec) : db(Database::open(dir / "s.db").value()) {
-    (void)testing::make_station_store(db, spec);
+  /// `login`'s connection once the owner has synced a station store made to `spec` into
+  /// the central store; fails with the sync's error or the connection's.
+  Result<Connection> as_after_owner_synced(const StationSpec& spec, const std::string& login) {
+    Store store(spec);
+    Connection owner = central.connect();
+    if (auto synced = sync_store(store.db, owner); !synced) return std::unexpected(synced.error());
+    return as(login);
   }
 };
 
@@ -75,12 +83,9 @@ TEST(Roles, AStationLoginSyncsItsOwnRunsAndIsRefusedAnotherStationsWithTheReason
 
 TEST(Roles, TheServerItselfRefusesAStationLoginsRowsOfAnotherStation) {
   Logins l;
-  Store b(station("ST-B", "B-"));
   // The owner syncs ST-B; then ST-A's login tries to write into it directly, bypassing ats.
-  Connection owner = l.central.connect();
-  ASSERT_TRUE(sync_store(b.db, owner));
-  auto c = l.as(l.st_a);
-  ASSERT_TRUE(c);
+  auto c = l.as_after_owner_synced(station("ST-B", "B-"), l.st_a);
+  ASSERT_TRUE(c) << c.error().message;
   const std::string b_station = l.central.text("SELECT id FROM stations WHERE name = 'ST-B'");
   auto run = c.value().query("INSERT INTO runs (guid, station_id, status, started_at) VALUES (gen_random_uuid(), $1, "
                              "'completed', now())",
@@ -101,10 +106,7 @@ TEST(Roles, TheServerItselfRefusesAStationLoginsRowsOfAnotherStation) {
 
 TEST(Roles, AnEngineerLoginReadsEverythingAndWritesNothing) {
   Logins l;
-  Store a(station("ST-A", "A-"));
-  Connection owner = l.central.connect();
-  ASSERT_TRUE(sync_store(a.db, owner));
-  auto c = l.as(l.eng);
+  auto c = l.as_after_owner_synced(station("ST-A", "A-"), l.eng);
   ASSERT_TRUE(c) << c.error().message;
   CentralStoreReader reader(std::move(c.value()));
   TrendQuery q;
@@ -124,11 +126,8 @@ TEST(Roles, AnEngineerLoginReadsEverythingAndWritesNothing) {
 
 TEST(Roles, AnExporterRecordsExportsButCannotAddRuns) {
   Logins l;
-  Store a(station("ST-A", "A-"));
-  Connection owner = l.central.connect();
-  ASSERT_TRUE(sync_store(a.db, owner));
-  auto c = l.as(l.exp);
-  ASSERT_TRUE(c);
+  auto c = l.as_after_owner_synced(station("ST-A", "A-"), l.exp);
+  ASSERT_TRUE(c) << c.error().message;
   CentralStoreReader reader(std::move(c.value()));
   auto dev = reader.find_device("A-1");
   ASSERT_TRUE(dev);
