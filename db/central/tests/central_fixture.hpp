@@ -5,6 +5,7 @@
 
 #include "ats/db/central/connection.hpp"
 #include "ats/db/central/migrations.hpp"
+#include "ats/db/central/sync.hpp"
 #include "ats/db/database.hpp"
 #include "ats/db/fits.hpp"
 #include "ats/db/repository.hpp"
@@ -175,6 +176,25 @@ inline std::vector<RowId> make_station_store(Database& db, const StationSpec& sp
     check(insert_coefficient_set(db, c));
   }
   return runs;
+}
+
+/// A station store made by make_station_store(spec) in a temporary folder of its own
+/// (file station.db); `runs` are its run ids.
+struct StationStore {
+  test::TempDir dir{"ats-station"};
+  Database db;
+  std::vector<RowId> runs;
+  explicit StationStore(const StationSpec& spec = {})
+      : db(Database::open(dir / "station.db").value()), runs(make_station_store(db, spec)) {}
+};
+
+/// `s` synced into `c` over a fresh connection as the owner; a failed sync fails the
+/// test (EXPECT, with its message) and gives an empty report.
+inline SyncReport sync(StationStore& s, const CentralDb& c, const SyncOptions& o = {}) {
+  Connection conn = c.connect();
+  auto r = sync_store(s.db, conn, o);
+  EXPECT_TRUE(r) << r.error().message;
+  return r ? r.value() : SyncReport{};
 }
 
 }  // namespace ats::db::central::testing

@@ -153,9 +153,8 @@ TEST(CentralReader, TheViewsGiveTheSameNumbersAsTheStationsViews) {
 }
 
 TEST(CentralReader, WhatTheDeviceReportAndExportReadIsTheSameFromBothStores) {
-  test::TempDir dir("ats-reader-dev");
-  Database db = Database::open(dir / "s.db").value();
-  (void)testing::make_station_store(db, {});
+  testing::StationStore station;
+  Database& db = station.db;
   CentralDb central;
   Connection c = central.connect();
   ASSERT_TRUE(sync_store(db, c));
@@ -211,9 +210,8 @@ TEST(CentralReader, WhatTheDeviceReportAndExportReadIsTheSameFromBothStores) {
 
 TEST(CentralReader, TheCurrentFitIsChosenByTheSameRuleFromBothStoresAndAPinStaysOnTheStation) {
   // GIVEN a device with a full-range fit, a newer half-range one and a newest incomplete one
-  test::TempDir dir("ats-reader-current");
-  Database db = Database::open(dir / "s.db").value();
-  (void)testing::make_station_store(db, {});
+  testing::StationStore station;
+  Database& db = station.db;
   const DeviceRecord dev = find_device(db, "A-2").value();
   const auto runs = fit_run_ids(db, fits_for_device(db, dev.id).value().front().id).value();
   const auto add = [&](const std::string& created, const std::string& range, bool incomplete) {

@@ -17,14 +17,7 @@ namespace roles_test {
 
 using testing::CentralDb;
 using testing::StationSpec;
-
-struct Store {
-  test::TempDir dir{"ats-roles-st"};
-  Database db;
-  explicit Store(const StationSpec& spec) : db(Database::open(dir / "s.db").value()) {
-    (void)testing::make_station_store(db, spec);
-  }
-};
+using testing::StationStore;
 
 /// A central store with logins <db>_st_a (station ST-A), <db>_eng, <db>_exp, their
 /// passwords in a private PGPASSFILE set for this process.
@@ -48,7 +41,7 @@ struct Logins {
   /// `login`'s connection once the owner has synced a station store made to `spec` into
   /// the central store; fails with the sync's error or the connection's.
   Result<Connection> as_after_owner_synced(const StationSpec& spec, const std::string& login) {
-    Store store(spec);
+    StationStore store(spec);
     Connection owner = central.connect();
     if (auto synced = sync_store(store.db, owner); !synced) return std::unexpected(synced.error());
     return as(login);
@@ -64,7 +57,7 @@ StationSpec station(const std::string& name, const std::string& prefix) {
 
 TEST(Roles, AStationLoginSyncsItsOwnRunsAndIsRefusedAnotherStationsWithTheReason) {
   Logins l;
-  Store a(station("ST-A", "A-")), b(station("ST-B", "B-"));
+  StationStore a(station("ST-A", "A-")), b(station("ST-B", "B-"));
   auto c = l.as(l.st_a);
   ASSERT_TRUE(c) << c.error().message;
   auto mine = sync_store(a.db, c.value());
@@ -116,7 +109,7 @@ TEST(Roles, AnEngineerLoginReadsEverythingAndWritesNothing) {
   auto series = reader.parameter_series(q);
   ASSERT_TRUE(series) << series.error().message;
   EXPECT_EQ(series.value().size(), 6u);
-  Store more(station("ST-A", "A2-"));
+  StationStore more(station("ST-A", "A2-"));
   auto r = sync_store(more.db, reader.connection());
   ASSERT_FALSE(r) << "an engineer's sync must fail";
   EXPECT_EQ(r.error().code, ErrorCode::auth);

@@ -14,23 +14,8 @@ namespace sync_test {
 
 using testing::CentralDb;
 using testing::StationSpec;
-using testing::make_station_store;
-
-struct Station {
-  test::TempDir dir{"ats-sync"};
-  Database db;
-  std::vector<RowId> runs;
-  explicit Station(const StationSpec& spec = {}) : db(Database::open(dir / "station.db").value()) {
-    runs = make_station_store(db, spec);
-  }
-};
-
-SyncReport sync(Station& s, const CentralDb& c, SyncOptions o = {}) {
-  Connection conn = c.connect();
-  auto r = sync_store(s.db, conn, o);
-  EXPECT_TRUE(r) << r.error().message;
-  return r ? r.value() : SyncReport{};
-}
+using testing::StationStore;
+using testing::sync;
 
 std::string refusals(const SyncReport& r) {
   std::string out;
@@ -71,7 +56,7 @@ std::vector<std::string> central_samples(const CentralDb& c) {
 
 TEST(Sync, AFirstSyncCarriesEveryTableWholeAndExact) {
   CentralDb central;
-  Station st;
+  StationStore st;
   const SyncReport r = sync(st, central);
   EXPECT_TRUE(r.refusals.empty()) << refusals(r);
   EXPECT_EQ(r.runs_new, 3);
@@ -97,7 +82,7 @@ TEST(Sync, AFirstSyncCarriesEveryTableWholeAndExact) {
 
 TEST(Sync, ASecondSyncRecognisesEverythingAndWritesNothing) {
   CentralDb central;
-  Station st;
+  StationStore st;
   (void)sync(st, central);
   const std::string before = central.text("SELECT string_agg(n::text, ',') FROM (SELECT count(*) AS n FROM samples "
                                           "UNION ALL SELECT count(*) FROM runs UNION ALL SELECT count(*) FROM run_parameters) x");
@@ -114,7 +99,7 @@ TEST(Sync, ASecondSyncRecognisesEverythingAndWritesNothing) {
 
 TEST(Sync, ARunChangedAfterItsSyncIsRefusedWithTheFieldAndNotOverwritten) {
   CentralDb central;
-  Station st;
+  StationStore st;
   (void)sync(st, central);
   ASSERT_TRUE(st.db.exec("UPDATE runs SET notes = 'edited' WHERE id = " + std::to_string(st.runs[0])));
   ASSERT_TRUE(st.db.exec("DELETE FROM samples WHERE run_id = " + std::to_string(st.runs[1]) + " AND seq = 7"));
@@ -130,12 +115,12 @@ TEST(Sync, ARunChangedAfterItsSyncIsRefusedWithTheFieldAndNotOverwritten) {
 
 TEST(Sync, ASerialKnownWithAnotherModelIsRefusedWithItsRunsAndTheRestSyncs) {
   CentralDb central;
-  Station a;
+  StationStore a;
   (void)sync(a, central);
   StationSpec b_spec;
   b_spec.station = "ST-B";
   b_spec.serial_prefix = "B-";
-  Station b(b_spec);
+  StationStore b(b_spec);
   // B also holds A-1, as another model: a mislabelled unit or a typo, never merged.
   ASSERT_TRUE(upsert_device(b.db, {"A-1", "QA-9000", "LOT-1"}));
   NewRun nr;
@@ -156,7 +141,7 @@ TEST(Sync, ASerialKnownWithAnotherModelIsRefusedWithItsRunsAndTheRestSyncs) {
 
 TEST(Sync, UnfinishedRunsWaitAndInterruptedOnesSyncWhenAsked) {
   CentralDb central;
-  Station st;
+  StationStore st;
   ASSERT_TRUE(set_run_status(st.db, st.runs[0], RunStatus::running));
   ASSERT_TRUE(set_run_status(st.db, st.runs[1], RunStatus::interrupted));
   SyncReport r = sync(st, central);
@@ -173,7 +158,7 @@ TEST(Sync, UnfinishedRunsWaitAndInterruptedOnesSyncWhenAsked) {
 
 TEST(Sync, ARefitReplacesTheRunsParametersButTheSameFitWithOtherValuesIsRefused) {
   CentralDb central;
-  Station st;
+  StationStore st;
   (void)sync(st, central);
   // Same fit, another value: refused.
   ASSERT_TRUE(st.db.exec("UPDATE run_parameters SET value = value * 2 WHERE name = 'sf_tref' AND run_id = " +
@@ -203,7 +188,7 @@ TEST(Sync, ARefitReplacesTheRunsParametersButTheSameFitWithOtherValuesIsRefused)
 
 TEST(Sync, SamplesLandInThePartitionOfTheMonthTheirRunStarted) {
   CentralDb central;
-  Station st;  // runs start 2026-03-30, 03-31, 04-01
+  StationStore st;  // runs start 2026-03-30, 03-31, 04-01
   (void)sync(st, central);
   EXPECT_EQ(central.text("SELECT string_agg(c.relname, ',' ORDER BY c.relname) FROM pg_inherits i "
                          "JOIN pg_class c ON c.oid = i.inhrelid WHERE i.inhparent = 'samples'::regclass"),
@@ -214,7 +199,7 @@ TEST(Sync, SamplesLandInThePartitionOfTheMonthTheirRunStarted) {
 
 TEST(Sync, TheMultiRowInsertBaselineStoresTheSameRowsAsCopy) {
   CentralDb by_copy, by_insert;
-  Station st;
+  StationStore st;
   (void)sync(st, by_copy);
   SyncOptions o;
   o.loader = SampleLoader::insert;
@@ -228,7 +213,7 @@ TEST(Sync, AStoreWithoutTheCentralSchemaIsRefusedWithTheCommandToRun) {
   const std::string name = testing::cluster().create_database("bare");
   auto c = Connection::open(testing::cluster().admin_url(name));
   ASSERT_TRUE(c);
-  Station st;
+  StationStore st;
   auto r = sync_store(st.db, c.value());
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, ErrorCode::schema);

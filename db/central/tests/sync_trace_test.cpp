@@ -13,28 +13,15 @@ namespace ats::db::central {
 namespace sync_trace_test {
 
 using testing::CentralDb;
-using testing::make_station_store;
+using testing::StationStore;
+using testing::sync;
 
-/// A generated station store (central_fixture.hpp) in its own folder.
-struct Station {
-  test::TempDir dir{"ats-sync-trace"};
-  Database db{Database::open(dir / "station.db").value()};
-  std::vector<RowId> runs{make_station_store(db, {})};
-};
-
-SyncReport sync(Station& s, const CentralDb& c) {
-  Connection conn = c.connect();
-  auto r = sync_store(s.db, conn, {});
-  EXPECT_TRUE(r) << r.error().message;
-  return r ? r.value() : SyncReport{};
-}
-
-void add_instruments(Station& s) {
+void add_instruments(StationStore& s) {
   ASSERT_TRUE(add_run_instrument(s.db, test::expired_scanner_row(s.runs[0])));
   ASSERT_TRUE(add_run_instrument(s.db, test::bare_chamber_row(s.runs[0], 3600.5)));
 }
 
-void add_load(Station& s, const std::string& guid, const std::string& result) {
+void add_load(StationStore& s, const std::string& guid, const std::string& result) {
   ASSERT_TRUE(s.db.exec("INSERT INTO firmware_loads(guid, device_serial, crc32, result, detail, port, blob_path, "
                         "loaded_by, loaded_at) VALUES ('" + guid + "', 'A-1', 3735928559, '" + result +
                         "', '', '/dev/ttyUSB1', '/srv/out/A-1.bin', 'erin', '2026-04-02T10:00:00.000Z')"));
@@ -42,7 +29,7 @@ void add_load(Station& s, const std::string& guid, const std::string& result) {
 
 TEST(SyncTrace, ARunCarriesItsInstrumentsAndEveryFirmwareLoadArrivesOnceExact) {
   CentralDb central;
-  Station st;
+  StationStore st;
   add_instruments(st);
   add_load(st, "0b7f5a4e-1c2d-4e3f-8a9b-0c1d2e3f4a5b", "loaded");
   add_load(st, "1c8a6b5f-2d3e-4f40-9bac-1d2e3f4a5b6c", "failed");
