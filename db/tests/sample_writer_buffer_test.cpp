@@ -24,16 +24,15 @@ TEST(SampleWriterBuffer, WhenTheDiskIsStuckPushDropsPastMaxPendingSamplesWithout
   // GIVEN a writer whose BEGIN IMMEDIATE waits (busy timeout 20 s) because
   // another connection holds the write lock, so nothing it takes can commit;
   TempDir dir;
-  const auto path = dir / "ats.db";
-  const RunFixture f = testing::make_run(path, 2);
+  const RunFixture f = testing::make_run(dir, 2);
   WriterOptions o;
   o.commit_interval_s = 3600.0;  // only the batch size triggers commits
   o.max_batch_samples = 1000;
   o.max_pending_samples = 3000;
   o.busy_timeout_ms = 20'000;
-  auto blocker = Database::open(path).value();
+  auto blocker = Database::open(f.path).value();
   ASSERT_TRUE(blocker.exec("BEGIN IMMEDIATE"));
-  auto w = SampleWriter::open(path, o).value();
+  auto w = SampleWriter::open(f.path, o).value();
 
   // WHEN the producer pushes 5 x max_pending_samples;
   constexpr std::int64_t kAttempts = 15'000;
@@ -60,21 +59,20 @@ TEST(SampleWriterBuffer, WhenTheDiskIsStuckPushDropsPastMaxPendingSamplesWithout
   ASSERT_FALSE(s);
   EXPECT_EQ(s.error().code, ErrorCode::io);
   EXPECT_THAT(s.error().message, HasSubstr("fell behind"));
-  EXPECT_THAT(s.error().message, HasSubstr(path.string()));
+  EXPECT_THAT(s.error().message, HasSubstr(f.path.string()));
   const WriterStats after = w->stats();
   EXPECT_EQ(after.committed_samples + after.dropped_samples, static_cast<std::uint64_t>(kAttempts))
       << "every push is either committed or counted as dropped";
-  auto db = Database::open(path).value();
+  auto db = Database::open(f.path).value();
   EXPECT_EQ(count_samples(db, f.run_id).value(), static_cast<std::int64_t>(after.committed_samples));
 }
 
 TEST(SampleWriterBuffer, ADuplicateSeqDeepInAManyChunkBatchIsNamedAndTheWholeBatchRolledBack) {
   TempDir dir;
-  const auto path = dir / "ats.db";
-  const RunFixture f = testing::make_run(path, 3);
+  const RunFixture f = testing::make_run(dir, 3);
   WriterOptions o;
   o.commit_interval_s = 3600.0;  // one batch, committed by close()
-  auto w = SampleWriter::open(path, o).value();
+  auto w = SampleWriter::open(f.path, o).value();
   constexpr std::int64_t kCount = 5000;  // three 2048-sample chunks
   constexpr std::int64_t kRepeated = 4321;
   for (std::int64_t i = 0; i < kCount; ++i) w->push(sample_for(f, i));
@@ -84,22 +82,21 @@ TEST(SampleWriterBuffer, ADuplicateSeqDeepInAManyChunkBatchIsNamedAndTheWholeBat
   EXPECT_EQ(s.error().code, ErrorCode::constraint);
   EXPECT_THAT(s.error().message, HasSubstr("sample seq " + std::to_string(kRepeated) + " of run"));
   EXPECT_EQ(w->stats().committed_samples, 0u);
-  auto db = Database::open(path).value();
+  auto db = Database::open(f.path).value();
   EXPECT_EQ(count_samples(db, f.run_id).value(), 0);
 }
 
 TEST(SampleWriterBuffer, AWriterThatFellBehindCatchesUpInTransactionsOfAtMostMaxBatchSamples) {
   // GIVEN a writer stuck on another connection's write lock while 10 batches pile up;
   TempDir dir;
-  const auto path = dir / "ats.db";
-  const RunFixture f = testing::make_run(path, 4);
+  const RunFixture f = testing::make_run(dir, 4);
   WriterOptions o;
   o.commit_interval_s = 0.2;
   o.max_batch_samples = 4096;  // two whole chunks of 2048
   o.busy_timeout_ms = 20'000;
-  auto blocker = Database::open(path).value();
+  auto blocker = Database::open(f.path).value();
   ASSERT_TRUE(blocker.exec("BEGIN IMMEDIATE"));
-  auto w = SampleWriter::open(path, o).value();
+  auto w = SampleWriter::open(f.path, o).value();
   constexpr std::int64_t kCount = 10 * 4096;
   for (std::int64_t i = 0; i < kCount; ++i) w->push(sample_for(f, i));
   // WHEN the lock is released and the writer catches up on its own (no flush);

@@ -37,10 +37,9 @@ void expect_same(const Sample& got, const Sample& want) {
 
 TEST(SampleWriter, EverythingPushedIsReadBackInSeqOrderAfterFlush) {
   TempDir dir;
-  const auto path = dir / "ats.db";
-  const RunFixture f = testing::make_run(path, 4);
+  const RunFixture f = testing::make_run(dir, 4);
   constexpr std::int64_t kCount = 1000;  // > one 64-row statement, not a multiple of 64
-  auto w = SampleWriter::open(path);
+  auto w = SampleWriter::open(f.path);
   ASSERT_TRUE(w) << w.error().message;
   for (std::int64_t i = 0; i < kCount - 10; ++i) w.value()->push(sample_for(f, i));
   std::vector<Sample> tail;
@@ -53,7 +52,7 @@ TEST(SampleWriter, EverythingPushedIsReadBackInSeqOrderAfterFlush) {
   EXPECT_EQ(st.dropped_samples, 0u);
   EXPECT_GE(st.commits, 1u);
 
-  auto db = Database::open(path).value();
+  auto db = Database::open(f.path).value();
   auto all = read_samples(db, f.run_id).value();
   ASSERT_EQ(all.size(), static_cast<std::size_t>(kCount));
   for (std::int64_t i = 0; i < kCount; ++i) expect_same(all[i], sample_for(f, i));
@@ -71,32 +70,29 @@ TEST(SampleWriter, EverythingPushedIsReadBackInSeqOrderAfterFlush) {
 
 TEST(SampleWriter, EveryDeviceSeenIsRegisteredInTheRun) {
   TempDir dir;
-  const auto path = dir / "ats.db";
-  const RunFixture f = testing::make_run(path, 3);
+  const RunFixture f = testing::make_run(dir, 3);
   {
-    auto w = SampleWriter::open(path).value();
+    auto w = SampleWriter::open(f.path).value();
     for (int i = 0; i < 30; ++i) w->push(sample_for(f, i));
     ASSERT_TRUE(w->close());
   }
-  auto db = Database::open(path).value();
+  auto db = Database::open(f.path).value();
   EXPECT_EQ(list_run_devices(db, f.run_id).value().size(), 3u);
   EXPECT_EQ(list_runs_for_device(db, f.device_ids[2]).value().size(), 1u);
 }
 
 TEST(SampleWriter, ARunWithoutSamplesHasNoLastSample) {
   TempDir dir;
-  const auto path = dir / "ats.db";
-  const RunFixture f = testing::make_run(path, 1);
-  auto db = Database::open(path).value();
+  const RunFixture f = testing::make_run(dir, 1);
+  auto db = Database::open(f.path).value();
   EXPECT_FALSE(last_sample(db, f.run_id).value().has_value());
   EXPECT_TRUE(read_samples(db, f.run_id).value().empty());
 }
 
 TEST(SampleWriter, ASampleForAnUnknownDeviceFailsTheBatchAndIsReportedByFlushAndClose) {
   TempDir dir;
-  const auto path = dir / "ats.db";
-  const RunFixture f = testing::make_run(path, 2);
-  auto w = SampleWriter::open(path).value();
+  const RunFixture f = testing::make_run(dir, 2);
+  auto w = SampleWriter::open(f.path).value();
   w->push(sample_for(f, 0));
   Sample bad = sample_for(f, 1);
   bad.device_id = 424242;
@@ -105,7 +101,7 @@ TEST(SampleWriter, ASampleForAnUnknownDeviceFailsTheBatchAndIsReportedByFlushAnd
   ASSERT_FALSE(s);
   EXPECT_EQ(s.error().code, ErrorCode::not_found);
   EXPECT_NE(s.error().message.find("seq 1"), std::string::npos) << s.error().message;
-  EXPECT_NE(s.error().message.find(path.string()), std::string::npos) << s.error().message;
+  EXPECT_NE(s.error().message.find(f.path.string()), std::string::npos) << s.error().message;
 
   w->push(sample_for(f, 2));  // after an error every push is dropped, never half-written
   Status c = w->close();
@@ -114,15 +110,14 @@ TEST(SampleWriter, ASampleForAnUnknownDeviceFailsTheBatchAndIsReportedByFlushAnd
   const WriterStats st = w->stats();
   EXPECT_EQ(st.committed_samples, 0u);
   EXPECT_EQ(st.dropped_samples, 3u);
-  auto db = Database::open(path).value();
+  auto db = Database::open(f.path).value();
   EXPECT_EQ(count_samples(db, f.run_id).value(), 0) << "the failing batch must be rolled back whole";
 }
 
 TEST(SampleWriter, ARepeatedSeqInARunIsAConstraintError) {
   TempDir dir;
-  const auto path = dir / "ats.db";
-  const RunFixture f = testing::make_run(path, 1);
-  auto w = SampleWriter::open(path).value();
+  const RunFixture f = testing::make_run(dir, 1);
+  auto w = SampleWriter::open(f.path).value();
   w->push(sample_for(f, 7));
   w->push(sample_for(f, 7));
   Status s = w->close();
@@ -132,15 +127,14 @@ TEST(SampleWriter, ARepeatedSeqInARunIsAConstraintError) {
 
 TEST(SampleWriter, SamplesBecomeVisibleToOtherConnectionsWithinTheCommitIntervalWithoutFlush) {
   TempDir dir;
-  const auto path = dir / "ats.db";
-  const RunFixture f = testing::make_run(path, 1);
+  const RunFixture f = testing::make_run(dir, 1);
   WriterOptions o;
   o.commit_interval_s = 0.05;
   // A loaded 2-core CI machine can delay the writer thread's wake-up; 40 intervals
   // (2 s) is far above that and still fails quickly if commits never happen.
   constexpr double kVisibleWithin_s = 2.0;
-  auto w = SampleWriter::open(path, o).value();
-  auto reader = Database::open(path).value();
+  auto w = SampleWriter::open(f.path, o).value();
+  auto reader = Database::open(f.path).value();
   const auto t0 = std::chrono::steady_clock::now();
   w->push(sample_for(f, 0));
   double waited_s = 0.0;
@@ -155,13 +149,12 @@ TEST(SampleWriter, SamplesBecomeVisibleToOtherConnectionsWithinTheCommitInterval
 
 TEST(SampleWriter, ABatchReachingMaxBatchSamplesIsCommittedWithoutWaitingForTheInterval) {
   TempDir dir;
-  const auto path = dir / "ats.db";
-  const RunFixture f = testing::make_run(path, 2);
+  const RunFixture f = testing::make_run(dir, 2);
   WriterOptions o;
   o.commit_interval_s = 3600.0;  // would never fire during the test
   o.max_batch_samples = 100;
-  auto w = SampleWriter::open(path, o).value();
-  auto reader = Database::open(path).value();
+  auto w = SampleWriter::open(f.path, o).value();
+  auto reader = Database::open(f.path).value();
   for (int i = 0; i < 100; ++i) w->push(sample_for(f, i));
   constexpr int kPolls = 400;  // 400 x 5 ms = 2 s upper bound on a loaded machine
   int polls = 0;
@@ -174,10 +167,9 @@ TEST(SampleWriter, ABatchReachingMaxBatchSamplesIsCommittedWithoutWaitingForTheI
 
 TEST(SampleWriter, ChamberLogEntriesAreStoredAndASecondEntryAtTheSameTimeIsRefusedNotARewrite) {
   TempDir dir;
-  const auto path = dir / "ats.db";
-  const RunFixture f = testing::make_run(path, 1);
+  const RunFixture f = testing::make_run(dir, 1);
   {
-    auto w = SampleWriter::open(path).value();
+    auto w = SampleWriter::open(f.path).value();
     w->push(ChamberLogEntry{f.run_id, 10.0, 20.0, 19.5, std::nullopt});
     w->push(ChamberLogEntry{f.run_id, 0.0, 20.0, 20.1, 20.0});
     ASSERT_TRUE(w->flush());
@@ -187,7 +179,7 @@ TEST(SampleWriter, ChamberLogEntriesAreStoredAndASecondEntryAtTheSameTimeIsRefus
     EXPECT_EQ(closed.error().code, ErrorCode::constraint) << closed.error().message;
     EXPECT_EQ(w->stats().committed_chamber, 2u);
   }
-  auto db = Database::open(path).value();
+  auto db = Database::open(f.path).value();
   auto log = read_chamber_log(db, f.run_id).value();
   ASSERT_EQ(log.size(), 2u);
   EXPECT_EQ(log[0].time_s, 0.0);
@@ -197,11 +189,10 @@ TEST(SampleWriter, ChamberLogEntriesAreStoredAndASecondEntryAtTheSameTimeIsRefus
 
 TEST(SampleWriter, PushesFromSeveralThreadsAreAllCommitted) {
   TempDir dir;
-  const auto path = dir / "ats.db";
-  const RunFixture f = testing::make_run(path, 4);
+  const RunFixture f = testing::make_run(dir, 4);
   constexpr int kThreads = 4;
   constexpr int kPerThread = 2000;
-  auto w = SampleWriter::open(path).value();
+  auto w = SampleWriter::open(f.path).value();
   std::vector<std::thread> threads;
   for (int t = 0; t < kThreads; ++t) {
     threads.emplace_back([&, t] {
@@ -210,23 +201,22 @@ TEST(SampleWriter, PushesFromSeveralThreadsAreAllCommitted) {
   }
   for (auto& th : threads) th.join();
   ASSERT_TRUE(w->close());
-  auto db = Database::open(path).value();
+  auto db = Database::open(f.path).value();
   EXPECT_EQ(count_samples(db, f.run_id).value(), kThreads * kPerThread);
 }
 
 TEST(SampleWriter, FrequentCheckpointsKeepDataIntactAndAreCounted) {
   TempDir dir;
-  const auto path = dir / "ats.db";
-  const RunFixture f = testing::make_run(path, 8);
+  const RunFixture f = testing::make_run(dir, 8);
   WriterOptions o;
   o.checkpoint_wal_pages = 16;  // checkpoint after almost every batch
   o.max_batch_samples = 2000;
   constexpr std::int64_t kCount = 40'000;
-  auto w = SampleWriter::open(path, o).value();
+  auto w = SampleWriter::open(f.path, o).value();
   for (std::int64_t i = 0; i < kCount; ++i) w->push(sample_for(f, i));
   ASSERT_TRUE(w->close());
   EXPECT_GE(w->stats().checkpoints, 1u);
-  auto db = Database::open(path).value();
+  auto db = Database::open(f.path).value();
   EXPECT_EQ(count_samples(db, f.run_id).value(), kCount);
   auto st = Statement::prepare(db, "PRAGMA integrity_check");
   ASSERT_TRUE(st.value().step_row());

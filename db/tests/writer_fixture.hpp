@@ -5,13 +5,16 @@
 #include "ats/db/database.hpp"
 #include "ats/db/records.hpp"
 #include "ats/db/repository.hpp"
+#include "ats/test/temp_dir.hpp"
 
+#include <filesystem>
 #include <stdexcept>
 #include <vector>
 
 namespace ats::db::testing {
 
 struct RunFixture {
+  std::filesystem::path path;  ///< the store's file
   RowId run_id = 0;
   std::vector<RowId> device_ids;
 };
@@ -20,6 +23,7 @@ inline RunFixture make_run(const std::filesystem::path& path, int devices) {
   auto db = Database::open(path);
   if (!db) throw std::runtime_error(db.error().message);
   RunFixture f;
+  f.path = path;
   NewRun nr;
   nr.station = "ST-TEST";
   nr.operator_name = "test";
@@ -33,6 +37,9 @@ inline RunFixture make_run(const std::filesystem::path& path, int devices) {
   }
   return f;
 }
+
+/// make_run on the store "ats.db" in `dir`.
+inline RunFixture make_run(const test::TempDir& dir, int devices) { return make_run(dir / "ats.db", devices); }
 
 /// Sample number `seq` of the fixture run: every field is a function of seq.
 inline Sample sample_for(const RunFixture& f, std::int64_t seq) {
