@@ -1,5 +1,6 @@
 // fits.cpp — fits, fit_runs, coefficient_sets, run_parameters.
 #include "ats/version.h"
+#include "ats/db/bind_all.hpp"
 #include "ats/db/names.hpp"
 #include "ats/db/fits.hpp"
 
@@ -213,13 +214,7 @@ Status put_run_parameters(Database& db, std::span<const RunParameter> parameters
       return std::unexpected(Error{ErrorCode::invalid_argument, db.path().string() + ": run_parameters.name is empty"});
     }
     Statement& s = st.value();
-    s.bind(1, p.run_id);
-    s.bind(2, p.device_id);
-    s.bind(3, p.name);
-    s.bind(4, p.value);
-    s.bind(5, p.sigma);
-    s.bind(6, p.unit);
-    s.bind(7, p.fit_id);
+    bind_all(s, p.run_id, p.device_id, p.name, p.value, p.sigma, p.unit, p.fit_id);
     if (auto r = s.run(); !r) return std::unexpected(in_file(db, "put run parameter " + p.name, r.error()));
   }
   return sp.release();

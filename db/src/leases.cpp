@@ -1,6 +1,8 @@
 // leases.cpp — run sessions and the one-owner lease (leases.hpp).
 #include "ats/db/leases.hpp"
 
+#include "ats/db/bind_all.hpp"
+
 #include "sql_util.hpp"
 
 #include <chrono>
@@ -109,10 +111,7 @@ Status update_open_session(Database& db, RowId run_id, int session, std::string_
   auto st = Statement::prepare(db, "UPDATE run_sessions SET " + std::string(set) +
                                        " WHERE run_id = ?3 AND session = ?4 AND ended_at IS NULL");
   if (!st) return std::unexpected(st.error());
-  st.value().bind(1, utc_now_iso8601());
-  st.value().bind(2, value);
-  st.value().bind(3, run_id);
-  st.value().bind(4, session);
+  bind_all(st.value(), utc_now_iso8601(), value, run_id, session);
   if (auto s = st.value().run(); !s) return std::unexpected(in_file(db, what, s.error()));
   return {};
 }
@@ -256,15 +255,9 @@ Status record_session_time_axis(Database& db, RowId run_id, int session, const S
           "first_time_s = ?, heartbeat_time_s = ?, skipped_samples = ? WHERE run_id = ? AND session = ?");
   if (!st) return std::unexpected(st.error());
   Statement& s = st.value();
-  s.bind(1, a.chamber_endpoint);
-  s.bind(2, a.clock);
-  s.bind(3, a.epoch_clock_s);
-  s.bind(4, a.epoch_unix_s);
-  s.bind(5, a.first_time_s);
-  s.bind(6, a.first_time_s);
-  s.bind(7, static_cast<std::int64_t>(a.skipped_samples));
-  s.bind(8, run_id);
-  s.bind(9, session);
+  // first_time_s twice: the session's start is also its first heartbeat time.
+  bind_all(s, a.chamber_endpoint, a.clock, a.epoch_clock_s, a.epoch_unix_s, a.first_time_s, a.first_time_s,
+           a.skipped_samples, run_id, session);
   if (auto r = s.run(); !r) return std::unexpected(in_file(db, "record session time axis", r.error()));
   if (db.changes() == 0)
     return std::unexpected(Error{ErrorCode::not_found, db.path().string() + ": no session " + std::to_string(session) +

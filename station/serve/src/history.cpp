@@ -2,6 +2,7 @@
 #include "ats/station/serve/history.hpp"
 
 #include "ats/db/statement.hpp"
+#include "ats/db/bind_all.hpp"
 
 #include <algorithm>
 #include <array>
@@ -65,13 +66,7 @@ db::Result<json> list_runs_json(db::Database& db, const RunFilter& f) {
   auto st = db::Statement::prepare(db, kRunsSql);
   if (!st) return std::unexpected(st.error());
   db::Statement& q = st.value();
-  q.bind(1, f.status);
-  q.bind(2, f.plan);
-  q.bind(3, f.serial);
-  q.bind(4, f.lot);
-  q.bind(5, f.from_date);
-  q.bind(6, f.to_date);
-  q.bind(7, f.limit);
+  db::bind_all(q, f.status, f.plan, f.serial, f.lot, f.from_date, f.to_date, f.limit);
   json runs = json::array();
   while (q.step_row()) {
     const std::string plan_path = q.column_text(4);
