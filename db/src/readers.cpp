@@ -2,6 +2,7 @@
 #include "ats/db/readers.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include "sql_util.hpp"
 
@@ -26,8 +27,8 @@ Sample read_sample(const Statement& s) {
   out.time_s = s.column_double(3);
   out.cycle = static_cast<std::int32_t>(s.column_int(4));
   out.segment = static_cast<std::int32_t>(s.column_int(5));
-  out.setpoint_c = s.column_double(6);
-  out.air_temp_c = s.column_double(7);
+  out.setpoint_c = s.column_optional_double(6).value_or(std::numeric_limits<double>::quiet_NaN());
+  out.air_temp_c = s.column_optional_double(7).value_or(std::numeric_limits<double>::quiet_NaN());
   out.fixture_temp_c = s.column_optional_double(8);
   out.dut_temp_c = s.column_optional_double(9);
   out.position_deg = s.column_double(10);

@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <thread>
 
 namespace ats::db {
@@ -66,6 +68,28 @@ TEST(SampleWriter, EverythingPushedIsReadBackInSeqOrderAfterFlush) {
   EXPECT_EQ(last->seq, kCount - 1);
   EXPECT_EQ(last->time_s, sample_for(f, kCount - 1).time_s);
   EXPECT_EQ(count_samples(db, f.run_id).value(), kCount);
+}
+
+TEST(SampleWriter, AMissingChamberReadingReadsBackAsNaNNotZero) {
+  // GIVEN a sample the station took without a chamber reading (NaN setpoint and air:
+  // SQLite stores a NaN as NULL)
+  TempDir dir;
+  const RunFixture f = testing::make_run(dir, 1);
+  Sample s = sample_for(f, 0);
+  s.setpoint_c = std::numeric_limits<double>::quiet_NaN();
+  s.air_temp_c = std::numeric_limits<double>::quiet_NaN();
+  auto w = SampleWriter::open(f.path);
+  ASSERT_TRUE(w) << w.error().message;
+  w.value()->push(s);
+  ASSERT_TRUE(w.value()->flush());
+  // WHEN it is read back
+  auto db = Database::open(f.path).value();
+  const auto all = read_samples(db, f.run_id).value();
+  // THEN it says "no reading", not a chamber at 0 degC
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_TRUE(std::isnan(all[0].setpoint_c)) << all[0].setpoint_c;
+  EXPECT_TRUE(std::isnan(all[0].air_temp_c)) << all[0].air_temp_c;
+  EXPECT_EQ(all[0].raw_value, s.raw_value);
 }
 
 TEST(SampleWriter, EveryDeviceSeenIsRegisteredInTheRun) {

@@ -129,8 +129,11 @@ struct Sample {
   double time_s = 0.0;        ///< since run start, s
   std::int32_t cycle = 0;     ///< thermal cycle index (training), 0-based
   std::int32_t segment = 0;   ///< plan segment index, 0-based
-  double setpoint_c = 0.0;    ///< chamber setpoint, degC
-  double air_temp_c = 0.0;    ///< chamber air, degC
+  /// Chamber setpoint and air, degC; NaN where the store holds none (a CSV import
+  /// without those columns, or a sample the station took without a chamber reading:
+  /// SQLite stores a NaN as NULL), never a made-up 0.0.
+  double setpoint_c = 0.0;
+  double air_temp_c = 0.0;
   std::optional<double> fixture_temp_c;  ///< fixture / case, degC
   std::optional<double> dut_temp_c;      ///< device internal sensor, degC
   double position_deg = 0.0;  ///< positioner angle theta, deg (a_i = cos theta)
