@@ -13,14 +13,6 @@
 
 namespace ats::station {
 
-thermal::LinkConfig chamber_link_config(const Plan& plan) {
-  thermal::LinkConfig c;
-  c.response_timeout_ms = plan.chamber.response_timeout_ms;
-  c.retries = plan.chamber.retries;
-  c.backoff_ms = plan.chamber.backoff_ms;
-  return c;
-}
-
 std::string espec_endpoint(const Plan& plan) {
   if (const auto* tcp = std::get_if<TcpEndpoint>(&plan.chamber.transport))
     return "tcp://" + tcp->host + ":" + std::to_string(tcp->port);
@@ -63,7 +55,7 @@ std::optional<std::pair<RigTime, int>> probe_espec_rig(EspecChamber& chamber) {
 thermal::Status open_station_links(const Plan& plan, ClockChoice clock,
                                    const std::optional<thermal::ModbusEndpoint>& chamber_override, StationLinks& out) {
   StationLinks links;
-  const thermal::LinkConfig link = chamber_link_config(plan);
+  const thermal::LinkConfig link = link_config(plan.chamber);
   // The rig's simulator control block (clock) and its time, when a rig answers.
   thermal::ModbusEndpoint control = chamber_override.value_or(modbus_endpoint(plan.chamber));
   std::optional<RigTime> rig;

@@ -35,13 +35,12 @@ struct StationLinks {
   double wait_slice_s = 0.2;
 };
 
-/// The plan's chamber link settings. (Its Modbus endpoint: modbus_endpoint(plan.chamber),
-/// plan_chamber.hpp.)
-thermal::LinkConfig chamber_link_config(const Plan& plan);
 /// An ESPEC chamber's LineLink endpoint: its serial device, or "tcp://host:port".
 std::string espec_endpoint(const Plan& plan);
 
 /// Connect chamber, scanner (*IDN?), positioner and pick the clock.
+/// The chamber link uses all of the plan's [chamber] link settings
+/// (link_config(plan.chamber), plan_chamber.hpp: timeouts, retries, back-off).
 /// The chamber is Modbus (register map) or ESPEC (protocol file), as the
 /// plan's [chamber] says; a rig is found by its simulator control block
 /// (Modbus) or its answer to SIM? (ESPEC, sim_espec_server.hpp).
