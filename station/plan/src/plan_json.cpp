@@ -1,20 +1,13 @@
 // plan_json.cpp — a Plan and plan errors as JSON.
 #include "ats/station/plan/plan_json.hpp"
 
+#include "ats/thermal/timeline.hpp"
+
 namespace ats::station {
 
 namespace {
 
 using nlohmann::json;
-
-const char* kind_name(thermal::SegmentKind k) {
-  switch (k) {
-    case thermal::SegmentKind::hold: return "hold";
-    case thermal::SegmentKind::ramp: return "ramp";
-    case thermal::SegmentKind::soak: return "soak";
-  }
-  return "?";
-}
 
 json chamber_json(const ChamberLink& c) {
   json j;
@@ -48,7 +41,7 @@ json chamber_json(const ChamberLink& c) {
 }
 
 json segment_json(const thermal::SegmentSpec& s) {
-  json j{{"kind", kind_name(s.kind)}};
+  json j{{"kind", thermal::segment_kind_name(s.kind)}};
   if (!s.label.empty()) j["label"] = s.label;
   switch (s.kind) {
     case thermal::SegmentKind::hold:
