@@ -14,6 +14,7 @@
 #include "command_registry.hpp"
 #include "json_output.hpp"
 
+#include "ats/input/enum_names.hpp"
 #include "ats/station/plan/station_file.hpp"
 
 #include <nlohmann/json.hpp>
@@ -26,14 +27,11 @@ namespace {
 
 using namespace ats;
 
-const char* state_name(station::CalibrationState s) {
-  switch (s) {
-    case station::CalibrationState::ok: return "ok";
-    case station::CalibrationState::due_soon: return "due_soon";
-    case station::CalibrationState::expired: return "expired";
-  }
-  return "ok";
-}
+constexpr input::EnumNames<station::CalibrationState, 3> kCalibrationState{{
+    {station::CalibrationState::ok, "ok"},
+    {station::CalibrationState::due_soon, "due_soon"},
+    {station::CalibrationState::expired, "expired"},
+}};
 
 int run_check(const std::string& given, bool json) {
   const auto path = station::find_station_file(given);
@@ -56,7 +54,8 @@ int run_check(const std::string& given, bool json) {
     expired = expired || state == station::CalibrationState::expired;
     list.push_back({{"role", inst.role}, {"asset", inst.asset}, {"serial", inst.serial}, {"model", inst.model},
                     {"calibration_due", station::date_text(inst.calibration_due)},
-                    {"days_left", station::days_until_due(inst, today)}, {"state", state_name(state)},
+                    {"days_left", station::days_until_due(inst, today)},
+                    {"state", input::name_of(kCalibrationState, state, "ok")},
                     {"text", station::describe_calibration(inst, today)}, {"channels", inst.channels},
                     {"sensors", inst.sensors}});
   }

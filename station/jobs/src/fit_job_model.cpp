@@ -1,12 +1,12 @@
 // fit_job_model.cpp — model names and run_parameters names of the fit job (fit_job.hpp).
 #include "ats/station/jobs/fit_job.hpp"
 
-#include <array>
+#include "ats/input/enum_names.hpp"
 
 namespace ats::station {
 
 namespace {
-constexpr std::array<std::pair<FitModel, std::string_view>, 4> kModels{{
+constexpr input::EnumNames<FitModel, 4> kModels{{
     {FitModel::bias, "bias"},
     {FitModel::bias_sf, "bias_sf"},
     {FitModel::bias_sf_lag, "bias_sf_lag"},
@@ -17,17 +17,9 @@ constexpr std::array<std::pair<FitModel, std::string_view>, 4> kModels{{
 std::string per_c(int k) { return "_per_c" + (k > 1 ? std::to_string(k) : std::string()); }
 }  // namespace
 
-std::string_view to_string(FitModel m) {
-  for (const auto& [model, name] : kModels)
-    if (model == m) return name;
-  return "?";
-}
+std::string_view to_string(FitModel m) { return input::name_of(kModels, m, "?"); }
 
-std::optional<FitModel> parse_fit_model(std::string_view name) {
-  for (const auto& [model, n] : kModels)
-    if (n == name) return model;
-  return std::nullopt;
-}
+std::optional<FitModel> parse_fit_model(std::string_view name) { return input::value_named(kModels, name); }
 
 std::string fit_model_names() {
   std::string out;

@@ -2,36 +2,28 @@
 #include "ats/station/jobs/fit_lineage.hpp"
 
 #include "ats/db/statement.hpp"
+#include "ats/input/enum_names.hpp"
 
 #include <nlohmann/json.hpp>
 
 namespace ats::station {
 namespace {
 
-const char* name_of(fit::OrderSelection s) {
-  switch (s) {
-    case fit::OrderSelection::bic: return "bic";
-    case fit::OrderSelection::fixed: return "fixed";
-    case fit::OrderSelection::cross_validation: return "cv";
-  }
-  return "?";
-}
-const char* name_of(fit::LagMode m) {
-  switch (m) {
-    case fit::LagMode::auto_fit: return "auto";
-    case fit::LagMode::off: return "off";
-    case fit::LagMode::fixed: return "fixed";
-  }
-  return "?";
-}
-const char* name_of(fit::RobustLoss l) {
-  switch (l) {
-    case fit::RobustLoss::none: return "none";
-    case fit::RobustLoss::huber: return "huber";
-    case fit::RobustLoss::cauchy: return "cauchy";
-  }
-  return "?";
-}
+constexpr input::EnumNames<fit::OrderSelection, 3> kOrderSelection{{
+    {fit::OrderSelection::bic, "bic"},
+    {fit::OrderSelection::fixed, "fixed"},
+    {fit::OrderSelection::cross_validation, "cv"},
+}};
+constexpr input::EnumNames<fit::LagMode, 3> kLagMode{{
+    {fit::LagMode::auto_fit, "auto"},
+    {fit::LagMode::off, "off"},
+    {fit::LagMode::fixed, "fixed"},
+}};
+constexpr input::EnumNames<fit::RobustLoss, 3> kRobustLoss{{
+    {fit::RobustLoss::none, "none"},
+    {fit::RobustLoss::huber, "huber"},
+    {fit::RobustLoss::cauchy, "cauchy"},
+}};
 
 /// Every FitOptions field: a new option must be added here, or two fits that differ in it
 /// would count as the same.
@@ -39,11 +31,11 @@ nlohmann::json options_json(const fit::FitOptions& o) {
   return {{"t_ref_c", o.t_ref_c},
           {"max_bias_order", o.max_bias_order},
           {"max_sf_order", o.max_sf_order},
-          {"order_selection", name_of(o.order_selection)},
+          {"order_selection", input::name_of(kOrderSelection, o.order_selection, "?")},
           {"bias_order", o.bias_order},
           {"sf_order", o.sf_order},
           {"cv_tolerance", o.cv_tolerance},
-          {"lag", name_of(o.lag)},
+          {"lag", input::name_of(kLagMode, o.lag, "?")},
           {"tau_s", o.tau_s},
           {"tau_min_s", o.tau_min_s},
           {"tau_max_s", o.tau_max_s},
@@ -52,7 +44,7 @@ nlohmann::json options_json(const fit::FitOptions& o) {
           {"rate_deadband_c_per_min", o.rate_deadband_c_per_min},
           {"rate_window_s", o.rate_window_s},
           {"k2_and_misalignment", o.k2_and_misalignment},
-          {"robust_loss", name_of(o.robust_loss)},
+          {"robust_loss", input::name_of(kRobustLoss, o.robust_loss, "?")},
           {"robust_scale_ug", o.robust_scale_ug},
           {"outlier_weight_below", o.outlier_weight_below},
           {"nominal_k1_per_g", o.nominal_k1_per_g ? nlohmann::json(*o.nominal_k1_per_g) : nlohmann::json(nullptr)},

@@ -1,6 +1,7 @@
 // plan_check_format.cpp — text and JSON of `ats plan check` (plan_check_format.hpp).
 #include "ats/station/jobs/plan_check_format.hpp"
 
+#include "ats/input/enum_names.hpp"
 #include "ats/thermal/timeline.hpp"
 
 #include <algorithm>
@@ -27,13 +28,11 @@ std::string pad(std::string s, std::size_t w) {
   return s;
 }
 
-const char* status_name(fit::TermStatus s) {
-  switch (s) {
-    case fit::TermStatus::estimated: return "estimated";
-    case fit::TermStatus::undetermined: return "undetermined";
-    default: return "not_modelled";
-  }
-}
+constexpr input::EnumNames<fit::TermStatus, 3> kTermStatus{{
+    {fit::TermStatus::estimated, "estimated"},
+    {fit::TermStatus::undetermined, "undetermined"},
+    {fit::TermStatus::not_modelled, "not_modelled"},
+}};
 
 std::string positions_text(const std::vector<double>& p) {
   std::string s;
@@ -47,8 +46,8 @@ json group_json(const DeviceGroupCheck& g) {
   const auto& c = g.covariance;
   json coefs = json::array(), undet = json::array(), corr = json::array();
   for (const auto& t : c.terms) {
-    coefs.push_back({{"name", t.name}, {"unit", t.unit}, {"status", status_name(t.status)}, {"nominal", t.nominal},
-                     {"sigma", opt_num(t.sigma)}, {"error_unit", t.error_unit},
+    coefs.push_back({{"name", t.name}, {"unit", t.unit}, {"status", input::name_of(kTermStatus, t.status, "not_modelled")},
+                     {"nominal", t.nominal}, {"sigma", opt_num(t.sigma)}, {"error_unit", t.error_unit},
                      {"error_at_min", opt_num(t.error_at_min)}, {"error_at_max", opt_num(t.error_at_max)},
                      {"reason", t.reason.empty() ? json(nullptr) : json(t.reason)}});
     if (t.status == fit::TermStatus::undetermined) undet.push_back({{"name", t.name}, {"reason", t.reason}});

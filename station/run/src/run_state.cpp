@@ -1,12 +1,13 @@
 #include "ats/station/run/run_state.hpp"
 
-#include <array>
+#include "ats/input/enum_names.hpp"
+
 #include <stdexcept>
 
 namespace ats::station {
 
 namespace {
-constexpr std::array<std::pair<RunState, std::string_view>, 11> kNames{{
+constexpr input::EnumNames<RunState, 11> kNames{{
     {RunState::idle, "idle"},
     {RunState::preparing, "preparing"},
     {RunState::connecting, "connecting"},
@@ -21,17 +22,9 @@ constexpr std::array<std::pair<RunState, std::string_view>, 11> kNames{{
 }};
 }  // namespace
 
-std::string_view to_string(RunState state) {
-  for (const auto& [s, name] : kNames)
-    if (s == state) return name;
-  return "unknown";
-}
+std::string_view to_string(RunState state) { return input::name_of(kNames, state, "unknown"); }
 
-std::optional<RunState> run_state_from_string(std::string_view name) {
-  for (const auto& [s, n] : kNames)
-    if (n == name) return s;
-  return std::nullopt;
-}
+std::optional<RunState> run_state_from_string(std::string_view name) { return input::value_named(kNames, name); }
 
 bool is_terminal(RunState s) {
   return s == RunState::completed || s == RunState::aborted || s == RunState::interrupted;

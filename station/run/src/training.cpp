@@ -2,6 +2,7 @@
 #include "ats/station/run/training.hpp"
 
 #include "ats/fit/stability.hpp"
+#include "ats/input/enum_names.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -22,16 +23,15 @@ std::string num(double v, const char* f = "%.3g") {
 
 nlohmann::json opt(bool has, double v) { return has ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
+constexpr input::EnumNames<TrainingStatus, 3> kTrainingStatus{{
+    {TrainingStatus::training, "training"},
+    {TrainingStatus::settled, "settled"},
+    {TrainingStatus::not_settled, "not_settled"},
+}};
+
 }  // namespace
 
-std::string to_string(TrainingStatus status) {
-  switch (status) {
-    case TrainingStatus::training: return "training";
-    case TrainingStatus::settled: return "settled";
-    case TrainingStatus::not_settled: return "not_settled";
-  }
-  return "?";
-}
+std::string to_string(TrainingStatus status) { return std::string(input::name_of(kTrainingStatus, status, "?")); }
 
 // bias_spread_ug = std_W(b)·1e6; sf_spread_ppm = std_W(K)/mean_W(K)·1e6 (sample std, n − 1).
 TrainingSpread training_spread(const std::vector<CycleEstimate>& history, const TrainingConfig& config) {

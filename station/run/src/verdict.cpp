@@ -1,6 +1,7 @@
 #include "ats/station/run/verdict.hpp"
 
 #include "ats/fit/units.hpp"
+#include "ats/input/enum_names.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -31,31 +32,24 @@ VerdictCheck coefficient_check(std::string name, const std::optional<double>& v,
   return c;
 }
 
-std::optional<CheckStatus> parse_status(const std::string& s) {
-  for (CheckStatus c : {CheckStatus::pass, CheckStatus::fail, CheckStatus::not_evaluated})
-    if (to_string(c) == s) return c;
-  return std::nullopt;
-}
+constexpr input::EnumNames<CheckStatus, 3> kCheckStatus{{
+    {CheckStatus::pass, "pass"},
+    {CheckStatus::fail, "fail"},
+    {CheckStatus::not_evaluated, "not_evaluated"},
+}};
+constexpr input::EnumNames<OverallVerdict, 3> kOverallVerdict{{
+    {OverallVerdict::pass, "pass"},
+    {OverallVerdict::fail, "fail"},
+    {OverallVerdict::inconclusive, "inconclusive"},
+}};
+
+std::optional<CheckStatus> parse_status(const std::string& s) { return input::value_named(kCheckStatus, s); }
 
 }  // namespace
 
-std::string to_string(CheckStatus s) {
-  switch (s) {
-    case CheckStatus::pass: return "pass";
-    case CheckStatus::fail: return "fail";
-    case CheckStatus::not_evaluated: return "not_evaluated";
-  }
-  return "?";
-}
+std::string to_string(CheckStatus s) { return std::string(input::name_of(kCheckStatus, s, "?")); }
 
-std::string to_string(OverallVerdict v) {
-  switch (v) {
-    case OverallVerdict::pass: return "pass";
-    case OverallVerdict::fail: return "fail";
-    case OverallVerdict::inconclusive: return "inconclusive";
-  }
-  return "?";
-}
+std::string to_string(OverallVerdict v) { return std::string(input::name_of(kOverallVerdict, v, "?")); }
 
 VerdictOptions verdict_options_from_plan(const Plan& plan) {
   VerdictOptions o;
