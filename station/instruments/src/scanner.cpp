@@ -2,6 +2,7 @@
 #include "ats/station/instruments/scanner.hpp"
 
 #include "ats/station/instruments/instrument_settings.hpp"
+#include "ats/input/number_text.hpp"
 #include "ats/station/instruments/scpi.hpp"
 
 #include <algorithm>
@@ -15,14 +16,6 @@ using thermal::Result;
 using thermal::Status;
 using thermal::fatal;
 using thermal::retryable;
-
-namespace {
-std::string short_number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-}  // namespace
 
 std::optional<double> Scan::value(int channel) const {
   for (const auto& r : readings) {
@@ -69,13 +62,14 @@ Status validate(const ScanConfig& c) {
     }
   }
   if (!scanner_nplc_allowed(c.nplc)) {
-    return bad("nplc " + short_number(c.nplc) + " (expected " + choices_text(kScannerNplcChoices) + ")");
+    return bad("nplc " + input::number_text("%g", c.nplc) + " (expected " + choices_text(kScannerNplcChoices) + ")");
   }
   if (!scanner_range_allowed(c.volts_range_v)) {
-    return bad("volts_range_v " + short_number(c.volts_range_v) + " (expected " + choices_text(kScannerVoltsRangesV) + ")");
+    return bad("volts_range_v " + input::number_text("%g", c.volts_range_v) + " (expected " +
+               choices_text(kScannerVoltsRangesV) + ")");
   }
   if (!(c.over_range_fraction >= 1.0 && c.over_range_fraction <= 1.2)) {
-    return bad("over_range_fraction " + short_number(c.over_range_fraction) + " (expected 1.0 to 1.2)");
+    return bad("over_range_fraction " + input::number_text("%g", c.over_range_fraction) + " (expected 1.0 to 1.2)");
   }
   if (!(c.temp_min_c < c.temp_max_c)) return bad("temp_min_c must be below temp_max_c");
   return {};
@@ -161,11 +155,11 @@ Status ScpiScanner::configure(const ScanConfig& config) {
   if (auto s = validate(config); !s) return s;
   config_.reset();
   layout_.clear();
-  const std::string nplc = short_number(config.nplc);
+  const std::string nplc = input::number_text("%g", config.nplc);
   std::vector<std::string> commands = {"*CLS"};
   if (!config.volts_channels.empty()) {
     const auto list = scpi::format_channel_list(config.volts_channels);
-    commands.push_back("CONF:VOLT:DC " + short_number(config.volts_range_v) + ",DEF," + list);
+    commands.push_back("CONF:VOLT:DC " + input::number_text("%g", config.volts_range_v) + ",DEF," + list);
     commands.push_back("SENS:VOLT:DC:NPLC " + nplc + "," + list);
   }
   if (!config.temp_channels.empty()) {
@@ -197,9 +191,11 @@ std::string ScpiScanner::range_fault(const ScanReading& r, const std::string& ra
   if (std::abs(v) >= scpi::kOverloadValue * 0.999) {
     why = "overload";
   } else if (r.kind == ChannelKind::volts_dc && std::abs(v) > volts_limit) {
-    why = "expected |V| <= " + short_number(volts_limit) + " on the " + short_number(config_->volts_range_v) + " V range";
+    why = "expected |V| <= " + input::number_text("%g", volts_limit) + " on the " +
+          input::number_text("%g", config_->volts_range_v) + " V range";
   } else if (r.kind == ChannelKind::temp_c && (v < config_->temp_min_c || v > config_->temp_max_c)) {
-    why = "expected " + short_number(config_->temp_min_c) + " to " + short_number(config_->temp_max_c) + " degC";
+    why = "expected " + input::number_text("%g", config_->temp_min_c) + " to " +
+          input::number_text("%g", config_->temp_max_c) + " degC";
   }
   if (why.empty()) return "";
   return "channel " + std::to_string(r.channel) + " reading " + scpi::format_reading(v) + " is out of range (" + why +

@@ -4,9 +4,9 @@
 #include "ats/station/run/training_session.hpp"
 #include "ats/station/sim/sim_accelerometer_config.hpp"
 #include "ats/fit/units.hpp"
+#include "ats/input/number_text.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <map>
 #include <tuple>
 
@@ -16,12 +16,6 @@ namespace {
 using fit::kUgPerG;
 
 using thermal::fatal;
-
-std::string fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
 
 std::filesystem::path or_default(const std::filesystem::path& p, const char* name) {
   return p.empty() ? std::filesystem::path(ATS_SOURCE_DIR) / "fixtures" / "rig" / name : p;
@@ -103,8 +97,8 @@ thermal::Result<PlanCheckReport> check_plan_covariance(const Plan& plan, const P
     g.noise.temp_noise_c = o.temp_noise_c ? *o.temp_noise_c
                                           : (plan.check ? plan.check->temp_noise_c : m.temp_sensor_noise_c);
     if (!(g.noise.output_noise_ug > 0.0))
-      return fatal(g.noise_source + ": output noise must be > 0 µg, got " + fmt(g.noise.output_noise_ug) +
-                   " (give --noise-ug or plan [check] noise_ug)");
+      return fatal(g.noise_source + ": output noise must be > 0 µg, got " +
+                   input::number_text("%.3g", g.noise.output_noise_ug) + " (give --noise-ug or plan [check] noise_ug)");
     auto samples = predicted_samples(plan, tr.value(), dev, m);
     if (!samples) return std::unexpected(samples.error());
     const double extra_tau = g.device_sensor ? 0.0 : tr.value().fixture_to_case_tau_s;
@@ -128,15 +122,17 @@ thermal::Result<PlanCheckReport> check_plan_covariance(const Plan& plan, const P
   } else if (!rep.residual_limit_ug) {
     rep.good_enough = true;
     rep.verdict = "no residual limit in the plan ([check] residual_limit_ug): predicted compensation residual max " +
-                  fmt(rep.residual_max_ug) + " µg";
+                  input::number_text("%.3g", rep.residual_max_ug) + " µg";
   } else if (rep.residual_max_ug <= *rep.residual_limit_ug) {
     rep.good_enough = true;
-    rep.verdict = "good enough for this spec: predicted compensation residual max " + fmt(rep.residual_max_ug) +
-                  " µg <= limit " + fmt(*rep.residual_limit_ug) + " µg";
+    rep.verdict = "good enough for this spec: predicted compensation residual max " +
+                  input::number_text("%.3g", rep.residual_max_ug) + " µg <= limit " +
+                  input::number_text("%.3g", *rep.residual_limit_ug) + " µg";
   } else {
     rep.good_enough = false;
-    rep.verdict = "not good enough for this spec: predicted compensation residual max " + fmt(rep.residual_max_ug) +
-                  " µg > limit " + fmt(*rep.residual_limit_ug) + " µg";
+    rep.verdict = "not good enough for this spec: predicted compensation residual max " +
+                  input::number_text("%.3g", rep.residual_max_ug) + " µg > limit " +
+                  input::number_text("%.3g", *rep.residual_limit_ug) + " µg";
   }
   return rep;
 }
