@@ -26,6 +26,7 @@
 #include "ats/db/database.hpp"
 #include "ats/db/store_reader.hpp"
 #include "ats/input/file.hpp"
+#include "ats/input/number_text.hpp"
 #include "ats/reports/coeff_blob.hpp"
 #include "ats/reports/coeff_export.hpp"
 #include "ats/reports/coeff_from_fit.hpp"
@@ -96,11 +97,7 @@ int db_fail(const db::Error& e) { return fail(app::exit_code_for(e), e.message);
 
 // ---- ats export --device SN --format F --------------------------------------------------
 
-std::string fmt3(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
+std::string fmt3(double v) { return input::number_text("%.3g", v); }
 
 /// "firmware residual of this blob (format 2: K0, K1, h) 6.1 µg rms, 21 µg max over the fit's
 /// runs (format 1 would give 18.8 µg rms)", from the fit's stored firmware_residual.

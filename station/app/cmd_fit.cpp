@@ -21,6 +21,7 @@
 #include "ats/db/fits.hpp"
 #include "ats/db/repository.hpp"
 #include "ats/fit/fit_types.hpp"
+#include "ats/input/number_text.hpp"
 #include "ats/station/jobs/fit_job.hpp"
 #include "ats/station/jobs/fit_lineage.hpp"
 
@@ -52,11 +53,7 @@ struct FitArgs {
   std::string by;
 };
 
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
+std::string fmt(const char* f, double v) { return ats::input::number_text(f, v); }
 
 // "value ± sigma unit" with value and sigma scaled to the display unit.
 std::string coef_text(const ats::fit::Coefficient& c, double scale, const std::string& unit, const char* f = "%+.4g") {

@@ -13,6 +13,7 @@
 #include "cmd_trend_analysis.hpp"
 
 #include "ats/fit/spc.hpp"
+#include "ats/input/number_text.hpp"
 #include "ats/reports/display_units.hpp"
 
 #include <algorithm>
@@ -30,11 +31,7 @@ std::string fmt_p(double p) {
   return buf;
 }
 
-std::string fmt_g(double v, const char* f = "%.4g") {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
+std::string fmt_g(double v, const char* f = "%.4g") { return input::number_text(f, v); }
 
 nlohmann::json test_json(const spc::GroupTest& t) {
   return {{"method", t.method}, {"statistic", t.statistic}, {"df1", t.df1}, {"df2", t.df2}, {"p_value", t.p_value}};

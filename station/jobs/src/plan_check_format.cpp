@@ -2,10 +2,10 @@
 #include "ats/station/jobs/plan_check_format.hpp"
 
 #include "ats/input/enum_names.hpp"
+#include "ats/input/number_text.hpp"
 #include "ats/thermal/timeline.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <map>
 #include <sstream>
 
@@ -14,11 +14,7 @@ namespace ats::station {
 namespace {
 using nlohmann::json;
 
-std::string num(double v, const char* f = "%.3g") {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
+std::string num(double v, const char* f = "%.3g") { return input::number_text(f, v); }
 
 std::string pad(std::string s, std::size_t w) {
   // Display width: count UTF-8 code points, not bytes.

@@ -3,23 +3,19 @@
 
 #include "ats/fit/stability.hpp"
 #include "ats/input/enum_names.hpp"
+#include "ats/input/number_text.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
 
 namespace ats::station {
 
 namespace {
 
-std::string num(double v, const char* f = "%.3g") {
-  char b[48];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
+std::string num(double v, const char* f = "%.3g") { return input::number_text(f, v); }
 
 nlohmann::json opt(bool has, double v) { return has ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
