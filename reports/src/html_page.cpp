@@ -4,59 +4,39 @@
 #include "ats/reports/html_assets.hpp"
 #include "html_page_script.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <span>
 #include <stdexcept>
 
 namespace ats::reports {
 namespace {
 
-/// JSON string literal for text (UTF-8 kept as is; control characters escaped; '<'
-/// escaped so "</script" cannot close the data block).
-void append_json_string(std::string& out, std::string_view s) {
-  out += '"';
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    switch (ch) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      case '<': out += "\\u003c"; break;
-      case '>': out += "\\u003e"; break;
-      case '&': out += "\\u0026"; break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += ch;
-        }
-    }
-  }
-  out += '"';
-}
-
-void append_json_number(std::string& out, double v) {
-  if (!std::isfinite(v)) {
-    out += "null";
-    return;
-  }
+/// A chart value as the page's data holds it: null for NaN/inf (a gap in the line), rounded to
+/// 10 significant digits (the page shows far fewer; it keeps the data block small), and a
+/// whole number without ".0" (below 1e10, so its text is what "%.10g" prints).
+nlohmann::ordered_json json_number(double v) {
+  if (!std::isfinite(v)) return nullptr;
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.10g", v);
-  out += buf;
+  const double rounded = std::strtod(buf, nullptr);
+  constexpr double kLargestPlainInteger = 1e10;  // "%.10g" prints whole numbers below this without an exponent
+  if (rounded == std::trunc(rounded) && std::fabs(rounded) < kLargestPlainInteger)
+    return static_cast<std::int64_t>(rounded);
+  return rounded;
 }
 
-void append_json_array(std::string& out, const std::vector<double>& values) {
-  out += '[';
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    if (i) out += ',';
-    append_json_number(out, values[i]);
-  }
-  out += ']';
+/// A JSON array of `to_json(item)` for each item, in order.
+template <class T, class ToJson>
+nlohmann::ordered_json json_array(const std::vector<T>& items, ToJson to_json) {
+  auto out = nlohmann::ordered_json::array();
+  for (const auto& item : items) out.push_back(to_json(item));
+  return out;
 }
 
 bool valid_id(std::string_view id) {
@@ -77,118 +57,91 @@ std::string anchor_for(std::string_view text, std::size_t index) {
   return a;
 }
 
-void append_json_strings(std::string& out, const std::vector<std::string>& values) {
-  out += '[';
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    if (i) out += ',';
-    append_json_string(out, values[i]);
-  }
-  out += ']';
+nlohmann::ordered_json marker_json(const ChartMarker& m) {
+  return {{"x", json_number(m.x)}, {"label", m.label}, {"color", m.color}, {"dashed", m.dashed}};
 }
 
-void append_marker_json(std::string& out, const ChartMarker& m) {
-  out += "{\"x\":";
-  append_json_number(out, m.x);
-  out += ",\"label\":";
-  append_json_string(out, m.label);
-  out += ",\"color\":";
-  append_json_string(out, m.color);
-  out += std::string(",\"dashed\":") + (m.dashed ? "true" : "false") + "}";
+nlohmann::ordered_json band_json(const ChartBand& b) {
+  return {{"axis", b.axis == BandAxis::x ? "x" : "y"},
+          {"from", json_number(b.from)},
+          {"to", json_number(b.to)},
+          {"label", b.label},
+          {"color", b.color},
+          {"in_range", b.in_range},
+          {"label_at_start", b.label_at_start}};
 }
 
-void append_band_json(std::string& out, const ChartBand& b) {
-  out += std::string("{\"axis\":\"") + (b.axis == BandAxis::x ? "x" : "y") + "\",\"from\":";
-  append_json_number(out, b.from);
-  out += ",\"to\":";
-  append_json_number(out, b.to);
-  out += ",\"label\":";
-  append_json_string(out, b.label);
-  out += ",\"color\":";
-  append_json_string(out, b.color);
-  out += std::string(",\"in_range\":") + (b.in_range ? "true" : "false");
-  out += std::string(",\"label_at_start\":") + (b.label_at_start ? "true" : "false") + "}";
+nlohmann::ordered_json series_json(const ChartSeries& s) {
+  return {{"label", s.label},
+          {"unit", s.unit},
+          {"color", s.color},
+          {"points", s.points},
+          {"dashed", s.dashed},
+          {"right_axis", s.right_axis},
+          {"span_gaps", s.span_gaps},
+          {"with_markers", s.with_markers},
+          {"point_size", json_number(s.point_size_px)},
+          {"point_labels", s.point_labels}};
 }
 
-void append_chart_json(std::string& out, const ChartSpec& c) {
+nlohmann::ordered_json chart_json(const ChartSpec& c) {
   std::vector<std::vector<double>> ys;
   ys.reserve(c.series.size());
   for (const auto& s : c.series) ys.push_back(s.y);
   const DecimatedSeries d = c.max_points == 0 ? DecimatedSeries{c.x, ys}
                                               : decimate_min_max(c.x, ys, c.max_points);
-  out += "{\"id\":";
-  append_json_string(out, c.id);
-  out += ",\"title\":";
-  append_json_string(out, c.title);
-  out += ",\"x_label\":";
-  append_json_string(out, c.x_label);
-  out += ",\"y_label\":";
-  append_json_string(out, c.y_label);
-  out += ",\"y2_label\":";
-  append_json_string(out, c.y2_label);
-  out += ",\"height_px\":" + std::to_string(c.height_px);
-  out += ",\"points_in\":" + std::to_string(c.x.size());
-  out += std::string(",\"x_integer\":") + (c.x_integer ? "true" : "false");
-  out += ",\"markers\":[";
-  for (std::size_t i = 0; i < c.markers.size(); ++i) {
-    if (i) out += ',';
-    append_marker_json(out, c.markers[i]);
+  const auto numbers = [](const std::vector<double>& v) { return json_array(v, json_number); };
+  auto data = json_array(d.ys, numbers);  // x first, then one array per series
+  data.insert(data.begin(), numbers(d.x));
+  return {{"id", c.id},
+          {"title", c.title},
+          {"x_label", c.x_label},
+          {"y_label", c.y_label},
+          {"y2_label", c.y2_label},
+          {"height_px", c.height_px},
+          {"points_in", c.x.size()},
+          {"x_integer", c.x_integer},
+          {"markers", json_array(c.markers, marker_json)},
+          {"bands", json_array(c.bands, band_json)},
+          {"row_info", c.row_info},
+          {"row_links", c.row_links},
+          {"series", json_array(c.series, series_json)},
+          {"data", std::move(data)}};
+}
+
+/// One character and the text that stands for it.
+struct CharReplacement {
+  char ch;
+  std::string_view text;
+};
+
+/// `text` with each character found in `table` replaced by its text.
+std::string replace_chars(std::string_view text, std::span<const CharReplacement> table) {
+  std::string out;
+  out.reserve(text.size() + text.size() / 8);
+  for (const char c : text) {
+    const auto r = std::find_if(table.begin(), table.end(), [c](const CharReplacement& e) { return e.ch == c; });
+    if (r == table.end()) out += c;
+    else out += r->text;
   }
-  out += "],\"bands\":[";
-  for (std::size_t i = 0; i < c.bands.size(); ++i) {
-    if (i) out += ',';
-    append_band_json(out, c.bands[i]);
-  }
-  out += "],\"row_info\":";
-  append_json_strings(out, c.row_info);
-  out += ",\"row_links\":";
-  append_json_strings(out, c.row_links);
-  out += ",\"series\":[";
-  for (std::size_t i = 0; i < c.series.size(); ++i) {
-    const auto& s = c.series[i];
-    if (i) out += ',';
-    out += "{\"label\":";
-    append_json_string(out, s.label);
-    out += ",\"unit\":";
-    append_json_string(out, s.unit);
-    out += ",\"color\":";
-    append_json_string(out, s.color);
-    out += std::string(",\"points\":") + (s.points ? "true" : "false");
-    out += std::string(",\"dashed\":") + (s.dashed ? "true" : "false");
-    out += std::string(",\"right_axis\":") + (s.right_axis ? "true" : "false");
-    out += std::string(",\"span_gaps\":") + (s.span_gaps ? "true" : "false");
-    out += std::string(",\"with_markers\":") + (s.with_markers ? "true" : "false");
-    out += ",\"point_size\":";
-    append_json_number(out, s.point_size_px);
-    out += ",\"point_labels\":";
-    append_json_strings(out, s.point_labels);
-    out += '}';
-  }
-  out += "],\"data\":[";
-  append_json_array(out, d.x);
-  for (const auto& y : d.ys) {
-    out += ',';
-    append_json_array(out, y);
-  }
-  out += "]}";
+  return out;
+}
+
+constexpr CharReplacement kHtmlEscapes[] = {
+    {'&', "&amp;"}, {'<', "&lt;"}, {'>', "&gt;"}, {'"', "&quot;"}, {'\'', "&#39;"}};
+constexpr CharReplacement kScriptUnsafeJson[] = {{'<', "\\u003c"}, {'>', "\\u003e"}, {'&', "\\u0026"}};
+
+/// The data block's text: compact JSON, UTF-8 kept as is (a byte that is not UTF-8 becomes
+/// U+FFFD, as the browser would read it), and '<', '>', '&' written as \u003c, \u003e, \u0026
+/// so that "</script" in a label cannot close the block. Those three characters can stand
+/// only inside JSON strings, so replacing them in the dumped text escapes exactly the strings.
+std::string script_safe_json(const nlohmann::ordered_json& j) {
+  return replace_chars(j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace), kScriptUnsafeJson);
 }
 
 }  // namespace
 
-std::string html_escape(std::string_view text) {
-  std::string out;
-  out.reserve(text.size() + text.size() / 8);
-  for (const char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+std::string html_escape(std::string_view text) { return replace_chars(text, kHtmlEscapes); }
 
 std::string format_number(double value, int significant_digits) {
   if (!std::isfinite(value)) return "\u2014";
@@ -351,12 +304,11 @@ std::string HtmlPage::render() const {
   }
   out += "<footer>Generated by ATS. Charts: uPlot " + html_escape(uplot_version()) +
          " (MIT), embedded; this file needs no network.</footer>\n";
-  out += "</main>\n<script type=\"application/json\" id=\"ats-chart-data\">[";
-  for (std::size_t i = 0; i < charts_list_.size(); ++i) {
-    if (i) out += ',';
-    append_chart_json(out, charts_list_[i]);
-  }
-  out += "]</script>\n<script>";
+  out += "</main>\n<script type=\"application/json\" id=\"ats-chart-data\">";
+  auto charts = nlohmann::ordered_json::array();
+  for (const auto& c : charts_list_) charts.push_back(chart_json(c));
+  out += script_safe_json(charts);
+  out += "</script>\n<script>";
   out += detail::page_chart_script();
   out += "</script>\n</body>\n</html>\n";
   return out;
