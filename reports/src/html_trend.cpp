@@ -123,14 +123,13 @@ void add_chart_section(HtmlPage& page, const nlohmann::json& d) {
   }
   const double centre = n.sd.value(l.at("centre").get<double>());
   auto constant = [&](double value) { return std::vector<double>(count, value); };
-  ChartSpec ic{.id = "i-chart", .title = what + " by run", .x_label = "run in the selection (#)",
-               .y_label = what + " (" + shown_unit + ")"};
-  ic.x = x;
-  ic.x_integer = true;
-  ic.max_points = 0;
-  ic.height_px = 380;
-  ic.row_info = info;
-  ic.row_links = links;
+  // both charts: one point per run of the selection (never decimated), hover text and link per run
+  auto by_run = [&](std::string id, std::string title, std::string y_label, int height_px) {
+    return ChartSpec{.id = std::move(id), .title = std::move(title), .x_label = "run in the selection (#)",
+                     .y_label = std::move(y_label), .x = x, .height_px = height_px, .max_points = 0,
+                     .x_integer = true, .row_info = info, .row_links = links};
+  };
+  ChartSpec ic = by_run("i-chart", what + " by run", what + " (" + shown_unit + ")", 380);
   ic.series.push_back(ChartSeries{.label = what, .unit = n.sd.unit, .y = v, .color = kValueColor, .with_markers = true,
                                   .point_size_px = 5});
   ic.series.push_back(ChartSeries{.label = "flagged (Nelson rule)", .unit = n.sd.unit, .y = flagged, .color = kFlagColor,
@@ -144,14 +143,8 @@ void add_chart_section(HtmlPage& page, const nlohmann::json& d) {
   add_zones(ic, centre, n.sigma, b);
   page.add_chart(std::move(ic));
 
-  ChartSpec mc{.id = "mr-chart", .title = "Moving range |x\u1d62 \u2212 x\u1d62\u208b\u2081|",
-               .x_label = "run in the selection (#)", .y_label = "moving range (" + n.sd.unit + ")"};
-  mc.x = x;
-  mc.x_integer = true;
-  mc.max_points = 0;
-  mc.height_px = 240;
-  mc.row_info = info;
-  mc.row_links = links;
+  ChartSpec mc = by_run("mr-chart", "Moving range |x\u1d62 \u2212 x\u1d62\u208b\u2081|",
+                        "moving range (" + n.sd.unit + ")", 240);
   mc.series.push_back(ChartSeries{.label = "MR", .unit = n.sd.unit, .y = mr, .color = kValueColor, .with_markers = true,
                                   .point_size_px = 4});
   mc.series.push_back(ChartSeries{.label = "above MR UCL", .unit = n.sd.unit, .y = mr_flagged, .color = kFlagColor,
