@@ -2,6 +2,7 @@
 #include "ats/thermal/register_map.hpp"
 #include "ats/thermal/register_map_codec.hpp"
 #include "ats/thermal/modbus_chamber.hpp"
+#include "ats/test/text_edit.hpp"
 
 #include <gtest/gtest.h>
 
@@ -42,11 +43,7 @@ stop_value = 0
 )";
 
 Result<RegisterMap> parse_with(const std::string& replace_from, const std::string& replace_to) {
-  std::string text = kMinimalMap;
-  const auto pos = text.find(replace_from);
-  if (pos == std::string::npos) throw std::logic_error("test text lacks " + replace_from);
-  text.replace(pos, replace_from.size(), replace_to);
-  return parse_register_map(text, "test.toml");
+  return parse_register_map(test::replace_once(kMinimalMap, replace_from, replace_to), "test.toml");
 }
 
 TEST(RegisterMapFiles, EveryShippedMapLoadsAndCitesItsSource) {
@@ -79,48 +76,41 @@ TEST(RegisterMapFiles, WatlowF4tUsesTwoRegisterFloats) {
   EXPECT_EQ(m.pv.word_count(), 2);
 }
 
-TEST(RegisterMapParsing, UnknownKeyIsAnErrorNamingFileLineAndKey) {
-  auto r = parse_with("decimals = 1\naccess = \"read_only\"", "decimals = 1\ncolour = \"red\"\naccess = \"read_only\"");
+/// One bad edit of kMinimalMap: the map is refused (fatal) with a message holding `names`.
+struct BadMapEdit {
+  const char* test_name;
+  const char* replace_from;
+  const char* replace_to;
+  const char* names;  ///< a piece of the message that says what is wrong and where
+};
+
+class RegisterMapBadEdit : public ::testing::TestWithParam<BadMapEdit> {};
+
+TEST_P(RegisterMapBadEdit, RefusesTheMapNamingWhatIsWrong) {
+  const BadMapEdit& e = GetParam();
+  auto r = parse_with(e.replace_from, e.replace_to);
   ASSERT_FALSE(r);
   EXPECT_EQ(kind_of(r), OutcomeKind::fatal);
-  EXPECT_NE(r.error().message.find("test.toml:11: pv.colour: unknown key"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find(e.names), std::string::npos) << r.error().message;
 }
 
-TEST(RegisterMapParsing, MissingRequiredTableIsNamed) {
-  auto r = parse_with("[setpoint]", "[setpoint_typo]");
-  ASSERT_FALSE(r);
-  EXPECT_NE(r.error().message.find("setpoint_typo"), std::string::npos) << r.error().message;
-}
-
-TEST(RegisterMapParsing, BadEncodingWordListsTheAlternatives) {
-  auto r = parse_with("encoding = \"int16\"\ndecimals = 1\naccess = \"read_only\"", "encoding = \"int17\"\ndecimals = 1\naccess = \"read_only\"");
-  ASSERT_FALSE(r);
-  EXPECT_NE(r.error().message.find("pv.encoding: expected \"int16\" | \"uint16\""), std::string::npos) << r.error().message;
-}
-
-TEST(RegisterMapParsing, FloatWithoutWordOrderIsRefused) {
-  auto r = parse_with("encoding = \"int16\"\ndecimals = 1\naccess = \"read_only\"", "encoding = \"float32\"\naccess = \"read_only\"");
-  ASSERT_FALSE(r);
-  EXPECT_NE(r.error().message.find("pv.word_order: missing"), std::string::npos) << r.error().message;
-}
-
-TEST(RegisterMapParsing, OverlappingRegistersAreRefused) {
-  auto r = parse_with("address = 11", "address = 10");
-  ASSERT_FALSE(r);
-  EXPECT_NE(r.error().message.find("overlaps pv"), std::string::npos) << r.error().message;
-}
-
-TEST(RegisterMapParsing, RegistersInsideTheSimulatorControlBlockAreRefused) {
-  auto r = parse_with("address = 12", "address = 9004");
-  ASSERT_FALSE(r);
-  EXPECT_NE(r.error().message.find("simulator control block"), std::string::npos) << r.error().message;
-}
-
-TEST(RegisterMapParsing, ReadOnlySetpointIsRefused) {
-  auto r = parse_with("access = \"read_write\"\nunits = \"degC\"", "access = \"read_only\"\nunits = \"degC\"");
-  ASSERT_FALSE(r);
-  EXPECT_NE(r.error().message.find("setpoint.access"), std::string::npos) << r.error().message;
-}
+INSTANTIATE_TEST_SUITE_P(
+    Parsing, RegisterMapBadEdit,
+    ::testing::Values(
+        BadMapEdit{"UnknownKeyIsAnErrorNamingFileLineAndKey", "decimals = 1\naccess = \"read_only\"",
+                   "decimals = 1\ncolour = \"red\"\naccess = \"read_only\"", "test.toml:11: pv.colour: unknown key"},
+        BadMapEdit{"MissingRequiredTableIsNamed", "[setpoint]", "[setpoint_typo]", "setpoint_typo"},
+        BadMapEdit{"BadEncodingWordListsTheAlternatives", "encoding = \"int16\"\ndecimals = 1\naccess = \"read_only\"",
+                   "encoding = \"int17\"\ndecimals = 1\naccess = \"read_only\"",
+                   "pv.encoding: expected \"int16\" | \"uint16\""},
+        BadMapEdit{"FloatWithoutWordOrderIsRefused", "encoding = \"int16\"\ndecimals = 1\naccess = \"read_only\"",
+                   "encoding = \"float32\"\naccess = \"read_only\"", "pv.word_order: missing"},
+        BadMapEdit{"OverlappingRegistersAreRefused", "address = 11", "address = 10", "overlaps pv"},
+        BadMapEdit{"RegistersInsideTheSimulatorControlBlockAreRefused", "address = 12", "address = 9004",
+                   "simulator control block"},
+        BadMapEdit{"ReadOnlySetpointIsRefused", "access = \"read_write\"\nunits = \"degC\"",
+                   "access = \"read_only\"\nunits = \"degC\"", "setpoint.access"}),
+    [](const ::testing::TestParamInfo<BadMapEdit>& info) { return std::string(info.param.test_name); });
 
 TEST(RegisterMapParsing, TomlSyntaxErrorNamesTheLine) {
   auto r = parse_register_map("[controller]\nmodel = \n", "broken.toml");
