@@ -38,6 +38,20 @@ std::optional<double> printed_value(const std::string& out, int ref) {
   return std::stod(m[1].str());
 }
 
+/// Runs a reading mbpoll `command` and returns the value it printed for reference `ref`;
+/// nullopt after a test failure that shows mbpoll's output when it exits non-zero or
+/// prints no value for `ref`.
+std::optional<double> mbpoll_read(const std::string& command, int ref) {
+  const auto r = run_command(command);
+  if (r.exit_code != 0) {
+    ADD_FAILURE() << "mbpoll exited " << r.exit_code << ":\n" << r.output;
+    return std::nullopt;
+  }
+  const auto v = printed_value(r.output, ref);
+  if (!v) ADD_FAILURE() << "mbpoll printed no value for [" << ref << "]:\n" << r.output;
+  return v;
+}
+
 std::string mbpoll(int port, const std::string& args) {
   return "mbpoll -m tcp -p " + std::to_string(port) + " -a 1 -0 -1 -o 1 " + args + " 127.0.0.1";
 }
@@ -45,10 +59,8 @@ std::string mbpoll(int port, const std::string& args) {
 TEST(MbpollAgainstSimulator, ReadsTheWatlowF4ProcessValueInTenths) {
   ServedChamber served(Wire::tcp, testing::builtin_map("watlow-f4"));
   served.fake([](testing::FakeController& m) { return m.air_c = 23.4; });
-  const auto r = run_command(mbpoll(served.client_endpoint.port, "-t 4 -r 100 -c 1"));
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto v = printed_value(r.output, 100);
-  ASSERT_TRUE(v) << r.output;
+  const auto v = mbpoll_read(mbpoll(served.client_endpoint.port, "-t 4 -r 100 -c 1"), 100);
+  ASSERT_TRUE(v);
   EXPECT_EQ(*v, 234.0);  // 23.4 °C in tenths, exact integer
 }
 
@@ -64,10 +76,8 @@ TEST(MbpollAgainstSimulator, WritesANegativeWatlowF4SetpointAsTwosComplement) {
 TEST(MbpollAgainstSimulator, ReadsAndWritesGenericFloatsHighWordFirst) {
   ServedChamber served(Wire::tcp, testing::builtin_map("generic"));
   served.fake([](testing::FakeController& m) { return m.air_c = -12.25; });
-  const auto rd = run_command(mbpoll(served.client_endpoint.port, "-t 3:float -B -r 0 -c 1"));
-  ASSERT_EQ(rd.exit_code, 0) << rd.output;
-  const auto v = printed_value(rd.output, 0);
-  ASSERT_TRUE(v) << rd.output;
+  const auto v = mbpoll_read(mbpoll(served.client_endpoint.port, "-t 3:float -B -r 0 -c 1"), 0);
+  ASSERT_TRUE(v);
   EXPECT_EQ(*v, -12.25);  // representable exactly in float and in mbpoll's printout
   const auto wr = run_command(mbpoll(served.client_endpoint.port, "-t 4:float -B -r 0") + " 37.5");
   ASSERT_EQ(wr.exit_code, 0) << wr.output;
@@ -77,21 +87,17 @@ TEST(MbpollAgainstSimulator, ReadsAndWritesGenericFloatsHighWordFirst) {
 TEST(MbpollAgainstSimulator, ReadsTheWatlowF4tFloatLowWordFirstWithoutTheBigEndianFlag) {
   ServedChamber served(Wire::tcp, testing::builtin_map("watlow-f4t"));
   served.fake([](testing::FakeController& m) { return m.air_c = 68.375; });
-  const auto r = run_command(mbpoll(served.client_endpoint.port, "-t 4:float -r 2820 -c 1"));
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto v = printed_value(r.output, 2820);
-  ASSERT_TRUE(v) << r.output;
+  const auto v = mbpoll_read(mbpoll(served.client_endpoint.port, "-t 4:float -r 2820 -c 1"), 2820);
+  ASSERT_TRUE(v);
   EXPECT_EQ(*v, 68.375);  // exact in float32 and in mbpoll's printout
 }
 
 TEST(MbpollAgainstSimulator, ReadsTheProcessValueOverRtuOnAPty) {
   ServedChamber served(Wire::rtu, testing::builtin_map("watlow-f4"));
   served.fake([](testing::FakeController& m) { return m.air_c = 31.7; });
-  const auto r = run_command("mbpoll -m rtu -b 19200 -P none -a 1 -0 -1 -o 1 -t 4 -r 100 -c 1 " +
-                             served.client_endpoint.device);
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto v = printed_value(r.output, 100);
-  ASSERT_TRUE(v) << r.output;
+  const auto v = mbpoll_read(
+      "mbpoll -m rtu -b 19200 -P none -a 1 -0 -1 -o 1 -t 4 -r 100 -c 1 " + served.client_endpoint.device, 100);
+  ASSERT_TRUE(v);
   EXPECT_EQ(*v, 317.0);
 }
 
@@ -100,10 +106,8 @@ TEST(MbpollAgainstSimulator, AdvancesSteppedTimeThroughTheControlBlock) {
   const auto wr = run_command(mbpoll(served.client_endpoint.port, "-t 4:int -B -r 9000") + " 60000");
   ASSERT_EQ(wr.exit_code, 0) << wr.output;
   EXPECT_DOUBLE_EQ(served.server->sim_time_s(), 60.0);
-  const auto rd = run_command(mbpoll(served.client_endpoint.port, "-t 4:int -B -r 9002 -c 1"));
-  ASSERT_EQ(rd.exit_code, 0) << rd.output;
-  const auto v = printed_value(rd.output, 9002);
-  ASSERT_TRUE(v) << rd.output;
+  const auto v = mbpoll_read(mbpoll(served.client_endpoint.port, "-t 4:int -B -r 9002 -c 1"), 9002);
+  ASSERT_TRUE(v);
   EXPECT_EQ(*v, 60000.0);
 }
 
