@@ -43,6 +43,13 @@ ats_coeff_set parse_ok(const Bytes& b) {
   return c;
 }
 
+/// A time-series state as a unit has it after power-up (ats_comp_state_init).
+ats_comp_state fresh_state() {
+  ats_comp_state st;
+  ats_comp_state_init(&st);
+  return st;
+}
+
 ats_comp_result step_ok(const ats_coeff_set& c, ats_comp_state& st, double t, double output, double temp_c) {
   ats_comp_result r;
   const ats_coeff_status s = ats_coeff_compensate_step(&c, &st, t, output, temp_c, &r);
@@ -126,8 +133,7 @@ TEST(CReferenceV2, StatelessCompensationOfAFormat2SetAppliesK0K1OnlyAndSaysSo) {
 TEST(CReferenceV2, AFormat1SetCompensatesTheSameThroughTheTimeSeriesCall) {
   const CoefficientSet s = testing::example_set();
   const ats_coeff_set c = parse_ok(encode(s));
-  ats_comp_state st;
-  ats_comp_state_init(&st);
+  ats_comp_state st = fresh_state();
   for (double t = 0.0; t < testing::cycle_end_s(s.t_ref_c); t += 97.0) {
     const double temp = testing::cycle_case_temp_c(s.t_ref_c, t);
     const double output = predict_output(s, 0.3, temp);
@@ -146,8 +152,7 @@ TEST(CReferenceV2, TheUnitsLagIsTheFitsLagOfTheCaseTemperature) {
   const ats_coeff_set c = parse_ok(encode(s));
   const auto [t, case_c] = cycle_readings(s.t_ref_c);
   const auto fit_lag = fit::lag_temperature(t, case_c, s.tau_s).temp_c;
-  ats_comp_state st;
-  ats_comp_state_init(&st);
+  ats_comp_state st = fresh_state();
   double worst = 0.0;
   for (std::size_t i = 0; i < t.size(); ++i) {
     const auto r = step_ok(c, st, t[i], 1.3, case_c[i]);
@@ -166,8 +171,7 @@ TEST(CReferenceV2, ItsExponentialWithoutMathHMatchesTheLibraryFromTinyToHugeStep
   for (double x = 1e-7; x < 2000.0; x *= 1.7) {
     s.tau_s = kReadingIntervalS / x;
     const ats_coeff_set c = parse_ok(encode(s));
-    ats_comp_state st;
-    ats_comp_state_init(&st);
+    ats_comp_state st = fresh_state();
     (void)step_ok(c, st, 0.0, 1.3, 20.0);
     const auto r = step_ok(c, st, kReadingIntervalS, 1.3, 30.0);
     const double expected_lag = 10.0 * -std::expm1(-x) / x;
@@ -180,8 +184,7 @@ TEST(CReferenceV2, RateAndBranchFollowARampWithinOneWindowAndReturnToSoakAfterIt
   CoefficientSet s = example_v2_set();
   s.tau_s = 0.0;
   const ats_coeff_set c = parse_ok(encode(s));
-  ats_comp_state st;
-  ats_comp_state_init(&st);
+  ats_comp_state st = fresh_state();
   const double ramp_start = testing::kCycleSoakS, ramp_end = ramp_start + (70.0 - s.t_ref_c) * 60.0;
   constexpr double kRateTol = 1e-9;  // a linear ramp differenced exactly: round-off only
   int warmups = 0;
@@ -214,8 +217,7 @@ TEST(CReferenceV2, TimeSeriesCompensationRemovesTheHysteresisAStatelessOneLeaves
   constexpr double kClean = 1e-9;  // the model is the instrument: round-off only
   const auto [t, case_c] = cycle_readings(s.t_ref_c);
   const auto element = fit::lag_temperature(t, case_c, s.tau_s).temp_c;
-  ats_comp_state st;
-  ats_comp_state_init(&st);
+  ats_comp_state st = fresh_state();
   int on_ramp = 0;
   for (std::size_t i = 1; i < t.size(); ++i) {
     const double rate = (element[i] - element[i - 1]) / kReadingIntervalS * 60.0;
@@ -242,8 +244,7 @@ TEST(CReferenceV2, EqualsTheCppFirmwareCompensatorWithin1ugOnRandomSetsAndCycles
     for (std::size_t ns = 0; ns <= kMaxScaleCoeffs; ns += 3) {
       const CoefficientSet s = testing::random_v2_set(rng, nb, ns);
       const ats_coeff_set c = parse_ok(encode(s));
-      ats_comp_state st;
-      ats_comp_state_init(&st);
+      ats_comp_state st = fresh_state();
       FirmwareCompensator cpp(s);
       for (double t = 0.0; t < testing::cycle_end_s(s.t_ref_c); t += kReadingIntervalS * 1.3) {
         const double temp = testing::cycle_case_temp_c(s.t_ref_c, t) + 0.01 * accel(rng);  // sensor noise
@@ -264,9 +265,7 @@ TEST(CReferenceV2, EqualsTheCppFirmwareCompensatorWithin1ugOnRandomSetsAndCycles
 TEST(CReferenceV2, ATimeBeforeThePreviousReadingIsRefusedAndLeavesTheStateAlone) {
   const CoefficientSet s = example_v2_set();
   const ats_coeff_set c = parse_ok(encode(s));
-  ats_comp_state a, b;
-  ats_comp_state_init(&a);
-  ats_comp_state_init(&b);
+  ats_comp_state a = fresh_state(), b = fresh_state();
   for (double t = 0.0; t <= 300.0; t += kReadingIntervalS) {
     (void)step_ok(c, a, t, 1.3, 20.0 + t / 60.0);
     (void)step_ok(c, b, t, 1.3, 20.0 + t / 60.0);
