@@ -8,6 +8,8 @@ import select
 import struct
 import subprocess
 import sys
+import tempfile
+import unittest
 import zlib
 
 BIN_DIR = os.environ.get("ATS_BIN_DIR", "")
@@ -20,6 +22,8 @@ EMULATED_UNIT = os.path.join(BIN_DIR, "ats_emulated_unit")
 LOADER = os.path.join(SOURCE_DIR, "reports", "loader", "ats_load.py")
 PYTHON = "/usr/bin/python3"
 UNIT_START_TIMEOUT_S = 5.0  # openpty + one printf; generous for a loaded 2-core machine
+# Requirement: firmware compensation equals the station's C++ model within 1 µg.
+AGREEMENT_G = 1e-6
 
 
 def coefficient_set(serial):
@@ -116,3 +120,21 @@ class EmulatedUnit:
         if self.proc:
             self.proc.stdout.close()
             self.proc.stderr.close()
+
+
+class BlobCase(unittest.TestCase):
+    """Each test gets a temporary folder (self.tmp) holding a coefficient set for SERIAL
+    (self.json_path) and its blob (self.blob_path, its bytes in self.blob); with WITH_UNIT, an
+    emulated unit of that serial on a pty too (self.unit), stopped after the test."""
+    SERIAL = "QA-2026-00417"
+    WITH_UNIT = False
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.addCleanup(self.tmp.cleanup)
+        if self.WITH_UNIT:
+            self.unit = EmulatedUnit(self.SERIAL).__enter__()
+            self.addCleanup(self.unit.__exit__)
+        self.json_path, self.blob_path = make_blob(self.tmp.name, self.SERIAL)
+        with open(self.blob_path, "rb") as f:
+            self.blob = f.read()

@@ -5,26 +5,17 @@ import json
 import os
 import subprocess
 import sys
-import tempfile
 import unittest
 
 sys.path.insert(0, os.path.join(os.environ.get("ATS_SOURCE_DIR", os.path.join(
     os.path.dirname(__file__), "..", "..")), "reports", "tests"))
 import coeff_fixtures as fx  # noqa: E402
 
-# Requirement: firmware compensation equals the station's C++ model within 1 µg.
-AGREEMENT_G = 1e-6
-SERIAL = "QA-2026-00417"
+AGREEMENT_G = fx.AGREEMENT_G
+SERIAL = fx.BlobCase.SERIAL
 
 
-class CoeffBlobReadersTest(unittest.TestCase):
-    def setUp(self):
-        self.tmp = tempfile.TemporaryDirectory()
-        self.addCleanup(self.tmp.cleanup)
-        self.json_path, self.blob_path = fx.make_blob(self.tmp.name, SERIAL)
-        with open(self.blob_path, "rb") as f:
-            self.blob = f.read()
-
+class CoeffBlobReadersTest(fx.BlobCase):
     def test_python_parser_reads_the_fields_the_cpp_encoder_wrote(self):
         fields = fx.ats_load.parse_blob(self.blob)
         expected = fx.coefficient_set(SERIAL)

@@ -3,27 +3,18 @@ serial service protocol on a pty); the unit's compensation then matches the C++ 
 Bad input (corrupted, truncated, wrong version, other serial) is refused with its reason."""
 import os
 import sys
-import tempfile
 import unittest
 
 sys.path.insert(0, os.path.join(os.environ.get("ATS_SOURCE_DIR", os.path.join(
     os.path.dirname(__file__), "..", "..")), "reports", "tests"))
 import coeff_fixtures as fx  # noqa: E402
 
-# Requirement: firmware compensation equals the station's C++ model within 1 µg.
-AGREEMENT_G = 1e-6
-UNIT_SERIAL = "QA-2026-00417"
+AGREEMENT_G = fx.AGREEMENT_G
+UNIT_SERIAL = fx.BlobCase.SERIAL
 
 
-class LoaderTest(unittest.TestCase):
-    def setUp(self):
-        self.tmp = tempfile.TemporaryDirectory()
-        self.addCleanup(self.tmp.cleanup)
-        self.unit = fx.EmulatedUnit(UNIT_SERIAL).__enter__()
-        self.addCleanup(self.unit.__exit__)
-        self.json_path, self.blob_path = fx.make_blob(self.tmp.name, UNIT_SERIAL)
-        with open(self.blob_path, "rb") as f:
-            self.blob = f.read()
+class LoaderTest(fx.BlobCase):
+    WITH_UNIT = True
 
     def load(self, blob_path, serial=UNIT_SERIAL):
         return fx.run([fx.PYTHON, fx.LOADER, "--port", self.unit.port, "--blob", blob_path,

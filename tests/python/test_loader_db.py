@@ -8,14 +8,13 @@ import pwd
 import sqlite3
 import subprocess
 import sys
-import tempfile
 import unittest
 
 sys.path.insert(0, os.path.join(os.environ.get("ATS_SOURCE_DIR", os.path.join(
     os.path.dirname(__file__), "..", "..")), "reports", "tests"))
 import coeff_fixtures as fx  # noqa: E402
 
-UNIT_SERIAL = "QA-2026-00417"
+UNIT_SERIAL = fx.BlobCase.SERIAL
 ATS = os.path.join(fx.BIN_DIR, "ats")
 
 
@@ -26,15 +25,12 @@ def login_name():
         return pwd.getpwuid(os.geteuid()).pw_name
 
 
-class LoaderDbTest(unittest.TestCase):
+class LoaderDbTest(fx.BlobCase):
+    WITH_UNIT = True
+
     def setUp(self):
-        self.tmp = tempfile.TemporaryDirectory()
-        self.addCleanup(self.tmp.cleanup)
-        self.unit = fx.EmulatedUnit(UNIT_SERIAL).__enter__()
-        self.addCleanup(self.unit.__exit__)
-        _, self.blob_path = fx.make_blob(self.tmp.name, UNIT_SERIAL)
-        with open(self.blob_path, "rb") as f:
-            self.crc = fx.ats_load.parse_blob(f.read())["crc32"]
+        super().setUp()
+        self.crc = fx.ats_load.parse_blob(self.blob)["crc32"]
         self.db = os.path.join(self.tmp.name, "ats.db")
         r = subprocess.run([ATS, "db", "init", "--db", self.db], capture_output=True, text=True, timeout=60)
         self.assertEqual(r.returncode, 0, r.stderr)
