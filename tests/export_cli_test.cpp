@@ -111,11 +111,8 @@ fit::FitDataset simulate(std::vector<double> orientations_g, bool two_soaks = fa
 
 /// Fit JSON text of a fit with fixed orders; `nominal_k1` for a one-orientation (bias-only) fit.
 std::string fit_json(const fit::FitDataset& d, int bias_order, int sf_order, std::optional<double> nominal_k1 = {}) {
-  fit::FitOptions o;
+  fit::FitOptions o = fit::with_fixed_orders({}, bias_order, sf_order);
   o.hysteresis = false;
-  o.order_selection = fit::OrderSelection::fixed;
-  o.bias_order = bias_order;
-  o.sf_order = sf_order;
   o.nominal_k1_per_g = nominal_k1;
   auto r = fit::fit_thermal_model(d, o);
   EXPECT_TRUE(r) << (r ? "" : r.error().message);

@@ -88,11 +88,8 @@ constexpr int kCvRuns = 50;
 constexpr std::size_t kCvRunSamples = 30'000;
 
 FitOptions options(bool tau_free) {
-  FitOptions o;
+  FitOptions o = ats::fit::with_fixed_orders({}, 4, 4);
   o.t_ref_c = kTRefC;
-  o.order_selection = ats::fit::OrderSelection::fixed;
-  o.bias_order = 4;
-  o.sf_order = 4;
   o.hysteresis = false;
   o.lag = tau_free ? ats::fit::LagMode::auto_fit : ats::fit::LagMode::fixed;
   o.tau_s = kTauS;

@@ -60,10 +60,7 @@ std::vector<RunParameters> per_run_parameters(const FitDataset& data, const FitO
     d.output_unit = data.output_unit;
     d.samples.push_back(s);
   }
-  FitOptions o = options;
-  o.order_selection = OrderSelection::fixed;
-  o.bias_order = bias_order;
-  o.sf_order = sf_order;
+  const FitOptions o = with_fixed_orders(options, bias_order, sf_order);
   std::vector<RunParameters> out;
   for (const auto& [run, d] : runs) {
     RunParameters rp;

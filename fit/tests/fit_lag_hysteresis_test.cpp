@@ -74,10 +74,7 @@ TEST(ThermalFit, RecoversTheLagTimeConstantWhenPositionsShareTheirSampleTime) {
   test::Profile p;
   p.device_sensor = false;
   p.positions_share_time = true;
-  FitOptions o;
-  o.order_selection = OrderSelection::fixed;
-  o.bias_order = 1;
-  o.sf_order = 1;
+  FitOptions o = with_fixed_orders({}, 1, 1);
   const auto r = fit_thermal_model(test::simulate(tr, p, 26), o);
   ASSERT_TRUE(r) << r.error().message;
   const FitResult& f = r.value();
@@ -95,10 +92,7 @@ TEST(ThermalFit, RecoversTheLagTimeConstantFromCaseTemperatureOnly) {
   tr.tau_s = 600.0;
   test::Profile p;
   p.device_sensor = false;
-  FitOptions o;
-  o.order_selection = OrderSelection::fixed;
-  o.bias_order = 1;
-  o.sf_order = 1;
+  FitOptions o = with_fixed_orders({}, 1, 1);
   const auto r = fit_thermal_model(test::simulate(tr, p, 21), o);
   ASSERT_TRUE(r) << r.error().message;
   const FitResult& f = r.value();
@@ -150,10 +144,7 @@ FitResult fit_hysteresis_sharp(const test::Profile& p, double tau_s, unsigned se
   tr.h_g = 20e-6;
   tr.noise_ug = 0.5;
   tr.tau_s = tau_s;
-  FitOptions o;
-  o.order_selection = OrderSelection::fixed;
-  o.bias_order = 2;
-  o.sf_order = 1;
+  FitOptions o = with_fixed_orders({}, 2, 1);
   auto r = fit_thermal_model(test::simulate(tr, p, seed), o);
   EXPECT_TRUE(r) << r.error().message;
   return r ? r.value() : FitResult{};

@@ -17,10 +17,7 @@ TEST(ThermalFitMonteCarlo, NinetyFivePercentIntervalsCoverBetween92And98Percent)
   test::Truth tr;  // b0 1 mg, 20 µg/°C, K1 1.3 mA/g, 150 ppm/°C, 5 µg noise
   test::Profile p;
   p.interval_s = 60.0;
-  FitOptions o;
-  o.order_selection = OrderSelection::fixed;
-  o.bias_order = 1;
-  o.sf_order = 1;
+  FitOptions o = with_fixed_orders({}, 1, 1);
   o.hysteresis = false;
   int covered = 0, total = 0;
   for (int k = 0; k < kDatasets; ++k) {

@@ -84,10 +84,7 @@ TEST(ThermalFit, TumbleDeterminesK2AndBothMisalignments) {
   test::Profile p;
   p.tumble = true;
   p.interval_s = 15.0;
-  FitOptions o;
-  o.order_selection = OrderSelection::fixed;
-  o.bias_order = 1;
-  o.sf_order = 1;
+  FitOptions o = with_fixed_orders({}, 1, 1);
   const auto r = fit_thermal_model(test::simulate(tr, p, 35), o);
   ASSERT_TRUE(r) << r.error().message;
   const FitResult& f = r.value();

@@ -34,10 +34,7 @@ TEST(ThermalFit, RecoversKnownBiasAndScaleFactorCoefficientsWithinTheirSigma) {
   // GIVEN a heat/cool run at ±1 g with device sensor, quadratic bias and scale factor
   const Truth tr = quadratic_truth();
   const FitDataset d = test::simulate(tr, Profile{}, 11);
-  FitOptions o;
-  o.order_selection = OrderSelection::fixed;
-  o.bias_order = 2;
-  o.sf_order = 2;
+  FitOptions o = with_fixed_orders({}, 2, 2);
   // WHEN fitted
   const auto r = fit_thermal_model(d, o);
   ASSERT_TRUE(r) << r.error().message;

@@ -22,10 +22,7 @@ TEST(ThermalFit, HuberLossDownWeightsInjectedOutliersAndReportsThem) {
     d.samples[i].output += tr.k1_ref * 500e-6;
     injected.insert(i);
   }
-  FitOptions o;
-  o.order_selection = OrderSelection::fixed;
-  o.bias_order = 1;
-  o.sf_order = 1;
+  FitOptions o = with_fixed_orders({}, 1, 1);
   o.robust_loss = RobustLoss::huber;
   o.robust_scale_ug = 15.0;  // 3σ of the 5 µg noise
   const auto r = fit_thermal_model(d, o);

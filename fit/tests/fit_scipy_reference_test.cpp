@@ -86,10 +86,7 @@ TEST(ThermalFitAgainstScipy, LagFittedFromNoisyCaseTemperatureGivesScipysMinimis
   p.case_noise_c = 0.01;
   p.interval_s = 60.0;  // 311 samples: scipy.signal.lsim is a Python loop
   const FitDataset d = test::simulate(tr, p, 81);
-  FitOptions o;
-  o.order_selection = OrderSelection::fixed;
-  o.bias_order = 2;
-  o.sf_order = 2;
+  FitOptions o = with_fixed_orders({}, 2, 2);
   o.hysteresis = false;
   o.temp_noise_c = 0.01;
   // WHEN ATS fits it (σ with the temperature noise, and without) and scipy fits it
@@ -116,10 +113,7 @@ TEST(ThermalFitAgainstScipy, DeviceSensorWithHysteresisGivesScipysMinimiserAndSi
   p.device_noise_c = 0.02;
   p.interval_s = 60.0;
   const FitDataset d = test::simulate(tr, p, 82);
-  FitOptions o;
-  o.order_selection = OrderSelection::fixed;
-  o.bias_order = 1;
-  o.sf_order = 1;
+  FitOptions o = with_fixed_orders({}, 1, 1);
   o.temp_noise_c = 0.02;
   const auto f = fit_thermal_model(d, o);
   ASSERT_TRUE(f) << f.error().message;

@@ -65,10 +65,7 @@ TEST(ThermalFitVariableProjection, GivesThePerSampleMinimiserAndSigmaWithTauFitt
   test::Profile p;
   p.device_sensor = false;
   const FitDataset d = test::simulate(lagged_truth(), p, 71);
-  FitOptions o;
-  o.order_selection = OrderSelection::fixed;
-  o.bias_order = 2;
-  o.sf_order = 2;
+  FitOptions o = with_fixed_orders({}, 2, 2);
   // WHEN fitted by variable projection and by the per-sample solve
   const FitResult vp = fit_or_fail(d, o), ps = fit_or_fail(d, per_sample(o));
   // THEN the coefficients agree to a millionth of their σ

@@ -38,11 +38,8 @@ std::vector<FitSample> two_position_ramp(double t0_c, double t1_c, int steps, bo
 }
 
 FitOptions linear_options() {
-  FitOptions o;
+  FitOptions o = with_fixed_orders({}, 1, 0);
   o.t_ref_c = 25.0;
-  o.order_selection = OrderSelection::fixed;
-  o.bias_order = 1;
-  o.sf_order = 0;
   o.hysteresis = false;
   o.k2_and_misalignment = false;
   return o;

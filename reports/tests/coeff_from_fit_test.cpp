@@ -64,14 +64,6 @@ fit::FitDataset simulate(const Truth& tr, std::vector<double> orientations_g, bo
   return d;
 }
 
-fit::FitOptions fixed_orders(int bias_order, int sf_order) {
-  fit::FitOptions o;
-  o.order_selection = fit::OrderSelection::fixed;
-  o.bias_order = bias_order;
-  o.sf_order = sf_order;
-  return o;
-}
-
 FitProvenance provenance() {
   FitProvenance p;
   p.fit_id = 12;
@@ -84,7 +76,7 @@ FitProvenance provenance() {
 
 const fit::FitResult& two_orientation_fit() {
   static const fit::FitResult fit = [] {
-    auto r = fit::fit_thermal_model(simulate(Truth{}, {1.0, -1.0}), fixed_orders(2, 1));
+    auto r = fit::fit_thermal_model(simulate(Truth{}, {1.0, -1.0}), fit::with_fixed_orders({}, 2, 1));
     if (!r) throw std::runtime_error(r.error().message);
     return r.value();
   }();
@@ -162,7 +154,7 @@ TEST(CoeffFromFit, TermsFirmwareDoesNotCompensateDoNotBlockTheExportButAreListed
 TEST(CoeffFromFit, FitWithAnUndeterminedBiasTermIsRefusedNamingTheTermAndItsReason) {
   // GIVEN a fit of soaks at two temperatures only, with a quadratic bias forced in (fixed
   // order 2): two temperatures cannot separate b2 from b0 and b1
-  fit::FitOptions o = fixed_orders(2, 0);
+  fit::FitOptions o = fit::with_fixed_orders({}, 2, 0);
   o.hysteresis = false;
   auto r = fit::fit_thermal_model(simulate(Truth{}, {1.0, -1.0}, /*two_soaks=*/true), o);
   ASSERT_TRUE(r) << r.error().message;
@@ -178,7 +170,7 @@ TEST(CoeffFromFit, FitWithAnUndeterminedBiasTermIsRefusedNamingTheTermAndItsReas
 
 TEST(CoeffFromFit, BiasOnlyFitIsRefusedBecauseTheBlobCannotMarkANominalScaleFactor) {
   // GIVEN a device measured horizontal only (a_i = 0), fitted with a nominal K1
-  fit::FitOptions o = fixed_orders(1, 0);
+  fit::FitOptions o = fit::with_fixed_orders({}, 1, 0);
   o.nominal_k1_per_g = 1.3;
   auto r = fit::fit_thermal_model(simulate(Truth{}, {0.0}), o);
   ASSERT_TRUE(r) << r.error().message;

@@ -62,6 +62,15 @@ struct FitOptions {
   double temp_noise_c = 0.0;
 };
 
+/// `base` with the polynomial orders fixed at n = bias_order, m = sf_order (order_selection =
+/// fixed: no BIC or cross-validation choice). The orders are checked by fit_thermal_model.
+inline FitOptions with_fixed_orders(FitOptions base, int bias_order, int sf_order) {
+  base.order_selection = OrderSelection::fixed;
+  base.bias_order = bias_order;
+  base.sf_order = sf_order;
+  return base;
+}
+
 enum class TermStatus {
   estimated,     ///< value and σ are meaningful
   undetermined,  ///< the data cannot determine it: no value, see reason
