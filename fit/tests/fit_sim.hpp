@@ -17,6 +17,8 @@
 #include <vector>
 
 #include "ats/fit/dataset.hpp"
+#include "ats/fit/fit_types.hpp"
+#include "ats/fit/temperature_rate.hpp"
 
 namespace ats::fit::test {
 
@@ -73,21 +75,6 @@ inline double profile_length_s(const Profile& p) {
   return 3 * p.soak_s + (p.hot_c - p.start_c) / r + (p.hot_c - p.cold_c) / r + (p.start_c - p.cold_c) / r;
 }
 
-/// Central difference ±120 s (FitOptions::rate_window_s) of temp over the sample times, °C/min.
-inline std::vector<double> central_rate(const std::vector<double>& t, const std::vector<double>& temp) {
-  constexpr double kWindowS = 120.0;
-  const std::size_t n = t.size();
-  std::vector<double> rate(n, 0.0);
-  for (std::size_t i = 0, lo = 0, hi = 0; i < n; ++i) {
-    while (t[lo] < t[i] - kWindowS) ++lo;
-    if (hi < i) hi = i;
-    while (hi + 1 < n && t[hi + 1] <= t[i] + kWindowS) ++hi;
-    const double dt = t[hi] - t[lo];
-    rate[i] = dt > 0 ? (temp[hi] - temp[lo]) / dt * 60.0 : 0.0;
-  }
-  return rate;
-}
-
 /// +1 / −1 / 0: the element heating / cooling / neither just before time t (deadband 0.05 °C/min).
 inline double true_branch(const Profile& p, double tau_s, double t, double elem_c) {
   constexpr double kDeadbandCPerMin = 0.05, kBeforeS = 1e-3;
@@ -125,7 +112,8 @@ inline void simulate_run(const Truth& tr, const Profile& p, std::mt19937_64& rng
   std::vector<double> t;
   for (double x = 0.0; x <= profile_length_s(p); x += p.interval_s) t.push_back(x);
   const std::vector<double> elem = element_temps(p, tr.tau_s, t);
-  const std::vector<double> rate = central_rate(t, elem);
+  // the c·rate term is defined on the fit's own central difference (temperature_rate.hpp)
+  const std::vector<double> rate = central_rate_c_per_min(t, elem, FitOptions{}.rate_window_s);
   const std::size_t per_time = p.positions_share_time ? p.orientations_g.size() : 1;
   for (std::size_t i = 0; i < t.size(); ++i) {
     // Noise is drawn only when asked, so noise-free profiles keep their random stream.
