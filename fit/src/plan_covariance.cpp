@@ -1,7 +1,8 @@
 // plan_covariance.cpp — predicted covariance of the thermal fit for a planned set of
 // samples (model, sandwich covariance and residual propagation in plan_covariance.hpp).
-// Reuses the fit's own sample preparation (prepare: rate, branch, data checks) and rank
-// analysis (find_undetermined), so both name the same undetermined terms.
+// Reuses the fit's own sample preparation (prepare: rate, branch, data checks), term plan
+// (initial_term_plan) and rank analysis (find_undetermined), so both name the same
+// undetermined terms.
 #include "ats/fit/plan_covariance.hpp"
 #include "ats/fit/units.hpp"
 
@@ -12,50 +13,13 @@
 #include "ats/fit/lag.hpp"
 #include "observability.hpp"
 #include "prepared.hpp"
+#include "term_plan.hpp"
 
 namespace ats::fit {
 
 using namespace detail;
 
 namespace {
-
-
-struct Status {
-  std::array<TermStatus, kNumParams> status{};
-  std::array<std::string, kNumParams> why{};
-  void set(int id, TermStatus s, std::string w = {}) {
-    status[id] = s;
-    why[id] = std::move(w);
-  }
-};
-
-// The fit's term plan before solving (thermal_fit.cpp): data checks and options.
-Status initial_status(const DataChecks& chk, const FitOptions& opt, bool device_sensor) {
-  Status st;
-  for (int k = 0; k <= kMaxOrder; ++k) st.set(b_id(k), TermStatus::estimated);
-  st.set(kK1, chk.sf ? TermStatus::estimated : TermStatus::undetermined, chk.sf_why);
-  for (int k = 1; k <= kMaxOrder; ++k)
-    st.set(s_id(k), chk.sf ? TermStatus::estimated : TermStatus::undetermined, chk.sf_why);
-  if (!chk.temp_span)
-    for (int k = 1; k <= kMaxOrder; ++k) {
-      st.set(b_id(k), TermStatus::undetermined, chk.span_why);
-      if (chk.sf) st.set(s_id(k), TermStatus::undetermined, chk.span_why);
-    }
-  auto extra = [&](int id, bool enabled, bool ok, const std::string& why) {
-    if (!enabled) st.set(id, TermStatus::not_modelled, "switched off in the options");
-    else st.set(id, ok ? TermStatus::estimated : TermStatus::undetermined, ok ? "" : why);
-  };
-  extra(kK2, opt.k2_and_misalignment, chk.k2, chk.k2_why);
-  extra(kDeltaO, opt.k2_and_misalignment, chk.delta_o, chk.delta_o_why);
-  extra(kDeltaP, opt.k2_and_misalignment, chk.delta_p, chk.delta_p_why);
-  extra(kH, opt.hysteresis, chk.hyst, chk.hyst_why);
-  extra(kC, opt.hysteresis_rate_term, chk.hyst, chk.hyst_why);
-  if (device_sensor) st.set(kTau, TermStatus::not_modelled, "device sensor read: its temperature is used");
-  else if (opt.lag == LagMode::off) st.set(kTau, TermStatus::not_modelled, "lag switched off: case temperature used");
-  else if (opt.lag == LagMode::fixed) st.set(kTau, TermStatus::not_modelled, "fixed by the options");
-  else st.set(kTau, chk.tau ? TermStatus::estimated : TermStatus::undetermined, chk.tau_why);
-  return st;
-}
 
 std::string power_unit(const std::string& base, int k) {
   if (k == 0) return base;
@@ -110,7 +74,7 @@ Result<PlanCovariance> predict_plan_covariance(const std::vector<FitSample>& sam
   if (!prepared) return std::unexpected(prepared.error());
   Prepared& p = prepared.value();
 
-  Status st = initial_status(chk, opt, p.device_sensor);
+  TermPlan st = initial_term_plan(chk, opt, p.device_sensor);
   double tau = 0.0;
   if (!p.device_sensor) tau = opt.lag == LagMode::auto_fit ? nom.tau_s : (opt.lag == LagMode::fixed ? opt.tau_s : 0.0);
   set_lag(p, tau);

@@ -11,6 +11,7 @@
 #include "result_assembly.hpp"
 #include "solve.hpp"
 #include "tau_search.hpp"
+#include "term_plan.hpp"
 
 namespace ats::fit {
 
@@ -23,17 +24,7 @@ constexpr int kMaxRankPasses = 4;
 // Re-solves of the robust fit while the branch at the fitted τ still changes.
 constexpr int kMaxBranchPasses = 3;
 
-struct Plan {
-  std::array<TermStatus, kNumParams> status{};
-  std::array<std::string, kNumParams> why{};
-  void set(int id, TermStatus s, std::string w = {}) {
-    status[id] = s;
-    why[id] = std::move(w);
-  }
-  bool free(int id) const { return status[id] == TermStatus::estimated; }
-};
-
-FreeMask mask_for(const Plan& plan, int n, int m) {
+FreeMask mask_for(const TermPlan& plan, int n, int m) {
   FreeMask f{};
   for (int id = 0; id < kNumParams; ++id) f[id] = plan.free(id);
   for (int k = 0; k <= kMaxOrder; ++k) f[b_id(k)] = f[b_id(k)] && k <= n;
@@ -42,7 +33,7 @@ FreeMask mask_for(const Plan& plan, int n, int m) {
   return f;
 }
 
-FeatureSet used_extras(const Plan& plan) {
+FeatureSet used_extras(const TermPlan& plan) {
   FeatureSet u;
   u.k2 = plan.free(kK2);
   u.delta_o = plan.free(kDeltaO);
@@ -96,33 +87,8 @@ Result<FitResult> fit_thermal_model(const FitDataset& data, const FitOptions& op
     return std::unexpected(FitError{dev + "cross-validation of the orders needs at least 3 runs, got " +
                                     std::to_string(p.runs.size()) + " (use BIC or fixed orders)"});
 
-  Plan plan;
-  for (int k = 0; k <= kMaxOrder; ++k) plan.set(b_id(k), TermStatus::estimated);
-  plan.set(kK1, chk.sf ? TermStatus::estimated : TermStatus::undetermined, chk.sf_why);
-  for (int k = 1; k <= kMaxOrder; ++k)
-    plan.set(s_id(k), chk.sf ? TermStatus::estimated : TermStatus::undetermined, chk.sf_why);
-  if (!chk.temp_span) {
-    for (int k = 1; k <= kMaxOrder; ++k) {
-      plan.set(b_id(k), TermStatus::undetermined, chk.span_why);
-      if (chk.sf) plan.set(s_id(k), TermStatus::undetermined, chk.span_why);
-    }
-  }
-  auto extra = [&](int id, bool enabled, bool ok, const std::string& why) {
-    if (!enabled) plan.set(id, TermStatus::not_modelled, "switched off in the options");
-    else plan.set(id, ok ? TermStatus::estimated : TermStatus::undetermined, ok ? "" : why);
-  };
-  extra(kK2, opt.k2_and_misalignment, chk.k2, chk.k2_why);
-  extra(kDeltaO, opt.k2_and_misalignment, chk.delta_o, chk.delta_o_why);
-  extra(kDeltaP, opt.k2_and_misalignment, chk.delta_p, chk.delta_p_why);
-  extra(kH, opt.hysteresis, chk.hyst, chk.hyst_why);
-  extra(kC, opt.hysteresis_rate_term, chk.hyst, chk.hyst_why);
-  double tau = 0.0;
-  if (p.device_sensor) plan.set(kTau, TermStatus::not_modelled, "device sensor read: its temperature is used");
-  else if (opt.lag == LagMode::off) plan.set(kTau, TermStatus::not_modelled, "lag switched off: case temperature used");
-  else if (opt.lag == LagMode::fixed) {
-    plan.set(kTau, TermStatus::not_modelled, "fixed by the options");
-    tau = opt.tau_s;
-  } else plan.set(kTau, chk.tau ? TermStatus::estimated : TermStatus::undetermined, chk.tau_why);
+  TermPlan plan = initial_term_plan(chk, opt, p.device_sensor);
+  double tau = !p.device_sensor && opt.lag == LagMode::fixed ? opt.tau_s : 0.0;  // the τ the options fix
 
   FeatureSet full = used_extras(plan);
   full.j_max = chk.sf ? nmax + mmax : nmax;
