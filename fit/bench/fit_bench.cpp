@@ -107,29 +107,30 @@ double now_s() {
 
 void keep_min(double& slot, double v) { slot = slot == 0 ? v : std::min(slot, v); }
 
-void BM_CeresLagFree(benchmark::State& st) {
+/// Times the Ceres fit of the bench data (τ free or fixed), keeping the fastest pass in
+/// `fastest_s`, and hands each result to `use`.
+template <class Use>
+void time_ceres_fit(benchmark::State& st, bool tau_free, double& fastest_s, Use use) {
   const auto& d = data();
   for (auto _ : st) {
     const double t0 = now_s();
-    auto r = ats::fit::fit_thermal_model(d, options(true));
-    keep_min(g_ceres_lag_s, now_s() - t0);
+    auto r = ats::fit::fit_thermal_model(d, options(tau_free));
+    keep_min(fastest_s, now_s() - t0);
     if (!r) st.SkipWithError(r.error().message.c_str());
-    else if (r.value().tau_s.value) {
-      g_tau_fit = *r.value().tau_s.value;
-      g_tau_sigma = r.value().tau_s.sigma.value_or(NAN);
-    }
+    else use(r.value());
   }
 }
 
+void BM_CeresLagFree(benchmark::State& st) {
+  time_ceres_fit(st, true, g_ceres_lag_s, [](const ats::fit::FitResult& f) {
+    if (!f.tau_s.value) return;
+    g_tau_fit = *f.tau_s.value;
+    g_tau_sigma = f.tau_s.sigma.value_or(NAN);
+  });
+}
+
 void BM_CeresTauFixed(benchmark::State& st) {
-  const auto& d = data();
-  for (auto _ : st) {
-    const double t0 = now_s();
-    auto r = ats::fit::fit_thermal_model(d, options(false));
-    keep_min(g_ceres_fixed_s, now_s() - t0);
-    if (!r) st.SkipWithError(r.error().message.c_str());
-    else g_b0_fixed = *r.value().bias[0].value;
-  }
+  time_ceres_fit(st, false, g_ceres_fixed_s, [](const ats::fit::FitResult& f) { g_b0_fixed = *f.bias[0].value; });
 }
 
 // Linear sub-problem: y = Σ p_j u^j + a_i·Σ q_k u^k (u = d / 45 °C), Householder QR.
