@@ -174,22 +174,24 @@ std::string annotated_dump(const std::vector<std::uint8_t>& b, const Coefficient
   return o.str();
 }
 
-int cmd_blob(const std::string& json_path, const std::string& out_path) {
+/// Loads the coefficient set at json_path, turns it into bytes with `convert` and writes them
+/// to out_path; the exit code of the first step that fails.
+template <class Convert>
+int convert_json_to_file(const std::string& json_path, const std::string& out_path, Convert convert) {
   int rc = kExitOk;
   auto set = load_json(json_path, rc);
   if (!set) return rc;
-  auto blob = encode_blob(*set);
-  if (!blob) return fail(blob.error());
-  return write_file(out_path, blob.value().data(), blob.value().size());
+  auto bytes = convert(*set);
+  if (!bytes) return fail(bytes.error());
+  return write_file(out_path, bytes.value().data(), bytes.value().size());
+}
+
+int cmd_blob(const std::string& json_path, const std::string& out_path) {
+  return convert_json_to_file(json_path, out_path, [](const CoefficientSet& s) { return encode_blob(s); });
 }
 
 int cmd_header(const std::string& json_path, const std::string& out_path) {
-  int rc = kExitOk;
-  auto set = load_json(json_path, rc);
-  if (!set) return rc;
-  auto header = to_c_header(*set);
-  if (!header) return fail(header.error());
-  return write_file(out_path, header.value().data(), header.value().size());
+  return convert_json_to_file(json_path, out_path, [](const CoefficientSet& s) { return to_c_header(s); });
 }
 
 std::optional<std::pair<std::vector<std::uint8_t>, CoefficientSet>> load_blob(
