@@ -7,6 +7,7 @@
 // once; a controller that stops taking setpoints mid-run caught by the
 // read-back of the very next write.
 #include "../thermal/tests/logged_model.hpp"
+#include "../thermal/tests/segments.hpp"
 #include "ats/station/instruments/espec_chamber.hpp"
 #include "ats/station/rig/sim_espec_server.hpp"
 #include "ats/test/files.hpp"
@@ -87,14 +88,7 @@ thermal::ThermalLimits limits() {
 thermal::ProfileSpec ramp_to(double start_c, double target_c, double rate_c_per_min, double hold_s) {
   thermal::ProfileSpec p;
   p.start_temp_c = start_c;
-  thermal::SegmentSpec ramp;
-  ramp.kind = thermal::SegmentKind::ramp;
-  ramp.target_c = target_c;
-  ramp.rate_c_per_min = rate_c_per_min;
-  thermal::SegmentSpec hold;
-  hold.kind = thermal::SegmentKind::hold;
-  hold.duration_s = hold_s;
-  p.segments = {ramp, hold};
+  p.segments = {thermal::testing::ramp(target_c, rate_c_per_min), thermal::testing::hold(hold_s)};
   return p;
 }
 

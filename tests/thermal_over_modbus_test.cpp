@@ -326,14 +326,7 @@ TEST(ThermalOverModbus, AShortProfileOverRtuOnAPtyCompletesWithTheRunnersSetpoin
   ModbusRig rig(Wire::rtu, map, link_config(kFaultFreeTimeoutMs, 1));
   ProfileSpec p;
   p.start_temp_c = 20.0;  // the rig starts at +20 °C: no preconditioning
-  SegmentSpec hold;
-  hold.kind = SegmentKind::hold;
-  hold.duration_s = 120.0;
-  SegmentSpec ramp;
-  ramp.kind = SegmentKind::ramp;
-  ramp.target_c = 23.0;
-  ramp.rate_c_per_min = 1.0;
-  p.segments = {hold, ramp};
+  p.segments = {testing::hold(120.0), testing::ramp(23.0, 1.0)};
   const ThermalLimits lim;
   auto tl = build_timeline(p, lim);
   ASSERT_TRUE(tl) << tl.error().message;

@@ -104,14 +104,7 @@ Figure simulate(const ProfileSpec& spec, const ThermalLimits& lim, ControlMode m
 ProfileSpec short_ramp() {  // fixtures/plans/e2e-short.toml's ramp, then 30 min to see where the devices land
   ProfileSpec p;
   p.start_temp_c = 20.0;
-  SegmentSpec r;
-  r.kind = SegmentKind::ramp;
-  r.target_c = 25.0;
-  r.rate_c_per_min = 2.0;
-  SegmentSpec h;
-  h.kind = SegmentKind::hold;
-  h.duration_s = 1800.0;
-  p.segments = {r, h};
+  p.segments = {testing::ramp(25.0, 2.0), testing::hold(1800.0)};
   return p;
 }
 ThermalLimits e2e_limits() {  // fixtures/plans/e2e-short.toml and demo.toml air/DUT limits
@@ -124,13 +117,7 @@ ThermalLimits e2e_limits() {  // fixtures/plans/e2e-short.toml and demo.toml air
 ProfileSpec start_soak() {  // fixtures/plans/demo.toml segment 1
   ProfileSpec p;
   p.start_temp_c = 20.0;
-  SegmentSpec s;
-  s.kind = SegmentKind::soak;
-  s.target_c = 20.0;
-  s.stable_rate_c_per_min = 0.05;
-  s.stable_for_s = 600.0;
-  s.max_duration_s = 3600.0;
-  p.segments = {s};
+  p.segments = {testing::soak(20.0, 600.0, 3600.0)};
   return p;
 }
 

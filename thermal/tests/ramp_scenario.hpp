@@ -8,6 +8,7 @@
 
 #include "ats/thermal/profile_runner.hpp"
 #include "ats/thermal/profile_spec.hpp"
+#include "segments.hpp"
 
 namespace ats::thermal::testing {
 
@@ -48,18 +49,7 @@ inline RunnerConfig outage_runner_config(bool resume_when_clear) {
 inline ProfileSpec ramp_20_to_70() {
   ProfileSpec p;
   p.start_temp_c = 20.0;
-  SegmentSpec r;
-  r.kind = SegmentKind::ramp;
-  r.target_c = 70.0;
-  r.rate_c_per_min = 1.0;
-  r.label = "up";
-  SegmentSpec s;
-  s.kind = SegmentKind::soak;
-  s.target_c = 70.0;
-  s.stable_rate_c_per_min = 0.05;
-  s.stable_for_s = 600.0;
-  s.max_duration_s = 3 * 3600.0;
-  p.segments = {r, s};
+  p.segments = {ramp(70.0, 1.0, "up"), soak(70.0, 600.0, 3 * 3600.0)};
   return p;
 }
 

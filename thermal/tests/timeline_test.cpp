@@ -1,5 +1,6 @@
 // Timeline: nominal durations, cycles, validation messages, text for `ats profile show`.
 #include "ats/thermal/timeline.hpp"
+#include "segments.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,29 +9,9 @@
 namespace ats::thermal {
 namespace {
 
-SegmentSpec ramp(double target_c, double rate, std::string label = {}) {
-  SegmentSpec s;
-  s.kind = SegmentKind::ramp;
-  s.target_c = target_c;
-  s.rate_c_per_min = rate;
-  s.label = std::move(label);
-  return s;
-}
-SegmentSpec soak(double target_c, double stable_for_s, double max_s) {
-  SegmentSpec s;
-  s.kind = SegmentKind::soak;
-  s.target_c = target_c;
-  s.stable_rate_c_per_min = 0.05;
-  s.stable_for_s = stable_for_s;
-  s.max_duration_s = max_s;
-  return s;
-}
-SegmentSpec hold(double duration_s) {
-  SegmentSpec s;
-  s.kind = SegmentKind::hold;
-  s.duration_s = duration_s;
-  return s;
-}
+using testing::hold;
+using testing::ramp;
+using testing::soak;
 
 ProfileSpec typical_plan() {  // DOMAIN.md: +20 → +70 → −40 → +20 at 1 °C/min with soaks
   ProfileSpec p;
