@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <span>
 
 namespace ats::thermal {
 
@@ -26,31 +27,58 @@ std::string pos(const toml::node& n) {
 
 }  // namespace
 
-Status validate_chamber_params(const ChamberParams& p) {
-  const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  const auto nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
-  if (!(positive(p.step_s) && p.step_s <= 10.0)) return bad("[simulation] step_s: expected 0 < step_s <= 10");
-  if (!std::isfinite(p.ambient_temp_c)) return bad("[simulation] ambient_temp_c: expected a finite temperature");
-  if (!std::isfinite(p.initial_temp_c)) return bad("[simulation] initial_temp_c: expected a finite temperature");
-  if (!positive(p.air_capacity_j_per_k)) return bad("[air] capacity_j_per_k: expected > 0");
-  if (!positive(p.air_ambient_conductance_w_per_k)) return bad("[air] ambient_conductance_w_per_k: expected > 0");
-  if (!nonneg(p.heater_max_w)) return bad("[air] heater_max_w: expected >= 0");
-  if (!nonneg(p.cooler_max_w)) return bad("[air] cooler_max_w: expected >= 0");
-  if (!nonneg(p.air_sensor_noise_c)) return bad("[air] sensor_noise_c: expected >= 0");
-  if (!positive(p.pid_kp_w_per_k)) return bad("[controller] kp_w_per_k: expected > 0");
-  if (!nonneg(p.pid_ti_s)) return bad("[controller] ti_s: expected >= 0 (0 = no integral)");
-  if (!nonneg(p.pid_td_s)) return bad("[controller] td_s: expected >= 0");
-  if (!nonneg(p.ramp_rate_c_per_min)) return bad("[controller] ramp_rate_c_per_min: expected >= 0");
-  if (!positive(p.fixture_capacity_j_per_k)) return bad("[fixture] capacity_j_per_k: expected > 0");
-  if (!positive(p.fixture_air_conductance_w_per_k)) return bad("[fixture] air_conductance_w_per_k: expected > 0");
-  if (!nonneg(p.fixture_sensor_noise_c)) return bad("[fixture] sensor_noise_c: expected >= 0");
-  if (p.device_count < 1 || p.device_count > 64) return bad("[devices] count: expected 1..64");
-  if (!positive(p.device_capacity_j_per_k)) return bad("[devices] capacity_j_per_k: expected > 0");
-  if (!positive(p.device_fixture_conductance_w_per_k))
-    return bad("[devices] fixture_conductance_w_per_k: expected > 0");
-  if (!(nonneg(p.device_coupling_spread) && p.device_coupling_spread < 0.5))
-    return bad("[devices] coupling_spread: expected 0 <= spread < 0.5");
+namespace {
+
+bool finite(double v) { return std::isfinite(v); }
+bool positive(double v) { return std::isfinite(v) && v > 0.0; }
+bool nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
+bool valid_step(double v) { return positive(v) && v <= 10.0; }
+bool valid_spread(double v) { return nonneg(v) && v < 0.5; }
+
+/// One number of the file, the rule it must meet and the message when it does not.
+struct Rule {
+  double ChamberParams::*field;
+  bool (*ok)(double);
+  const char* message;
+};
+
+/// In the order they are checked (the first that fails is reported): the file's order.
+constexpr Rule kBeforeDeviceCount[] = {
+    {&ChamberParams::step_s, valid_step, "[simulation] step_s: expected 0 < step_s <= 10"},
+    {&ChamberParams::ambient_temp_c, finite, "[simulation] ambient_temp_c: expected a finite temperature"},
+    {&ChamberParams::initial_temp_c, finite, "[simulation] initial_temp_c: expected a finite temperature"},
+    {&ChamberParams::air_capacity_j_per_k, positive, "[air] capacity_j_per_k: expected > 0"},
+    {&ChamberParams::air_ambient_conductance_w_per_k, positive, "[air] ambient_conductance_w_per_k: expected > 0"},
+    {&ChamberParams::heater_max_w, nonneg, "[air] heater_max_w: expected >= 0"},
+    {&ChamberParams::cooler_max_w, nonneg, "[air] cooler_max_w: expected >= 0"},
+    {&ChamberParams::air_sensor_noise_c, nonneg, "[air] sensor_noise_c: expected >= 0"},
+    {&ChamberParams::pid_kp_w_per_k, positive, "[controller] kp_w_per_k: expected > 0"},
+    {&ChamberParams::pid_ti_s, nonneg, "[controller] ti_s: expected >= 0 (0 = no integral)"},
+    {&ChamberParams::pid_td_s, nonneg, "[controller] td_s: expected >= 0"},
+    {&ChamberParams::ramp_rate_c_per_min, nonneg, "[controller] ramp_rate_c_per_min: expected >= 0"},
+    {&ChamberParams::fixture_capacity_j_per_k, positive, "[fixture] capacity_j_per_k: expected > 0"},
+    {&ChamberParams::fixture_air_conductance_w_per_k, positive, "[fixture] air_conductance_w_per_k: expected > 0"},
+    {&ChamberParams::fixture_sensor_noise_c, nonneg, "[fixture] sensor_noise_c: expected >= 0"},
+};
+constexpr Rule kAfterDeviceCount[] = {
+    {&ChamberParams::device_capacity_j_per_k, positive, "[devices] capacity_j_per_k: expected > 0"},
+    {&ChamberParams::device_fixture_conductance_w_per_k, positive,
+     "[devices] fixture_conductance_w_per_k: expected > 0"},
+    {&ChamberParams::device_coupling_spread, valid_spread, "[devices] coupling_spread: expected 0 <= spread < 0.5"},
+};
+
+Status check(const ChamberParams& p, std::span<const Rule> rules) {
+  for (const Rule& r : rules)
+    if (!r.ok(p.*r.field)) return bad(r.message);
   return {};
+}
+
+}  // namespace
+
+Status validate_chamber_params(const ChamberParams& p) {
+  if (auto st = check(p, kBeforeDeviceCount); !st) return st;
+  if (p.device_count < 1 || p.device_count > 64) return bad("[devices] count: expected 1..64");
+  return check(p, kAfterDeviceCount);
 }
 
 Result<ChamberParams> load_chamber_params(const std::string& path) {
