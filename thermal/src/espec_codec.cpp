@@ -86,11 +86,25 @@ Status check_set_reply(std::string_view reply, std::string_view command) {
   return fatal(std::string(command) + ": unexpected reply " + ect::quoted(reply) + " (expected \"OK: …\" or \"NA: …\")");
 }
 
-Result<EspecTemp> parse_temp_reply(std::string_view reply) {
-  if (auto e = espec_refusal(reply, "TEMP?")) return std::unexpected(*e);
-  const auto f = ect::split_fields(reply);
+namespace {
+
+/// The four comma-separated fields of a query's reply; a refusal ("NA: …") or another
+/// count is the error, naming `command` and what was `expected`.
+Result<std::vector<std::string_view>> four_fields(std::string_view reply, std::string_view command,
+                                                  std::string_view expected) {
+  if (auto e = espec_refusal(reply, command)) return std::unexpected(*e);
+  auto f = ect::split_fields(reply);
   if (f.size() != 4)
-    return fatal("TEMP?: expected \"PV,SP,upper,lower\" (4 numbers), got " + ect::quoted(reply));
+    return fatal(std::string(command) + ": expected " + std::string(expected) + ", got " + ect::quoted(reply));
+  return f;
+}
+
+}  // namespace
+
+Result<EspecTemp> parse_temp_reply(std::string_view reply) {
+  const auto fields = four_fields(reply, "TEMP?", "\"PV,SP,upper,lower\" (4 numbers)");
+  if (!fields) return std::unexpected(fields.error());
+  const auto& f = *fields;
   EspecTemp t;
   double* out[] = {&t.pv_c, &t.sp_c, &t.upper_c, &t.lower_c};
   const char* names[] = {"TEMP? PV", "TEMP? SP", "TEMP? upper limit", "TEMP? lower limit"};
@@ -111,10 +125,9 @@ Result<std::string> parse_mode_reply(std::string_view reply) {
 }
 
 Result<EspecMonitor> parse_mon_reply(std::string_view reply) {
-  if (auto e = espec_refusal(reply, "MON?")) return std::unexpected(*e);
-  const auto f = ect::split_fields(reply);
-  if (f.size() != 4)
-    return fatal("MON?: expected \"temperature,humidity,mode,alarms\" (4 fields), got " + ect::quoted(reply));
+  const auto fields = four_fields(reply, "MON?", "\"temperature,humidity,mode,alarms\" (4 fields)");
+  if (!fields) return std::unexpected(fields.error());
+  const auto& f = *fields;
   EspecMonitor m;
   auto t = parse_espec_number(f[0], "MON? temperature");
   if (!t) return std::unexpected(t.error());
