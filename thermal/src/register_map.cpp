@@ -38,14 +38,19 @@ namespace {
 
 constexpr int kMaxAddress = 65535;
 
+/// The encodings' words in a map file, in the order the error message lists them.
+const std::vector<std::pair<std::string, Encoding>>& encoding_words() {
+  static const std::vector<std::pair<std::string, Encoding>> words = {{"int16", Encoding::int16},
+                                                                      {"uint16", Encoding::uint16},
+                                                                      {"int32", Encoding::int32},
+                                                                      {"uint32", Encoding::uint32},
+                                                                      {"float32", Encoding::float32}};
+  return words;
+}
+
 std::string encoding_name(Encoding e) {
-  switch (e) {
-    case Encoding::int16: return "int16";
-    case Encoding::uint16: return "uint16";
-    case Encoding::int32: return "int32";
-    case Encoding::uint32: return "uint32";
-    case Encoding::float32: return "float32";
-  }
+  for (const auto& [name, encoding] : encoding_words())
+    if (encoding == e) return name;
   return "?";
 }
 
@@ -158,13 +163,7 @@ class Parser {
     s.type = word<RegisterType>(t, name, "type",
                                 {{"holding", RegisterType::holding}, {"input", RegisterType::input}},
                                 RegisterType::holding);
-    s.encoding = word<Encoding>(t, name, "encoding",
-                                {{"int16", Encoding::int16},
-                                 {"uint16", Encoding::uint16},
-                                 {"int32", Encoding::int32},
-                                 {"uint32", Encoding::uint32},
-                                 {"float32", Encoding::float32}},
-                                std::nullopt);
+    s.encoding = word<Encoding>(t, name, "encoding", encoding_words(), std::nullopt);
     const int max_first = kMaxAddress - (s.word_count() - 1);
     s.address = static_cast<int>(integer(t, name, "address", 0, max_first));
     if (s.word_count() == 2) {
