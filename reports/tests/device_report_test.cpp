@@ -3,6 +3,7 @@
 #include "ats/db/fits.hpp"
 #include "ats/reports/device_report.hpp"
 #include "ats/reports/html_page.hpp"
+#include "ats/test/sample_stats.hpp"
 #include "run_report_test_db.hpp"
 
 #include <gtest/gtest.h>
@@ -59,14 +60,7 @@ History make_history(const std::filesystem::path& path) {
   return h;
 }
 
-double sample_std(const std::vector<double>& v) {
-  double m = 0.0;
-  for (double x : v) m += x;
-  m /= static_cast<double>(v.size());
-  double s = 0.0;
-  for (double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size() - 1));
-}
+using test::sample_std;
 
 TEST(DeviceReport, ShowsRunsParameterHistoryRepeatabilityCoefficientsAndExports) {
   // GIVEN five runs of SN-T1 with bias and scale factor at T_ref, a fit and one export

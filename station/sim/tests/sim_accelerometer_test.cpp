@@ -1,5 +1,6 @@
 // sim_accelerometer_test.cpp — the simulated instrument against the DOMAIN.md equation.
 #include "ats/station/sim/sim_accelerometer.hpp"
+#include "ats/test/sample_stats.hpp"
 
 #include <gtest/gtest.h>
 
@@ -140,14 +141,7 @@ SimAccelerometerParams scattering_device(std::uint64_t seed) {
   return p;
 }
 
-double sample_std(const std::vector<double>& x) {
-  double mean = 0;
-  for (double v : x) mean += v;
-  mean /= static_cast<double>(x.size());
-  double s2 = 0;
-  for (double v : x) s2 += (v - mean) * (v - mean);
-  return std::sqrt(s2 / static_cast<double>(x.size() - 1));
-}
+using test::sample_std;
 
 TEST(SimAccelerometer, RunToRunScatterShrinksWithTraining) {
   constexpr int kDevices = 800;
