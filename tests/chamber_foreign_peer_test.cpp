@@ -7,6 +7,7 @@
 // fault sequences; a stop (what SIGTERM asks) leaving a hold inside the limits.
 #include "ats/station/run/engine.hpp"
 #include "ats/test/foreign_peer.hpp"
+#include "ats/test/plan_toml.hpp"
 #include "ats/test/temp_dir.hpp"
 #include "ats/thermal/clocks.hpp"
 #include "ats/thermal/modbus_chamber.hpp"
@@ -71,56 +72,16 @@ TEST(ForeignPeer, AWordOrderMismatchIsRefusedAtConnectAndNothingIsWritten) {
 
 // ---- the engine on the peer ---------------------------------------------------
 
-constexpr const char* kPlan = R"(
-[station]
-id = "TS-PEER"
-operator = "peer test"
-[chamber]
-transport = "tcp"
-host = "127.0.0.1"
-register_map = "watlow-f4t"
-outage_to_safe_s = 20
-[scanner]
-device = "/tmp/unused"
-nplc = 1
-channels = [101, 102, 103]
-fixture_channel = 103
-[[devices]]
-serial = "P-1"
-model = "QA-3000"
-lot = "L-PEER"
-output_channel = 101
-load_ohm = 1000.0
-[[devices]]
-serial = "P-2"
-model = "QA-3000"
-lot = "L-PEER"
-output_channel = 102
-load_ohm = 1000.0
-[profile]
-start_temp_c = 20
-[[profile.segments]]
-kind = "ramp"
-target_c = 30
-rate_c_per_min = 1.0
-[[profile.segments]]
-kind = "hold"
-duration_s = 120
-[sampling]
-interval_s = 5
-[limits]
-min_air_temp_c = -45
-max_air_temp_c = 75
-min_dut_temp_c = -42
-max_dut_temp_c = 72
-max_rate_c_per_min = 3.0
-max_air_dut_diff_c = 15
-[safe_state]
-action = "go_to_safe_temp"
-safe_temp_c = 20
-safe_hold_s = 600
-resume_when_clear = true
-)";
+const std::string kPlan = test::two_device_plan_toml({.station_id = "TS-PEER",
+                                                      .operator_name = "peer test",
+                                                      .serial_prefix = "P",
+                                                      .lot = "L-PEER",
+                                                      .outage_to_safe_s = 20,
+                                                      .ramp_target_c = 30,
+                                                      .ramp_rate_c_per_min = 1.0,
+                                                      .hold_s = 120,
+                                                      .interval_s = 5,
+                                                      .cascade = false});
 
 /// Device outputs ~1.3 V; the fixture channel reads the peer's fixture probe (an instrument).
 class PeerScanner final : public station::Scanner {

@@ -2,10 +2,12 @@
 // Modbus, no ptys): the chamber model behind thermal::InProcessChamber (with
 // outage windows), a scanner that reads the model (with link-loss and
 // faulted-channel faults), a stepped clock that advances the model, an
-// in-memory recorder. Shared by engine_run_test and engine_recovery_test.
+// in-memory recorder. Shared by engine_run_test and engine_recovery_test
+// (training_engine_test takes its chamber model, rig_chamber_model).
 #pragma once
 
 #include "ats/station/run/engine.hpp"
+#include "ats/test/plan_toml.hpp"
 #include "ats/thermal/chamber_model.hpp"
 #include "ats/thermal/chamber_model_adapter.hpp"
 #include "ats/thermal/chamber_params.hpp"
@@ -23,58 +25,7 @@
 
 namespace ats::station::engine_bench {
 
-inline constexpr const char* kPlanText = R"(
-[station]
-id = "TS-UNIT"
-operator = "unit"
-[chamber]
-transport = "tcp"
-host = "127.0.0.1"
-register_map = "watlow-f4t"
-outage_to_safe_s = 6
-[scanner]
-device = "/tmp/unused"
-nplc = 1
-channels = [101, 102, 103]
-fixture_channel = 103
-[[devices]]
-serial = "U-1"
-model = "QA-3000"
-lot = "L-UNIT"
-output_channel = 101
-load_ohm = 1000.0
-[[devices]]
-serial = "U-2"
-model = "QA-3000"
-lot = "L-UNIT"
-output_channel = 102
-load_ohm = 1000.0
-[profile]
-start_temp_c = 20
-[[profile.segments]]
-kind = "ramp"
-target_c = 25
-rate_c_per_min = 2.0
-[[profile.segments]]
-kind = "hold"
-duration_s = 60
-[sampling]
-interval_s = 2
-[limits]
-min_air_temp_c = -45
-max_air_temp_c = 75
-min_dut_temp_c = -42
-max_dut_temp_c = 72
-max_rate_c_per_min = 3.0
-max_air_dut_diff_c = 15
-[control]
-mode = "cascade"
-[safe_state]
-action = "go_to_safe_temp"
-safe_temp_c = 20
-safe_hold_s = 600
-resume_when_clear = true
-)";
+inline const std::string kPlanText = test::two_device_plan_toml({});
 
 /// Reads the chamber model: device outputs ~1.3 V, the fixture channel its
 /// true temperature. Faults for the recovery tests: a window of clock time in
@@ -174,6 +125,15 @@ struct MemoryRecorder final : RunRecorder {
   }
 };
 
+/// The virtual rig's chamber (fixtures/rig/chamber.toml) holding `devices` devices;
+/// `initial_temp_c` (when finite) replaces its starting temperature of air, fixture and devices.
+inline std::unique_ptr<thermal::ChamberModel> rig_chamber_model(int devices, double initial_temp_c = NAN) {
+  auto params = thermal::load_chamber_params(std::string(ATS_SOURCE_DIR) + "/fixtures/rig/chamber.toml");
+  EXPECT_TRUE(params.has_value());
+  if (std::isfinite(initial_temp_c)) params.value().initial_temp_c = initial_temp_c;
+  return std::make_unique<thermal::ChamberModel>(params.value(), devices);
+}
+
 /// One simulated station: model, in-process chamber, scanner, stepped clock.
 struct Bench {
   Plan plan;
@@ -188,10 +148,7 @@ struct Bench {
     auto loaded = load_plan_text(text, "unit-plan.toml");
     EXPECT_TRUE(loaded.ok()) << (loaded.errors.empty() ? "" : format_plan_error(loaded.errors[0]));
     plan = *loaded.plan;
-    auto params = thermal::load_chamber_params(std::string(ATS_SOURCE_DIR) + "/fixtures/rig/chamber.toml");
-    EXPECT_TRUE(params.has_value());
-    if (std::isfinite(initial_temp_c)) params.value().initial_temp_c = initial_temp_c;
-    model = std::make_unique<thermal::ChamberModel>(params.value(), 2);
+    model = rig_chamber_model(2, initial_temp_c);
     chamber = std::make_unique<thermal::InProcessChamber>(*model, faults);
     scanner = std::make_unique<ModelScanner>(*model, clock);
     clock.set_on_advance([this](double dt_s) { model->advance_s(dt_s); });

@@ -2,6 +2,7 @@
 #include "ats/db/readers.hpp"
 #include "ats/db/repository.hpp"
 #include "ats/station/run/run_db.hpp"
+#include "ats/test/plan_toml.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr const char* kPlan = R"(
+const std::string kPlan = R"(
 [station]
 id = "TS-DB"
 operator = "unit"
@@ -54,14 +55,7 @@ kind = "hold"
 duration_s = 600
 [sampling]
 interval_s = 2
-[limits]
-min_air_temp_c = -45
-max_air_temp_c = 75
-min_dut_temp_c = -42
-max_dut_temp_c = 72
-max_rate_c_per_min = 3.0
-max_air_dut_diff_c = 15
-[control]
+)" + std::string(test::kRigLimitsToml) + R"([control]
 mode = "cascade"
 )";
 

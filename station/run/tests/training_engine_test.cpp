@@ -15,6 +15,7 @@
 #include "ats/thermal/chamber_model_adapter.hpp"
 #include "ats/thermal/chamber_params.hpp"
 #include "ats/thermal/clocks.hpp"
+#include "engine_bench.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -172,9 +173,7 @@ struct TrainingBench {
   TrainingRecorder recorder;
 
   explicit TrainingBench(Plan p) : plan(std::move(p)) {
-    auto params = thermal::load_chamber_params(kSource + "/fixtures/rig/chamber.toml");
-    EXPECT_TRUE(params.has_value());
-    model = std::make_unique<thermal::ChamberModel>(params.value(), static_cast<int>(plan.devices.size()));
+    model = engine_bench::rig_chamber_model(static_cast<int>(plan.devices.size()));
     chamber = std::make_unique<thermal::InProcessChamber>(*model);
     for (const auto& u : bench_units(plan)) units.emplace_back(u);
     scanner = std::make_unique<UnitScanner>(*model, units, positioner, clock, plan.fixture_channel.value());
