@@ -180,14 +180,21 @@ TEST(RunEndToEnd, AKilledRunResumesWithTheSameGuidOnOneTimeAxisAndStoresNothingT
   }
 }
 
-/// Drop every controller reply from sim time from_s until to_s (the control block still answers).
-std::thread inject_outage(station::VirtualRig& rig, double from_s, double to_s, std::atomic<bool>& stop) {
-  return std::thread([&rig, from_s, to_s, &stop] {
+/// `ats run` of `plan` into `db` (its output in dir/out.txt) while every controller reply is
+/// dropped from sim time from_s until to_s (the control block still answers); its exit code.
+int run_through_outage(station::VirtualRig& rig, const fs::path& plan, const fs::path& db, const fs::path& dir,
+                       double from_s, double to_s) {
+  std::atomic<bool> stop{false};
+  std::thread fault([&rig, from_s, to_s, &stop] {
     while (!stop && rig.sim_time_s() < from_s) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     rig.chamber_server().set_drop_reply_percent(100);
     while (!stop && rig.sim_time_s() < to_s) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     rig.chamber_server().set_drop_reply_percent(0);
   });
+  const int code = wait_exit(spawn_ats(run_args(plan, db, rig), dir / "out.txt"));
+  stop = true;
+  fault.join();
+  return code;
 }
 
 TEST(RunEndToEnd, AChamberLinkOutageSuspendsTheRunAndItResumesWhenTheLinkIsBack) {
@@ -195,13 +202,9 @@ TEST(RunEndToEnd, AChamberLinkOutageSuspendsTheRunAndItResumesWhenTheLinkIsBack)
   const fs::path plan = write_plan(dir.path());
   auto rig = start_rig(plan);
   ASSERT_TRUE(rig);
-  std::atomic<bool> stop{false};
-  // 30 s of outage, well past outage_to_safe_s = 6 s.
-  std::thread fault = inject_outage(*rig, 60.0, 90.0, stop);
   const fs::path db = dir / "ats.db";
-  const int code = wait_exit(spawn_ats(run_args(plan, db, *rig), dir / "out.txt"));
-  stop = true;
-  fault.join();
+  // 30 s of outage, well past outage_to_safe_s = 6 s.
+  const int code = run_through_outage(*rig, plan, db, dir.path(), 60.0, 90.0);
   ASSERT_EQ(code, 0) << read_file(dir / "out.txt");
   const Stored s = read_store(db);
   EXPECT_EQ(s.run.status, db::RunStatus::completed);
@@ -219,12 +222,8 @@ TEST(RunEndToEnd, AChamberLinkOutageAbortsCleanlyWhenThePlanSaysNotToResume) {
   });
   auto rig = start_rig(plan);
   ASSERT_TRUE(rig);
-  std::atomic<bool> stop{false};
-  std::thread fault = inject_outage(*rig, 60.0, 1e9, stop);
   const fs::path db = dir / "ats.db";
-  const int code = wait_exit(spawn_ats(run_args(plan, db, *rig), dir / "out.txt"));
-  stop = true;
-  fault.join();
+  const int code = run_through_outage(*rig, plan, db, dir.path(), 60.0, 1e9);
   EXPECT_EQ(code, 3) << read_file(dir / "out.txt");
   const Stored s = read_store(db);
   EXPECT_EQ(s.run.status, db::RunStatus::aborted);
