@@ -106,6 +106,18 @@ def chart_problems(status):
     return out
 
 
+def with_misspelt_chart_constructor(path, out):
+    """Writes to `out` a copy of the page at `path` whose charts all fail to build (the uPlot
+    constructor misspelt: a JS error in every chart), for checking that the checks catch it."""
+    with open(path, encoding="utf-8") as f:
+        text = f.read()
+    if "new uPlot(" not in text:
+        raise AssertionError("%s has no chart constructor to misspell" % path)
+    with open(out, "w", encoding="utf-8") as f:
+        f.write(text.replace("new uPlot(", "new uPlotMisspelt("))
+    return out
+
+
 def screenshot(path, png, workdir, height=2400):
     """PNG of the page at the 1280 px window width."""
     r = chromium(["--virtual-time-budget=%d" % VIRTUAL_TIME_BUDGET_MS, "--hide-scrollbars",

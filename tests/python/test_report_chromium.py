@@ -19,7 +19,8 @@ import subprocess
 import tempfile
 import unittest
 
-from chromium_page import artifact_dir, chart_info, chart_problems, page_status, pdf_pages, problems, screenshot
+from chromium_page import (artifact_dir, chart_info, chart_problems, page_status, pdf_pages, problems, screenshot,
+                           with_misspelt_chart_constructor)
 
 BIN = os.environ.get("ATS_BIN_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "build", "bin"))
 ATS = os.path.join(BIN, "ats")
@@ -134,12 +135,7 @@ class ReportInChromiumTest(unittest.TestCase):
 
     def test_a_broken_page_is_caught_by_the_same_check(self):
         # GIVEN the run report with the chart constructor misspelt (a JS error in every chart)
-        with open(self.run_html, encoding="utf-8") as f:
-            text = f.read()
-        self.assertIn("new uPlot(", text)
-        broken = os.path.join(self.tmp, "broken.html")
-        with open(broken, "w", encoding="utf-8") as f:
-            f.write(text.replace("new uPlot(", "new uPlotMisspelt("))
+        broken = with_misspelt_chart_constructor(self.run_html, os.path.join(self.tmp, "broken.html"))
         # WHEN loaded THEN the check reports unrendered charts and the errors
         status, console, _ = page_status(broken, self.tmp)
         found = problems(status, console, RUN_REPORT_CHARTS)

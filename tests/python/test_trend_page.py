@@ -21,7 +21,7 @@ import unittest
 import numpy as np
 import scipy.stats
 
-from chromium_page import chart_info, chart_problems, page_status, problems, screenshot
+from chromium_page import chart_info, chart_problems, page_status, problems, screenshot, with_misspelt_chart_constructor
 
 BIN = os.environ.get("ATS_BIN_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "build", "bin"))
 ATS = os.path.join(BIN, "ats")
@@ -130,12 +130,7 @@ class TrendPageInChromiumTest(TrendStore):
         out = os.path.join(self.tmp, "trend-ok.html")
         r = run_ats(["trend", "--db", self.db, "--device", "TG-0001", "--param", "tau_s", "--html", out])
         self.assertEqual(r.returncode, 0, r.stderr)
-        with open(out, encoding="utf-8") as f:
-            text = f.read()
-        self.assertIn("new uPlot(", text)
-        broken = os.path.join(self.tmp, "trend-broken.html")
-        with open(broken, "w", encoding="utf-8") as f:
-            f.write(text.replace("new uPlot(", "new uPlotMisspelt("))
+        broken = with_misspelt_chart_constructor(out, os.path.join(self.tmp, "trend-broken.html"))
         status, console, _ = page_status(broken, self.tmp)
         found = problems(status, console, 2)
         self.assertTrue(any("charts rendered" in p for p in found), found)
