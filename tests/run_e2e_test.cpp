@@ -180,33 +180,46 @@ TEST(RunEndToEnd, AKilledRunResumesWithTheSameGuidOnOneTimeAxisAndStoresNothingT
   }
 }
 
-/// `ats run` of `plan` into `db` (its output in dir/out.txt) while every controller reply is
-/// dropped from sim time from_s until to_s (the control block still answers); its exit code.
-int run_through_outage(station::VirtualRig& rig, const fs::path& plan, const fs::path& db, const fs::path& dir,
-                       double from_s, double to_s) {
+/// What `ats run` of the e2e plan left: its exit code, its output, the store.
+struct OutageRun {
+  int code = -1;
+  std::string out;
+  Stored store;
+};
+
+/// `ats run` of the e2e plan (changed by `edit`) in `dir` on a fresh rig while every controller
+/// reply is dropped from sim time from_s until to_s (the control block still answers).
+OutageRun run_through_outage(const fs::path& dir, double from_s, double to_s,
+                             const std::function<void(std::string&)>& edit = {}) {
+  const fs::path plan = write_plan(dir, edit);
+  auto rig = start_rig(plan);
+  if (!rig) {
+    ADD_FAILURE() << "the rig did not start";
+    return {};
+  }
   std::atomic<bool> stop{false};
   std::thread fault([&rig, from_s, to_s, &stop] {
-    while (!stop && rig.sim_time_s() < from_s) std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    rig.chamber_server().set_drop_reply_percent(100);
-    while (!stop && rig.sim_time_s() < to_s) std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    rig.chamber_server().set_drop_reply_percent(0);
+    while (!stop && rig->sim_time_s() < from_s) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    rig->chamber_server().set_drop_reply_percent(100);
+    while (!stop && rig->sim_time_s() < to_s) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    rig->chamber_server().set_drop_reply_percent(0);
   });
-  const int code = wait_exit(spawn_ats(run_args(plan, db, rig), dir / "out.txt"));
+  const fs::path db = dir / "ats.db";
+  OutageRun r;
+  r.code = wait_exit(spawn_ats(run_args(plan, db, *rig), dir / "out.txt"));
   stop = true;
   fault.join();
-  return code;
+  r.out = read_file(dir / "out.txt");
+  r.store = read_store(db);
+  return r;
 }
 
 TEST(RunEndToEnd, AChamberLinkOutageSuspendsTheRunAndItResumesWhenTheLinkIsBack) {
   test::TempDir dir("ats-e2e");
-  const fs::path plan = write_plan(dir.path());
-  auto rig = start_rig(plan);
-  ASSERT_TRUE(rig);
-  const fs::path db = dir / "ats.db";
   // 30 s of outage, well past outage_to_safe_s = 6 s.
-  const int code = run_through_outage(*rig, plan, db, dir.path(), 60.0, 90.0);
-  ASSERT_EQ(code, 0) << read_file(dir / "out.txt");
-  const Stored s = read_store(db);
+  const OutageRun r = run_through_outage(dir.path(), 60.0, 90.0);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const Stored& s = r.store;
   EXPECT_EQ(s.run.status, db::RunStatus::completed);
   EXPECT_TRUE(has_event(s, db::EventKind::state, "suspended: chamber link lost")) << event_dump(s);
   EXPECT_TRUE(has_event(s, db::EventKind::state, "running: condition cleared")) << event_dump(s);
@@ -216,16 +229,12 @@ TEST(RunEndToEnd, AChamberLinkOutageSuspendsTheRunAndItResumesWhenTheLinkIsBack)
 
 TEST(RunEndToEnd, AChamberLinkOutageAbortsCleanlyWhenThePlanSaysNotToResume) {
   test::TempDir dir("ats-e2e");
-  const fs::path plan = write_plan(dir.path(), [](std::string& t) {
+  const OutageRun r = run_through_outage(dir.path(), 60.0, 1e9, [](std::string& t) {
     t.replace(t.find("resume_when_clear = true"), std::string("resume_when_clear = true").size(),
               "resume_when_clear = false");
   });
-  auto rig = start_rig(plan);
-  ASSERT_TRUE(rig);
-  const fs::path db = dir / "ats.db";
-  const int code = run_through_outage(*rig, plan, db, dir.path(), 60.0, 1e9);
-  EXPECT_EQ(code, 3) << read_file(dir / "out.txt");
-  const Stored s = read_store(db);
+  EXPECT_EQ(r.code, 3) << r.out;
+  const Stored& s = r.store;
   EXPECT_EQ(s.run.status, db::RunStatus::aborted);
   EXPECT_TRUE(has_event(s, db::EventKind::state, "suspended: chamber link lost")) << event_dump(s);
   EXPECT_TRUE(has_event(s, db::EventKind::state, "aborted: safe_state.resume_when_clear = false")) << event_dump(s);
