@@ -75,6 +75,13 @@ class TrendStore(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         return json.loads(r.stdout)
 
+    def trend_html(self, name, args):
+        """Path of the page `ats trend --html` wrote for args (as `name` in the store's folder)."""
+        out = os.path.join(self.tmp, name)
+        r = run_ats(["trend", "--db", self.db] + args + ["--html", out])
+        self.assertEqual(r.returncode, 0, r.stderr)
+        return out
+
 
 class TrendPageInChromiumTest(TrendStore):
     def device_with_rule_and_mr_flags(self):
@@ -88,9 +95,7 @@ class TrendPageInChromiumTest(TrendStore):
 
     def test_the_trend_page_draws_zones_baseline_and_labelled_flags(self):
         serial, d = self.device_with_rule_and_mr_flags()
-        out = os.path.join(self.tmp, "trend.html")
-        r = run_ats(["trend", "--db", self.db, "--device", serial, "--param", "bias_tref_g", "--html", out])
-        self.assertEqual(r.returncode, 0, r.stderr)
+        out = self.trend_html("trend.html", ["--device", serial, "--param", "bias_tref_g"])
         status, console, dom = page_status(out, self.tmp)
         self.assertEqual(problems(status, console, 2), [])
         self.assertEqual(chart_problems(status), [])
@@ -106,9 +111,7 @@ class TrendPageInChromiumTest(TrendStore):
         print("\nscreenshot: " + shot)
 
     def test_a_lot_page_charts_values_about_each_devices_mean_and_the_device_means(self):
-        out = os.path.join(self.tmp, "lot.html")
-        r = run_ats(["trend", "--db", self.db, "--lot", "TLOT-01", "--param", "bias_tref_g", "--html", out])
-        self.assertEqual(r.returncode, 0, r.stderr)
+        out = self.trend_html("lot.html", ["--lot", "TLOT-01", "--param", "bias_tref_g"])
         status, console, _ = page_status(out, self.tmp)
         self.assertEqual(problems(status, console, 3), [])
         self.assertEqual(chart_problems(status), [])
@@ -118,18 +121,14 @@ class TrendPageInChromiumTest(TrendStore):
         self.assertEqual(info["device-means"]["bands"], 2)  # the spec's lower and upper limit
 
     def test_the_comparison_page_shows_the_groups_and_the_verdict(self):
-        out = os.path.join(self.tmp, "compare.html")
-        r = run_ats(["trend", "--db", self.db, "--param", "residual_rms_ug", "--compare", "station", "--html", out])
-        self.assertEqual(r.returncode, 0, r.stderr)
+        out = self.trend_html("compare.html", ["--param", "residual_rms_ug", "--compare", "station"])
         status, console, dom = page_status(out, self.tmp)
         self.assertEqual(problems(status, console, 0), [])
         self.assertIn("Comparison by station", dom)
         self.assertIn("TST-3", dom)
 
     def test_a_broken_trend_page_is_caught_by_the_same_check(self):
-        out = os.path.join(self.tmp, "trend-ok.html")
-        r = run_ats(["trend", "--db", self.db, "--device", "TG-0001", "--param", "tau_s", "--html", out])
-        self.assertEqual(r.returncode, 0, r.stderr)
+        out = self.trend_html("trend-ok.html", ["--device", "TG-0001", "--param", "tau_s"])
         broken = with_misspelt_chart_constructor(out, os.path.join(self.tmp, "trend-broken.html"))
         status, console, _ = page_status(broken, self.tmp)
         found = problems(status, console, 2)
