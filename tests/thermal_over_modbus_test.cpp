@@ -11,6 +11,7 @@
 // has no product input): a DeviceTempFn reading the model's fixture probe
 // (noise 0.02 °C rms) — what the in-process tests use through the chamber's
 // product input.
+#include "../thermal/tests/modbus_test_support.hpp"
 #include "../thermal/tests/ramp_scenario.hpp"
 #include "../thermal/tests/runner_rig.hpp"
 #include "ats/thermal/chamber_model.hpp"
@@ -63,14 +64,10 @@ constexpr int kControlTimeoutMs = 2000;
 // Give up on a run that has not finished after this much simulated time.
 constexpr double kMaxSimS = 8 * 3600.0;
 
+using ::ats::thermal::testing::builtin_map;
 using ::ats::thermal::testing::EventLog;
 using ::ats::thermal::testing::rig_params;
-
-RegisterMap builtin_map(const std::string& name) {
-  auto m = load_register_map(builtin_register_map_dir() + "/" + name + ".toml");
-  if (!m) throw std::runtime_error(m.error().message);
-  return m.value();
-}
+using ::ats::thermal::testing::Wire;
 
 LinkConfig link_config(int response_timeout_ms, int retries) {
   LinkConfig c;
@@ -80,8 +77,6 @@ LinkConfig link_config(int response_timeout_ms, int retries) {
   c.backoff_ms = 0;
   return c;
 }
-
-enum class Wire { tcp, rtu };
 
 /// ChamberModel behind a started ChamberModbusServer; the station side: a
 /// ModbusChamber driver, a control-block ModbusLink and a SteppedClock whose
