@@ -28,13 +28,10 @@ const TrainingConfig& training_of(const Plan& plan) {
 fit::FitOptions fixed_order_fit_options(const Plan& plan, int bias_order, int sf_order, bool k2_and_misalignment) {
   fit::FitOptions o;
   o.t_ref_c = plan.fit.t_ref_c;
-  o.order_selection = fit::OrderSelection::fixed;
-  o.bias_order = bias_order;
-  o.sf_order = sf_order;
   o.lag = plan.fit.use_lag ? fit::LagMode::auto_fit : fit::LagMode::off;
   o.hysteresis = plan.fit.use_hysteresis;
   o.k2_and_misalignment = k2_and_misalignment;
-  return o;
+  return fit::with_fixed_orders(o, bias_order, sf_order);
 }
 
 fit::FitOptions training_fit_options(const Plan& plan) {
