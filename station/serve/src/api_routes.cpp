@@ -201,9 +201,10 @@ void add_api_routes(httplib::Server& http, ServerState& state) {
       return reply_error(res, 400, "say who you are: \"by\" must be a name of 1…" + std::to_string(kMaxFieldBytes) + " bytes");
     const db::RowId id = id_of(req.matches[1]);
     const std::string what = req.matches[2];
-    const RunAction action = parse_run_action(what).value_or(RunAction::abort);  // the route admits only the three names
+    const std::optional<RunAction> action = parse_run_action(what);
+    if (!action) return reply_error(res, 404, "no run action \"" + what + "\": expected pause, resume or abort");
     if (!state.supervisor->is_live(id)) return reply_error(res, 409, "run " + std::to_string(id) + " is not live in this ats serve");
-    if (auto st = state.supervisor->act(id, action, by, client_of(req)); !st) return reply_error(res, 409, st.error().message);
+    if (auto st = state.supervisor->act(id, *action, by, client_of(req)); !st) return reply_error(res, 409, st.error().message);
     reply_json(res, 202, {{"run_id", id}, {"requested", what}, {"by", by}});
   });
   http.Get("/api/runs", [&state](const httplib::Request& req, httplib::Response& res) {
